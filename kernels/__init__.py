@@ -1,0 +1,1 @@
+"""Warp kernels of warpgrasp (``@wp.func`` / ``@wp.kernel`` code only; host code lives in ``warpgrasp``)."""

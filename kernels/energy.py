@@ -1,0 +1,174 @@
+"""The barrier-augmented force-based surface-matching energy E* of DiPGrasp, per start pose.
+
+E* = w_p E_p + w_fc ||G c||^2 + w_n E_n + w_b E_b + w_q E_b,q with, for hand point x (outward normal n,
+palmar weight w_x) matched to object point y (outward normal n_y) and s = (x - y) . n_y:
+
+    E_p   = sum_x w_x s^2 / sum_x w_x                       point-to-plane error (palmar points)
+    E_n   = sum_x w_x (n . n_y + 1)^2 / sum_x w_x            normal alignment (palmar points)
+    E_b   = sum_x b(s; d_hat) / P                            IPC barrier on the signed distance (all points)
+    ||Gc||^2 = |sum_i n_i|^2 + |sum_i (x_i - c) x n_i|^2   net wrench of unit normal forces at 4 contacts
+                                                            (squared: smooth at 0, so steps converge)
+    E_b,q = sum_j b(q_j - lo_j; h_j) + b(hi_j - q_j; h_j)    joint-limit barrier, h_j = frac * (hi_j - lo_j)
+
+Every term accumulates into one slot per start pose, so the kernels are differentiable by ``wp.Tape``.
+"""
+
+import warp as wp
+
+from .fk import HandData
+from .math import ipc_barrier
+
+
+@wp.struct
+class EnergyParams:
+    """Weights and constants of E* (see ``warpgrasp.planner.PlannerConfig`` for units)."""
+
+    w_point: float
+    w_normal: float
+    w_barrier: float
+    w_force: float
+    w_joint: float
+    d_hat: float
+    barrier_floor: float  # distance below which the surface barrier continues quadratically [m]
+    inv_weight_sum: float  # 1 / sum of palmar weights
+    inv_num_points: float  # 1 / P
+
+
+@wp.kernel
+def point_energy_kernel(
+    hand: HandData,
+    params: EnergyParams,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    obj_points: wp.array(dtype=wp.vec3),  # (N,)
+    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
+    nn_index: wp.array2d(dtype=int),  # (B, P) matched object point, -1 = none
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_energy: wp.array(dtype=float),  # (B,) accumulated
+):
+    b, p = wp.tid()
+    i = nn_index[b, p]
+    if active[b] == 0 or i < 0:
+        return
+    X = body_X[b, hand.point_body[p]]
+    x = wp.transform_point(X, hand.point_local[p])
+    n = wp.transform_vector(X, hand.normal_local[p])
+    ny = obj_normals[i]
+    s = wp.dot(x - obj_points[i], ny)
+    w = hand.point_weight[p]
+    c = wp.dot(n, ny) + 1.0
+    e = w * (params.w_point * s * s + params.w_normal * c * c) * params.inv_weight_sum
+    e += params.w_barrier * ipc_barrier(s, params.d_hat, params.barrier_floor) * params.inv_num_points
+    wp.atomic_add(out_energy, b, e)
+
+
+@wp.kernel
+def force_closure_kernel(
+    hand: HandData,
+    params: EnergyParams,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    contact_index: wp.array2d(dtype=int),  # (B, 4) hand points used as contacts, -1 = unused
+    center: wp.vec3,  # object centre [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_energy: wp.array(dtype=float),  # (B,) accumulated
+):
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    f = wp.vec3(0.0)
+    t = wp.vec3(0.0)
+    count = int(0)
+    for k in range(4):
+        p = contact_index[b, k]
+        if p >= 0:
+            X = body_X[b, hand.point_body[p]]
+            x = wp.transform_point(X, hand.point_local[p])
+            n = wp.transform_vector(X, hand.normal_local[p])
+            f += n
+            t += wp.cross(x - center, n)
+            count += 1
+    if count > 0:
+        wp.atomic_add(out_energy, b, params.w_force * (wp.dot(f, f) + wp.dot(t, t)))
+
+
+@wp.kernel
+def joint_barrier_kernel(
+    params: EnergyParams,
+    q: wp.array2d(dtype=float),  # (B, J)
+    lower: wp.array(dtype=float),  # (J,)
+    upper: wp.array(dtype=float),  # (J,)
+    band: wp.array(dtype=float),  # (J,) barrier width h_j [rad or m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_energy: wp.array(dtype=float),  # (B,) accumulated
+):
+    b, j = wp.tid()
+    if active[b] == 0:
+        return
+    h = band[j]
+    if h <= 0.0:
+        return
+    e = ipc_barrier(q[b, j] - lower[j], h, 0.01 * h) + ipc_barrier(upper[j] - q[b, j], h, 0.01 * h)
+    wp.atomic_add(out_energy, b, params.w_joint * e)
+
+
+@wp.kernel(enable_backward=False)
+def select_contacts_kernel(
+    hand: HandData,
+    nn_dist: wp.array2d(dtype=float),  # (B, P) distance of each hand point to the object [m]
+    hand_points: wp.array2d(dtype=wp.vec3),  # (B, P) hand points [m]
+    fraction: float,  # share of palmar points nearest the object that are candidates (0.2)
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_contacts: wp.array2d(dtype=int),  # (B, 4) farthest-point sample of the candidates
+):
+    """Paper Sec. III-B: 4 contacts by FPS among the palmar points in the nearest ``fraction``."""
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    num_points = nn_dist.shape[1]
+    # distance threshold of the nearest `fraction` of palmar points, by bisection on the value
+    lo = float(0.0)
+    hi = float(0.0)
+    num_palmar = int(0)
+    nearest = int(-1)
+    nearest_d = float(1.0e30)
+    for p in range(num_points):
+        if hand.point_weight[p] > 0.0:
+            d = nn_dist[b, p]
+            hi = wp.max(hi, d)
+            num_palmar += 1
+            if d < nearest_d:
+                nearest_d = d
+                nearest = p
+    for k in range(4):
+        out_contacts[b, k] = -1
+    if num_palmar == 0:
+        return
+    want = wp.max(int(fraction * float(num_palmar)), 4)
+    for _it in range(24):
+        mid = 0.5 * (lo + hi)
+        count = int(0)
+        for p in range(num_points):
+            if hand.point_weight[p] > 0.0 and nn_dist[b, p] <= mid:
+                count += 1
+        if count >= want:
+            hi = mid
+        else:
+            lo = mid
+    # farthest point sampling among candidates, starting at the nearest palmar point
+    out_contacts[b, 0] = nearest
+    for k in range(1, 4):
+        best = int(-1)
+        best_d = float(-1.0)
+        for p in range(num_points):
+            if hand.point_weight[p] > 0.0 and nn_dist[b, p] <= hi:
+                x = hand_points[b, p]
+                dmin = float(1.0e30)
+                for m in range(k):
+                    dmin = wp.min(dmin, wp.length_sq(x - hand_points[b, out_contacts[b, m]]))
+                if dmin > best_d:
+                    best_d = dmin
+                    best = p
+        out_contacts[b, k] = best

@@ -1,0 +1,71 @@
+"""Batched forward kinematics of a hand: body poses per (start, body), surface points per (start, point).
+
+Bodies are the root link plus the child of every moving joint (fixed joints are folded in on the host,
+see ``warpgrasp.urdf``). Each body's pose is composed by walking its precomputed chain of moving
+ancestors, unrolled ``MAX_DEPTH`` times, so the kernel is fully parallel and differentiable by ``wp.Tape``.
+"""
+
+import warp as wp
+
+from .math import joint_transform, wrist_transform
+
+MAX_DEPTH = 8  # must equal warpgrasp.urdf.MAX_DEPTH
+
+
+@wp.struct
+class HandData:
+    """Read-only arrays describing one hand (filled by ``warpgrasp.hand.Hand.device_data``)."""
+
+    body_X_p: wp.array(dtype=wp.transform)  # (NB,) joint frame in the parent body
+    body_axis: wp.array(dtype=wp.vec3)  # (NB,) unit joint axis in the joint frame
+    body_type: wp.array(dtype=int)  # (NB,) JOINT_*
+    body_dof: wp.array(dtype=int)  # (NB,) actuated joint index, -1 for the root
+    body_mult: wp.array(dtype=float)  # (NB,) joint value = mult * q[dof] + offset
+    body_offset: wp.array(dtype=float)  # (NB,)
+    body_chain: wp.array2d(dtype=int)  # (NB, MAX_DEPTH) moving ancestors from the body up, -1 padded
+    point_local: wp.array(dtype=wp.vec3)  # (P,) surface samples in their body frame [m]
+    normal_local: wp.array(dtype=wp.vec3)  # (P,) outward unit normals in the body frame
+    point_body: wp.array(dtype=int)  # (P,) body of each sample
+    point_link: wp.array(dtype=int)  # (P,) URDF link of each sample
+    point_weight: wp.array(dtype=float)  # (P,) palmar weight (0 on the dorsal side)
+
+
+@wp.func
+def body_pose(hand: HandData, X_wrist: wp.transform, q: wp.array2d(dtype=float), b: int, k: int):
+    """World pose of body ``k`` of start ``b`` for joints ``q[b]`` and wrist pose ``X_wrist``."""
+    X = wp.transform_identity()
+    for d in range(wp.static(MAX_DEPTH)):
+        j = hand.body_chain[k, d]
+        if j > 0:
+            value = hand.body_mult[j] * q[b, hand.body_dof[j]] + hand.body_offset[j]
+            X = hand.body_X_p[j] * joint_transform(hand.body_type[j], hand.body_axis[j], value) * X
+    return X_wrist * X
+
+
+@wp.kernel
+def fk_bodies_kernel(
+    hand: HandData,
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,) (x, y, z, w), normalised here
+    wrist_dw: wp.array(dtype=wp.vec3),  # (B,) rotation offset [rad], zero outside differentiation
+    q: wp.array2d(dtype=float),  # (B, J) actuated joints [rad or m]
+    # outputs
+    out_body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses in the object frame
+):
+    b, k = wp.tid()
+    X_wrist = wrist_transform(wrist_pos[b], wrist_quat[b], wrist_dw[b])
+    out_body_X[b, k] = body_pose(hand, X_wrist, q, b, k)
+
+
+@wp.kernel
+def hand_points_kernel(
+    hand: HandData,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    # outputs
+    out_points: wp.array2d(dtype=wp.vec3),  # (B, P) surface samples in the object frame [m]
+    out_normals: wp.array2d(dtype=wp.vec3),  # (B, P) outward unit normals
+):
+    b, p = wp.tid()
+    X = body_X[b, hand.point_body[p]]
+    out_points[b, p] = wp.transform_point(X, hand.point_local[p])
+    out_normals[b, p] = wp.transform_vector(X, hand.normal_local[p])

@@ -1,0 +1,82 @@
+"""The box-containment test, the self-collision SAT and the contact bookkeeping against references."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+import warp as wp
+
+from conftest import DEVICES
+from warpgrasp import transforms as tf
+from warpgrasp.collision_host import boxes_overlap_np
+from warpgrasp.engine import ObjectData
+from warpgrasp.kernels import collision as kc
+from warpgrasp.object import ObjectCloud
+
+
+def _random_box(rng):
+    q = rng.normal(size=4)
+    T = tf.pose_to_matrix(np.concatenate([rng.uniform(-0.05, 0.05, 3), q / np.linalg.norm(q)]))
+    return T, rng.uniform(0.005, 0.04, 3)
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_box_containment_matches_trimesh(device):
+    rng = np.random.default_rng(0)
+    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.05), num_points=4000)
+    odata = ObjectData(obj, device, r_max=0.1)
+    K, tol = 12, 0.002
+    boxes = [_random_box(rng) for _ in range(K)]
+    hb = kc.HandBoxes()
+    hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
+    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in boxes]), dtype=wp.transform, device=device)
+    hb.box_half = wp.array(np.stack([h for _, h in boxes]).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.pair_a = wp.zeros(0, dtype=int, device=device)
+    hb.pair_b = wp.zeros(0, dtype=int, device=device)
+    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
+    out = wp.zeros((1, K), dtype=int, device=device)
+    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
+              outputs=[out], device=device)
+    got = out.numpy()[0]
+    for k, (T, h) in enumerate(boxes):
+        shrunk = trimesh.creation.box(extents=2 * (h - tol), transform=T) if (h > tol).all() else None
+        ref = int(shrunk.contains(obj.points).sum()) if shrunk is not None else 0
+        assert got[k] == ref, (k, got[k], ref)
+    assert got.sum() > 0, "no box touched the object: the test proves nothing"
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_self_collision_sat_matches_numpy_and_sampling(device):
+    rng = np.random.default_rng(1)
+    n = 300
+    A = [_random_box(rng) for _ in range(n)]
+    Bx = [_random_box(rng) for _ in range(n)]
+    hb = kc.HandBoxes()
+    hb.box_body = wp.array(np.arange(2 * n, dtype=np.int32) % 2, dtype=int, device=device)
+    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in A + Bx]), dtype=wp.transform, device=device)
+    hb.box_half = wp.array(np.stack([h for _, h in A + Bx]).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.pair_a = wp.array(np.arange(n, dtype=np.int32), dtype=int, device=device)
+    hb.pair_b = wp.array(np.arange(n, 2 * n, dtype=np.int32), dtype=int, device=device)
+    hb.box_body = wp.zeros(2 * n, dtype=int, device=device)
+    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
+    got = np.zeros(n, int)
+    for k in range(n):  # one pair per launch so each result is read on its own
+        hb_k = kc.HandBoxes()
+        hb_k.box_body, hb_k.box_X, hb_k.box_half = hb.box_body, hb.box_X, hb.box_half
+        hb_k.pair_a = wp.array([k], dtype=int, device=device)
+        hb_k.pair_b = wp.array([n + k], dtype=int, device=device)
+        out = wp.zeros(1, dtype=int, device=device)
+        wp.launch(kc.self_collision_kernel, (1, 1), inputs=[hb_k, body_X, 0.0], outputs=[out], device=device)
+        got[k] = out.numpy()[0]
+    ref = np.array([boxes_overlap_np(A[k][0], A[k][1], Bx[k][0], Bx[k][1]) for k in range(n)])
+    assert 20 < ref.sum() < n - 20
+    np.testing.assert_array_equal(got.astype(bool), ref)
+    # independent check of the NumPy SAT: dense samples of box A inside box B means overlap
+    for k in range(0, n, 10):
+        (Ta, ha), (Tb, hb_) = A[k], Bx[k]
+        s = rng.uniform(-1, 1, (20000, 3)) * ha
+        pts = s @ Ta[:3, :3].T + Ta[:3, 3]
+        local = (pts - Tb[:3, 3]) @ Tb[:3, :3]
+        if np.all(np.abs(local) < hb_, axis=1).any():
+            assert ref[k], k

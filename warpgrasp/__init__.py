@@ -1,0 +1,50 @@
+"""warpgrasp: fast, differentiable dexterous grasp planning (DiPGrasp) on NVIDIA Warp.
+
+Public API::
+
+    import warpgrasp as wg
+    hand = wg.Hand.load("barrett")                      # or wg.Hand.from_urdf("my_hand.urdf")
+    obj = wg.ObjectCloud.from_file("mug.obj")            # mesh, .ply/.npy/.npz cloud, or arrays
+    grasps = wg.Planner(hand, wg.PlannerConfig(device="cpu")).plan(obj, num_starts=256, seed=0)
+    grasps.save("grasps.npz")
+
+Names are imported lazily so ``import warpgrasp`` stays light.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "Hand": ".hand",
+    "HandConfig": ".hand",
+    "ObjectCloud": ".object",
+    "Planner": ".planner",
+    "PlannerConfig": ".planner",
+    "Optimizer": ".planner",
+    "plan_grasps": ".planner",
+    "GraspSet": ".grasps",
+    "metrics": ".metrics",
+    "Validator": ".validation",
+    "ValidationConfig": ".validation",
+    "validate": ".validation",
+    "evaluate": ".evaluate",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'warpgrasp' has no attribute {name!r}")
+    mod = importlib.import_module(module, __name__)
+    value = mod if name == "metrics" else getattr(mod, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

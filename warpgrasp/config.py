@@ -1,0 +1,140 @@
+"""Planner configuration: every weight, step size and tolerance, with its unit and default.
+
+Defaults follow the DiPGrasp reference implementation (20 outer x 10 inner plain gradient steps, decay 0.99,
+steps t 0.2 / R 0.1 / q 10 (Barrett) or 20 (SVH), weights E_p 2.0, E_n 1e-3, barrier 1e-2 (Barrett) or 2e-2
+(SVH) with d_hat 0.1 m, joint barrier 2.0 over the outer 15 % of each range). Fields left ``None`` take the
+hand's preset from :data:`HAND_PRESETS` (Barrett values for hands without a preset).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from enum import Enum
+
+__all__ = ["Optimizer", "PlannerConfig", "HAND_PRESETS"]
+
+
+class Optimizer(str, Enum):
+    """Update rule of the inner gradient steps."""
+
+    SGD = "sgd"
+    """Plain gradient descent, as in the paper and its reference code."""
+    MOMENTUM = "momentum"
+    """Heavy-ball momentum with coefficient ``beta1``."""
+    ADAM = "adam"
+    """Adam with ``beta1``, ``beta2``; the step sizes become per-parameter trust radii."""
+
+
+HAND_PRESETS = {
+    "barrett": {"lr_q": 10.0, "w_barrier": 1e-2},
+    "schunk_svh": {"lr_q": 20.0, "w_barrier": 2e-2},
+}
+"""Per-hand defaults of the reference implementation, keyed by ``Hand.name``."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlannerConfig:
+    """Everything that shapes a planning call (see the module docstring for where defaults come from)."""
+
+    device: str | None = None
+    """Warp device ("cpu", "cuda", "cuda:0"); None = Warp's default device."""
+    outer_iterations: int = 20
+    """Nearest-neighbour re-matches (N1 of Algorithm 1)."""
+    inner_iterations: int = 10
+    """Gradient steps per match (N2 of Algorithm 1)."""
+    lr_t: float = 0.2
+    """Translation step size [m per unit gradient]."""
+    lr_r: float = 0.1
+    """Rotation step size [rad per unit gradient]."""
+    lr_q: float | None = None
+    """Joint step size [rad per unit gradient]; None = hand preset (Barrett 10, SVH 20)."""
+    decay: float = 0.99
+    """Step sizes shrink by this factor every step."""
+    optimizer: Optimizer | str = Optimizer.SGD
+    """Update rule: "sgd", "momentum" or "adam"."""
+    beta1: float = 0.9
+    """Momentum / Adam first-moment coefficient."""
+    beta2: float = 0.999
+    """Adam second-moment coefficient."""
+    max_step_t: float = 0.02
+    """Largest wrist translation of one step [m] (a safety bound; the default steps stay well inside it)."""
+    max_step_r: float = 0.2
+    """Largest wrist rotation of one step [rad]."""
+    max_step_q: float = 0.3
+    """Largest joint change of one step [rad or m]."""
+    w_point: float = 2.0
+    """Weight of the point-to-plane error E_p [1/m^2]."""
+    w_normal: float = 1e-3
+    """Weight of the normal alignment error E_n."""
+    w_force: float = 1e-4
+    """Weight of the squared force-closure residual ||Gc||^2 (a regulariser: larger values keep the
+    re-picked contacts from converging)."""
+    w_barrier: float | None = None
+    """Weight of the IPC surface barrier E_b; None = hand preset (Barrett 1e-2, SVH 2e-2)."""
+    w_joint: float = 2.0
+    """Weight of the joint-limit barrier E_b,q."""
+    d_hat: float = 0.1
+    """Barrier activation distance on the signed hand-object distance [m]."""
+    barrier_floor: float = 1e-3
+    """Fraction of d_hat below which the surface barrier continues as a quadratic (finite, C2, stiff)."""
+    joint_band: float = 0.15
+    """Joint barrier width as a fraction of each joint's range."""
+    contact_fraction: float = 0.2
+    """Share of palmar points nearest the object among which the 4 force-closure contacts are chosen."""
+    eps0: float = 1e-6
+    """Convergence threshold on |E* - E*_prev| between two steps."""
+    min_steps: int = 30
+    """Steps before the convergence test applies."""
+    d_gripper: float | None = None
+    """Start standoff of the palm centre from the surface [m]; None = the hand's (derived from its size)."""
+    nn_max_radius: float = 0.3
+    """Farthest nearest-neighbour match [m]; hand points beyond it are unmatched."""
+    box_tolerance: float = 0.004
+    """Link boxes are shrunk by this before counting object points inside them [m]."""
+    penetration_tolerance: float = 0.0015
+    """Hand points deeper than this below the object surface make a grasp collide [m]."""
+    contact_tolerance: float = 0.004
+    """A link whose surface comes this close to the object touches it [m]."""
+    min_contact_links: int = 2
+    """A valid grasp touches the object with at least this many links."""
+    start_pushback: float = 0.02
+    """Starts in collision are moved back along the surface normal by this, repeatedly [m]."""
+    start_pushback_tries: int = 5
+    """How often a colliding start is pushed back before it is dropped."""
+    max_batch: int | None = None
+    """Most starts optimised at once; None = as many as fit the device's free memory."""
+
+    def __post_init__(self):
+        positive = ["outer_iterations", "inner_iterations", "lr_t", "lr_r", "d_hat", "nn_max_radius", "max_step_t",
+                    "max_step_r", "max_step_q"]
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
+        for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "penetration_tolerance",
+                     "contact_tolerance", "start_pushback"]:
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0 < self.decay <= 1:
+            raise ValueError(f"PlannerConfig.decay must be in (0, 1], got {self.decay}")
+        if not 0 < self.contact_fraction <= 1:
+            raise ValueError(f"PlannerConfig.contact_fraction must be in (0, 1], got {self.contact_fraction}")
+        if not 0 <= self.joint_band < 0.5:
+            raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
+        if self.max_batch is not None and self.max_batch < 1:
+            raise ValueError(f"PlannerConfig.max_batch must be >= 1, got {self.max_batch}")
+        try:
+            object.__setattr__(self, "optimizer", Optimizer(self.optimizer))
+        except ValueError:
+            raise ValueError(f"PlannerConfig.optimizer must be one of {[o.value for o in Optimizer]}, "
+                             f"got {self.optimizer!r}") from None
+
+    def for_hand(self, hand_name: str) -> PlannerConfig:
+        """This config with the ``None`` fields filled from the hand's preset (Barrett's when it has none)."""
+        preset = HAND_PRESETS.get(hand_name, HAND_PRESETS["barrett"])
+        return replace(self, **{k: v for k, v in preset.items() if getattr(self, k) is None})
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict of every field."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["optimizer"] = Optimizer(out["optimizer"]).value
+        return out

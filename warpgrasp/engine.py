@@ -1,0 +1,218 @@
+"""The batched optimisation engine: device buffers for B starts and the launches of one planning pass.
+
+``ObjectData`` holds an object's cloud and hash grid on one device (built once per object). ``Batch``
+allocates every buffer for B starts in ``__init__``; ``match()``, ``energy()``, ``step()`` and
+``collision()`` only launch kernels. The host planner (``warpgrasp.planner``) drives them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from .kernels import collision as kc
+from .kernels import energy as ke
+from .kernels import fk as kf
+from .kernels import neighbors as kn
+from .kernels import optim as ko
+
+__all__ = ["ObjectData", "Batch"]
+
+_OPT_CODES = {"sgd": 0, "momentum": 1, "adam": 2}
+
+
+class ObjectData:
+    """An object cloud on a device: points, normals, centre, hash grid and nearest-neighbour voxel seeds.
+
+    Args:
+        obj: a ``warpgrasp.ObjectCloud``.
+        device: Warp device.
+        r_max: farthest nearest-neighbour match [m].
+        r_exact: matches are exact for hand points at most this far from the object [m].
+        max_voxels: voxels along the longest side of the seed field.
+    """
+
+    def __init__(self, obj, device, r_max: float = 0.3, r_exact: float = 0.03, max_voxels: int = 64):
+        from scipy.spatial import cKDTree
+
+        self.device = wp.get_device(device)
+        pts = np.ascontiguousarray(obj.points, np.float32)
+        tree = cKDTree(pts)
+        sub = pts[np.linspace(0, len(pts) - 1, min(len(pts), 2000)).astype(int)]
+        dist, _ = tree.query(sub, k=2)
+        self.spacing = float(np.mean(dist[:, 1]))
+        """Mean distance between neighbouring object points [m]."""
+        lo = pts.min(0) - r_max
+        side = float((pts.max(0) - pts.min(0)).max() + 2 * r_max)
+        voxel = max(side / max_voxels, 0.5 * self.spacing)
+        dims = np.maximum(np.ceil((pts.max(0) + r_max - lo) / voxel).astype(int), 1)
+        centres = lo + voxel * (np.stack(np.meshgrid(*[np.arange(n) for n in dims], indexing="ij"), -1) + 0.5)
+        _, seed = tree.query(centres.reshape(-1, 3))
+        field = kn.NeighborField()
+        field.origin = wp.vec3(*lo.astype(np.float32))
+        field.voxel = float(voxel)
+        field.seed = wp.array(seed.reshape(*dims).astype(np.int32), dtype=int, device=self.device)
+        field.r_exact = float(r_exact + np.sqrt(3.0) * voxel)  # seed distance <= truth + voxel diagonal
+        field.r_max = float(r_max)
+        self.field = field
+        self.voxel = voxel
+        self.center = wp.vec3(*np.asarray(obj.centroid, np.float32))
+        self.points = wp.array(pts, dtype=wp.vec3, device=self.device)
+        self.normals = wp.array(np.ascontiguousarray(obj.normals, np.float32), dtype=wp.vec3, device=self.device)
+        self.grid = wp.HashGrid(128, 128, 128, device=self.device)
+        self.grid.build(self.points, float(max(voxel, 0.25 * field.r_exact)))
+        self.num_points = len(pts)
+
+
+class Batch:
+    """Buffers and launches for optimising B starts of one hand on one device.
+
+    Differentiable inputs (``requires_grad``): ``wrist_pos`` (B,) vec3 [m], ``wrist_quat`` (B,) quat
+    (x, y, z, w), ``wrist_dw`` (B,) vec3 rotation offset [rad] (kept at zero), ``q`` (B, J) [rad or m].
+    """
+
+    def __init__(self, hand, cfg, num: int, device):
+        self.hand, self.cfg, self.B = hand, cfg, int(num)
+        self.device = d = wp.get_device(device)
+        self.hd, self.hb = hand.device_data(d)
+        B, P, J, NB, K, L = self.B, hand.num_points, len(hand.joint_names), hand.tree.num_bodies, len(hand.box_link), len(hand.link_names)
+        self.P, self.J, self.K, self.L = P, J, K, L
+        self.wrist_pos = wp.zeros(B, dtype=wp.vec3, device=d, requires_grad=True)
+        self.wrist_quat = wp.zeros(B, dtype=wp.quat, device=d, requires_grad=True)
+        self.wrist_dw = wp.zeros(B, dtype=wp.vec3, device=d, requires_grad=True)
+        self.q = wp.zeros((B, J), dtype=float, device=d, requires_grad=True)
+        self.body_X = wp.zeros((B, NB), dtype=wp.transform, device=d, requires_grad=True)
+        self.energy_out = wp.zeros(B, dtype=float, device=d, requires_grad=True)
+        self.ones = wp.ones(B, dtype=float, device=d)
+        self.points = wp.zeros((B, P), dtype=wp.vec3, device=d)
+        self.normals = wp.zeros((B, P), dtype=wp.vec3, device=d)
+        self.nn_index = wp.full((B, P), -1, dtype=int, device=d)
+        self.nn_dist = wp.zeros((B, P), dtype=float, device=d)
+        self.contacts = wp.full((B, 4), -1, dtype=int, device=d)
+        self.active = wp.ones(B, dtype=int, device=d)
+        self.all_active = wp.ones(B, dtype=int, device=d)
+        self.converged = wp.zeros(B, dtype=int, device=d)
+        self.energy_prev = wp.full(B, 1.0e30, dtype=float, device=d)
+        self.m = wp.zeros((B, 6 + J), dtype=float, device=d)
+        self.v = wp.zeros((B, 6 + J), dtype=float, device=d)
+        self.step_count = wp.zeros(1, dtype=int, device=d)
+        self.box_count = wp.zeros((B, max(K, 1)), dtype=int, device=d)
+        self.self_count = wp.zeros(B, dtype=int, device=d)
+        self.link_contact = wp.zeros((B, L), dtype=int, device=d)
+        self.penetrating = wp.zeros(B, dtype=int, device=d)
+        self.depth = wp.zeros(B, dtype=float, device=d)
+        lo, hi = hand.joint_lower, hand.joint_upper
+        self.lower = wp.array(lo, dtype=float, device=d)
+        self.upper = wp.array(hi, dtype=float, device=d)
+        self.band = wp.array((cfg.joint_band * (hi - lo)).astype(np.float32), dtype=float, device=d)
+        ep = ke.EnergyParams()
+        ep.w_point, ep.w_normal, ep.w_barrier = cfg.w_point, cfg.w_normal, cfg.w_barrier
+        ep.w_force, ep.w_joint, ep.d_hat = cfg.w_force, cfg.w_joint, cfg.d_hat
+        ep.barrier_floor = cfg.barrier_floor * cfg.d_hat
+        ep.inv_weight_sum = float(1.0 / max(float(hand.point_weight.sum()), 1e-12))
+        ep.inv_num_points = 1.0 / P
+        self.energy_params = ep
+        sp = ko.StepParams()
+        sp.lr_t, sp.lr_r, sp.lr_q, sp.decay = cfg.lr_t, cfg.lr_r, cfg.lr_q, cfg.decay
+        sp.max_t, sp.max_r, sp.max_q = cfg.max_step_t, cfg.max_step_r, cfg.max_step_q
+        sp.optimizer = _OPT_CODES[cfg.optimizer.value]
+        sp.beta1, sp.beta2, sp.eps0, sp.min_steps = cfg.beta1, cfg.beta2, cfg.eps0, cfg.min_steps
+        self.step_params = sp
+
+    # ------------------------------------------------------------------ state in and out
+    def set_state(self, wrist_pose: np.ndarray, q: np.ndarray, active: np.ndarray | None = None):
+        """Load poses (B, 7) [m, (x, y, z, w)] and joints (B, J); reset the optimiser."""
+        wp.copy(self.wrist_pos, wp.array(np.ascontiguousarray(wrist_pose[:, :3], np.float32), dtype=wp.vec3, device=self.device))
+        wp.copy(self.wrist_quat, wp.array(np.ascontiguousarray(wrist_pose[:, 3:], np.float32), dtype=wp.quat, device=self.device))
+        wp.copy(self.q, wp.array(np.ascontiguousarray(q, np.float32), dtype=float, device=self.device))
+        self.wrist_dw.zero_()
+        act = np.ones(self.B, np.int32) if active is None else np.asarray(active, np.int32)
+        wp.copy(self.active, wp.array(act, dtype=int, device=self.device))
+        self.converged.zero_()
+        self.energy_prev.fill_(1.0e30)
+        self.m.zero_()
+        self.v.zero_()
+        self.step_count.zero_()
+
+    def get_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Current poses (B, 7) with unit quaternions and joints (B, J), float32."""
+        quat = self.wrist_quat.numpy()
+        quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+        return np.concatenate([self.wrist_pos.numpy(), quat], 1).astype(np.float32), self.q.numpy()
+
+    # ------------------------------------------------------------------ launches
+    def forward_kinematics(self):
+        """Body poses from the current state (recorded on an active tape)."""
+        wp.launch(kf.fk_bodies_kernel, (self.B, self.hand.tree.num_bodies),
+                  inputs=[self.hd, self.wrist_pos, self.wrist_quat, self.wrist_dw, self.q],
+                  outputs=[self.body_X], device=self.device)
+
+    def match(self, obj: ObjectData, active=None):
+        """Re-match every hand point to its nearest object point and re-pick the 4 contacts (not taped)."""
+        active = self.active if active is None else active
+        self.forward_kinematics()
+        wp.launch(kf.hand_points_kernel, (self.B, self.P), inputs=[self.hd, self.body_X],
+                  outputs=[self.points, self.normals], device=self.device)
+        wp.launch(kn.nearest_neighbor_kernel, (self.B, self.P),
+                  inputs=[obj.grid.id, obj.field, obj.points, self.points, active],
+                  outputs=[self.nn_index, self.nn_dist], device=self.device)
+        wp.launch(ke.select_contacts_kernel, self.B,
+                  inputs=[self.hd, self.nn_dist, self.points, self.cfg.contact_fraction, active],
+                  outputs=[self.contacts], device=self.device)
+
+    def energy(self, obj: ObjectData, active=None):
+        """E* per start into ``energy_out`` (B,), for the current matches; differentiable on a tape."""
+        active = self.active if active is None else active
+        self.energy_out.zero_()
+        self.forward_kinematics()
+        wp.launch(ke.point_energy_kernel, (self.B, self.P),
+                  inputs=[self.hd, self.energy_params, self.body_X, obj.points, obj.normals, self.nn_index, active],
+                  outputs=[self.energy_out], device=self.device)
+        wp.launch(ke.force_closure_kernel, self.B,
+                  inputs=[self.hd, self.energy_params, self.body_X, self.contacts, obj.center, active],
+                  outputs=[self.energy_out], device=self.device)
+        wp.launch(ke.joint_barrier_kernel, (self.B, self.J),
+                  inputs=[self.energy_params, self.q, self.lower, self.upper, self.band, active],
+                  outputs=[self.energy_out], device=self.device)
+        return self.energy_out
+
+    def step(self, obj: ObjectData):
+        """One gradient step of every active start (tape forward + backward + update)."""
+        tape = wp.Tape()
+        with tape:
+            self.energy(obj)
+        tape.backward(grads={self.energy_out: self.ones})
+        wp.launch(ko.step_kernel, self.B,
+                  inputs=[self.step_params, self.step_count, self.energy_out, self.wrist_pos.grad,
+                          self.wrist_dw.grad, self.q.grad, self.lower, self.upper, self.wrist_pos,
+                          self.wrist_quat, self.q, self.m, self.v, self.energy_prev, self.active, self.converged],
+                  device=self.device)
+        wp.launch(ko.advance_counter_kernel, 1, inputs=[self.step_count], device=self.device)
+        tape.zero()
+
+    def collision(self, obj: ObjectData):
+        """Collision and contact bookkeeping of the current state (matches must be fresh)."""
+        cfg = self.cfg
+        self.box_count.zero_()
+        self.self_count.zero_()
+        self.link_contact.zero_()
+        self.penetrating.zero_()
+        self.depth.zero_()
+        if self.K:
+            wp.launch(kc.box_containment_kernel, (self.B, self.K),
+                      inputs=[self.hb, self.body_X, obj.grid.id, obj.points, cfg.box_tolerance],
+                      outputs=[self.box_count], device=self.device)
+        if len(self.hand.self_pairs):
+            wp.launch(kc.self_collision_kernel, (self.B, len(self.hand.self_pairs)),
+                      inputs=[self.hb, self.body_X, cfg.box_tolerance], outputs=[self.self_count], device=self.device)
+        wp.launch(kc.surface_contact_kernel, (self.B, self.P),
+                  inputs=[self.hd, self.points, obj.points, obj.normals, self.nn_index, cfg.contact_tolerance,
+                          2.0 * obj.spacing + cfg.contact_tolerance, cfg.penetration_tolerance],
+                  outputs=[self.link_contact, self.penetrating, self.depth], device=self.device)
+        return {
+            "box_points": self.box_count.numpy()[:, : self.K].sum(1),
+            "self_pairs": self.self_count.numpy(),
+            "contact_links": self.link_contact.numpy().sum(1),
+            "penetrating_points": self.penetrating.numpy(),
+            "depth": self.depth.numpy(),
+        }

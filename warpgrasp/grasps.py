@@ -1,0 +1,176 @@
+"""Grasp containers and their on-disk format.
+
+A :class:`GraspSet` holds one row per start pose of a planning call, valid or not, so the valid proportion
+can be read off the file. Poses are expressed in the object's frame; quaternions are (x, y, z, w), as in Warp.
+
+File format (``GraspSet.save`` / ``GraspSet.load``): one ``.npz`` with
+
+=================== =============== ====================================================================
+key                 shape, dtype    meaning
+=================== =============== ====================================================================
+``wrist_pose``      (G, 7) float32  position [m] and unit quaternion (x, y, z, w) of the hand URDF's root
+                                    link, in the object frame
+``joint_names``     (J,) str        actuated joints of the hand, in URDF order
+``joint_positions`` (G, J) float32  joint values [rad or m]
+``energy``          (G,) float32    final barrier-augmented surface-matching energy E*
+``valid``           (G,) bool       converged and passed the collision test
+``start_point``     (G, 3) float32  object surface point the start pose was aimed at [m]
+``meta``            () str          JSON: hand name and URDF sha256, object source, number of starts,
+                                    seed, device, config, timings
+(extra columns)     (G, ...)        any further per-grasp arrays, e.g. ``eps``, ``bsm``, ``sim_success``
+=================== =============== ====================================================================
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["GraspSet", "atomic_save_npz"]
+
+_CORE = ("wrist_pose", "joint_names", "joint_positions", "energy", "valid", "start_point", "meta")
+
+
+def atomic_save_npz(path: str | os.PathLike, **arrays) -> Path:
+    """Write ``arrays`` to ``path`` as an uncompressed ``.npz`` through a temporary file and a rename.
+
+    A crash mid-write never leaves a partial file at ``path``.
+    """
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.npz", dir=path.parent)
+    os.close(fd)
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return path
+
+
+@dataclass
+class GraspSet:
+    """Planned grasps of one hand on one object; one row per start pose.
+
+    Attributes:
+        wrist_pose: (G, 7) float32 root-link position [m] and quaternion (x, y, z, w), object frame.
+        joint_names: actuated joint names, URDF order, length J.
+        joint_positions: (G, J) float32 joint values [rad or m].
+        energy: (G,) float32 final E*.
+        valid: (G,) bool, converged and collision free.
+        start_point: (G, 3) float32 surface point each start was aimed at [m].
+        meta: JSON-serialisable metadata.
+        extra: further per-grasp columns (first dimension G), saved beside the core fields.
+    """
+
+    wrist_pose: np.ndarray
+    joint_names: list[str]
+    joint_positions: np.ndarray
+    energy: np.ndarray
+    valid: np.ndarray
+    start_point: np.ndarray
+    meta: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.wrist_pose = np.asarray(self.wrist_pose, np.float32).reshape(-1, 7)
+        g = len(self.wrist_pose)
+        self.joint_names = [str(n) for n in self.joint_names]
+        self.joint_positions = np.asarray(self.joint_positions, np.float32).reshape(g, len(self.joint_names))
+        self.energy = np.asarray(self.energy, np.float32).reshape(g)
+        self.valid = np.asarray(self.valid, bool).reshape(g)
+        self.start_point = np.asarray(self.start_point, np.float32).reshape(g, 3)
+        for k, v in self.extra.items():
+            if len(v) != g:
+                raise ValueError(f"GraspSet column {k!r} has {len(v)} rows, expected {g}")
+
+    def __len__(self) -> int:
+        return len(self.wrist_pose)
+
+    @property
+    def num_valid(self) -> int:
+        """Number of valid grasps."""
+        return int(self.valid.sum())
+
+    @property
+    def valid_fraction(self) -> float:
+        """Valid grasps over start poses (0 for an empty set)."""
+        return float(self.valid.mean()) if len(self) else 0.0
+
+    def subset(self, index) -> GraspSet:
+        """Rows selected by a boolean mask or an index array, with the same metadata."""
+        index = np.asarray(index)
+        return GraspSet(
+            self.wrist_pose[index],
+            list(self.joint_names),
+            self.joint_positions[index],
+            self.energy[index],
+            self.valid[index],
+            self.start_point[index],
+            dict(self.meta),
+            {k: np.asarray(v)[index] for k, v in self.extra.items()},
+        )
+
+    def best(self, k: int) -> GraspSet:
+        """The ``k`` valid grasps of lowest energy (fewer when fewer are valid)."""
+        idx = np.flatnonzero(self.valid)
+        idx = idx[np.argsort(self.energy[idx], kind="stable")][:k]
+        return self.subset(idx)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the set to one ``.npz`` (format in the module docstring), atomically."""
+        clash = set(self.extra) & set(_CORE)
+        if clash:
+            raise ValueError(f"extra columns clash with core fields: {sorted(clash)}")
+        return atomic_save_npz(
+            path,
+            wrist_pose=self.wrist_pose,
+            joint_names=np.asarray(self.joint_names, dtype=str),
+            joint_positions=self.joint_positions,
+            energy=self.energy,
+            valid=self.valid,
+            start_point=self.start_point,
+            meta=np.asarray(json.dumps(self.meta, default=_json_default)),
+            **{k: np.asarray(v) for k, v in self.extra.items()},
+        )
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> GraspSet:
+        """Read a set written by :meth:`save`."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"grasp file not found: {path}")
+        with np.load(path, allow_pickle=False) as f:
+            missing = [k for k in _CORE if k not in f.files]
+            if missing:
+                raise ValueError(f"{path} is not a warpgrasp GraspSet file: missing {missing}")
+            extra = {k: f[k] for k in f.files if k not in _CORE}
+            return cls(
+                f["wrist_pose"],
+                [str(s) for s in f["joint_names"]],
+                f["joint_positions"],
+                f["energy"],
+                f["valid"],
+                f["start_point"],
+                json.loads(str(f["meta"])),
+                extra,
+            )
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")

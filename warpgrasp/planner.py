@@ -1,0 +1,233 @@
+"""DiPGrasp planning: sample starts on the object, optimise all of them in parallel, filter by collision.
+
+    planner = Planner(Hand.load("barrett"), PlannerConfig(device="cpu"))
+    grasps = planner.plan(ObjectCloud.from_file("can.obj"), num_starts=256, seed=0)
+
+Algorithm 1 of the paper: starts aim the palm at farthest-point-sampled surface points from ``d_gripper``
+away with the hand open and a random roll; the outer loop re-matches nearest neighbours and contacts, the
+inner loop takes gradient steps of E* on (R, t, q); a start stops once |dE*| < eps0. A grasp is valid when
+it converged, passes the box-containment and penetration tests, has no self-collision and touches the
+object with at least ``min_contact_links`` links.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import warp as wp
+
+from . import transforms as tf
+from .config import Optimizer, PlannerConfig
+from .engine import Batch, ObjectData
+from .grasps import GraspSet
+
+__all__ = ["Planner", "PlannerConfig", "Optimizer", "plan_grasps"]
+
+_BYTES_PER_START_POINT = 64  # device bytes per (start, hand point): points, normals, matches, distances
+_BYTES_PER_START = 4096  # per-start buffers independent of P (poses, grads, optimiser state, boxes)
+
+
+class Planner:
+    """Plans grasps for one hand; reusable across objects and calls.
+
+    Args:
+        hand: a ``warpgrasp.Hand``.
+        config: planner settings; ``None`` fields take the hand's presets.
+        progress: optional callable ``progress(done, total)`` called after every outer iteration, with the
+            number of starts done (fractional within a batch) out of all starts of the call.
+    """
+
+    def __init__(self, hand, config: PlannerConfig | None = None, progress=None):
+        self.hand = hand
+        self.config = (config or PlannerConfig()).for_hand(hand.name)
+        self.device = wp.get_device(self.config.device)
+        self.progress = progress
+        self._objects = {}
+
+    # ------------------------------------------------------------------ public API
+    def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None) -> GraspSet:
+        """Plan from ``num_starts`` farthest-point-sampled starts (restricted to ``mask`` (N,) bool if given).
+
+        Returns:
+            A GraspSet with one row per start (valid or not), in the object frame.
+        """
+        cfg = self.config
+        if not isinstance(num_starts, (int, np.integer)) or num_starts < 1:
+            raise ValueError(f"num_starts must be a positive integer, got {num_starts!r}")
+        t0 = time.perf_counter()
+        odata = self._object_data(obj)
+        idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
+        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)
+        t_sample = time.perf_counter() - t0
+
+        chunk = self.batch_size(len(idx))
+        out = {k: [] for k in ("wrist", "q", "energy", "valid", "converged", "dropped", "contacts", "depth", "box", "self")}
+        t_opt = t_col = 0.0
+        for s in range(0, len(idx), chunk):
+            e = min(s + chunk, len(idx))
+            batch = Batch(self.hand, cfg, e - s, self.device)
+            n = obj.normals[idx[s:e]]
+            ta = time.perf_counter()
+            dropped = self._resolve_start_collisions(batch, odata, wrist[s:e], q[s:e], n)
+            self._optimise(batch, odata, lambda f, s=s, e=e: self.progress and self.progress(s + f * (e - s), len(idx)))
+            wp.synchronize_device(self.device)
+            tb = time.perf_counter()
+            res = self._finalise(batch, odata)
+            wp.synchronize_device(self.device)
+            t_opt += tb - ta
+            t_col += time.perf_counter() - tb
+            converged = batch.converged.numpy().astype(bool) & ~dropped
+            valid = converged & res["collision_free"] & (res["contact_links"] >= cfg.min_contact_links)
+            w_, q_ = batch.get_state()
+            for k, v in (("wrist", w_), ("q", q_), ("energy", res["energy"]), ("valid", valid),
+                         ("converged", converged), ("dropped", dropped), ("contacts", res["contact_links"]),
+                         ("depth", res["depth"]), ("box", res["box_points"]), ("self", res["self_pairs"])):
+                out[k].append(v)
+        cat = {k: np.concatenate(v) for k, v in out.items()}
+        total = time.perf_counter() - t0
+        meta = {
+            "hand": self.hand.name,
+            "hand_urdf": str(self.hand.urdf_path),
+            "hand_urdf_sha256": self.hand.urdf_sha256,
+            "object": getattr(obj, "source", "arrays"),
+            "object_points": int(len(obj)),
+            "num_starts": int(len(idx)),
+            "seed": int(seed),
+            "device": str(self.device),
+            "batch_size": int(chunk),
+            "config": self.config.to_dict(),
+            "timings": {"sampling_s": t_sample, "optimisation_s": t_opt, "collision_s": t_col, "total_s": total},
+            "valid": int(cat["valid"].sum()),
+        }
+        return GraspSet(
+            cat["wrist"], self.hand.joint_names, cat["q"], cat["energy"], cat["valid"], obj.points[idx], meta,
+            extra={"converged": cat["converged"], "start_dropped": cat["dropped"],
+                   "contact_links": cat["contacts"].astype(np.int32), "penetration_estimate": cat["depth"],
+                   "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32)},
+        )
+
+    def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
+        """E* of given grasps (G, 7) / (G, J), float32 (G,), with fresh nearest-neighbour matches."""
+        wrist_pose = np.asarray(wrist_pose, np.float32).reshape(-1, 7)
+        q = self.hand.check_joints(np.asarray(joint_positions, np.float32).reshape(len(wrist_pose), -1))
+        batch = Batch(self.hand, self.config, len(wrist_pose), self.device)
+        batch.set_state(wrist_pose, q)
+        odata = self._object_data(obj)
+        batch.match(odata)
+        return batch.energy(odata).numpy().copy()
+
+    def energy_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array) -> wp.array:
+        """E* (B,) of Warp arrays, recordable on a ``wp.Tape`` for gradients into other Warp code.
+
+        Args:
+            obj: the object.
+            wrist_pos: (B,) vec3 wrist positions [m].
+            wrist_quat: (B,) quat wrist orientations (x, y, z, w); normalised inside, so the gradient is
+                tangent to the unit sphere.
+            joint_q: (B, J) float actuated joints [rad or m].
+
+        Returns:
+            (B,) float energies. Nearest neighbours and contacts are matched at the given poses outside the
+            tape (they are piecewise constant); the energy, its FK and the joint barrier are taped.
+        """
+        B = wrist_pos.shape[0]
+        batch = Batch(self.hand, self.config, B, self.device)
+        batch.wrist_pos, batch.wrist_quat, batch.q = wrist_pos, wrist_quat, joint_q
+        odata = self._object_data(obj)
+        tape = wp.context.runtime.tape
+        wp.context.runtime.tape = None  # matching is not differentiated
+        try:
+            batch.match(odata)
+        finally:
+            wp.context.runtime.tape = tape
+        return batch.energy(odata)
+
+    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Start poses aiming the palm at ``points`` (S, 3) along ``-normals`` from ``d_gripper``.
+
+        Returns:
+            wrist poses (S, 7) float32 and open joints (S, J) float32; the roll about the approach axis is
+            uniform random (seeded).
+        """
+        hand = self.hand
+        d = self.config.d_gripper if self.config.d_gripper is not None else hand.d_gripper
+        rng = np.random.default_rng(seed)
+        n = np.asarray(normals, np.float64)
+        R0 = tf.rotation_between(hand.approach, -n)  # (S, 3, 3)
+        roll = rng.uniform(-np.pi, np.pi, len(n))
+        Rr = tf.quat_to_matrix(tf.quat_from_axis_angle(-n, roll))
+        R = Rr @ R0
+        t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
+        pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
+        return pose, np.tile(hand.open_q, (len(n), 1)).astype(np.float32)
+
+    def batch_size(self, num_starts: int) -> int:
+        """Starts per batch: ``max_batch`` if set, else what fits half the device's free memory."""
+        if self.config.max_batch is not None:
+            return min(num_starts, self.config.max_batch)
+        per = _BYTES_PER_START + _BYTES_PER_START_POINT * self.hand.num_points
+        free = _free_memory(self.device)
+        fit = max(1, int(0.5 * free // per))
+        return min(num_starts, fit)
+
+    # ------------------------------------------------------------------ internals
+    def _object_data(self, obj) -> ObjectData:
+        key = id(obj)
+        hit = self._objects.get(key)
+        if hit is None or hit[0] is not obj:
+            self._objects = {key: (obj, ObjectData(obj, self.device, self.config.nn_max_radius))}
+        return self._objects[key][1]
+
+    def _resolve_start_collisions(self, batch: Batch, odata: ObjectData, wrist, q, normals) -> np.ndarray:
+        wrist = wrist.copy()
+        cfg = self.config
+        for _ in range(cfg.start_pushback_tries + 1):
+            batch.set_state(wrist, q)
+            batch.match(odata, batch.all_active)
+            res = batch.collision(odata)
+            bad = (res["box_points"] > 0) | (res["penetrating_points"] > 0) | (res["self_pairs"] > 0)
+            if not bad.any() or cfg.start_pushback <= 0:
+                break
+            wrist[bad, :3] += cfg.start_pushback * normals[bad]
+        batch.set_state(wrist, q, active=~bad)
+        return bad
+
+    def _optimise(self, batch: Batch, odata: ObjectData, report=None):
+        cfg = self.config
+        for outer in range(cfg.outer_iterations):
+            batch.match(odata)
+            for _inner in range(cfg.inner_iterations):
+                batch.step(odata)
+            done = not batch.active.numpy().any()
+            if report is not None:
+                report(1.0 if done else (outer + 1) / cfg.outer_iterations)
+            if done:
+                break
+
+    def _finalise(self, batch: Batch, odata: ObjectData) -> dict:
+        batch.match(odata, batch.all_active)
+        energy = batch.energy(odata, batch.all_active).numpy().copy()
+        res = batch.collision(odata)
+        res["energy"] = energy
+        res["collision_free"] = (res["box_points"] == 0) & (res["penetrating_points"] == 0) & (res["self_pairs"] == 0)
+        return res
+
+
+def _free_memory(device) -> int:
+    if device.is_cuda:
+        return int(device.free_memory)
+    try:
+        import os
+
+        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return 4 << 30
+
+
+def plan_grasps(hand, obj, num_starts: int = 256, seed: int = 0, config: PlannerConfig | None = None, **overrides) -> GraspSet:
+    """One-call planning: ``Planner(hand, config with overrides).plan(obj, num_starts, seed)``."""
+    from dataclasses import replace
+
+    cfg = replace(config or PlannerConfig(), **overrides)
+    return Planner(hand, cfg).plan(obj, num_starts=num_starts, seed=seed)
