@@ -112,7 +112,7 @@ def surface_contact_kernel(
     obj_normals: wp.array(dtype=wp.vec3),  # (N,)
     nn_index: wp.array2d(dtype=int),  # (B, P)
     contact_tol: float,  # hand point within this of the surface is in contact [m]
-    lateral_tol: float,  # largest distance to the matched object point still trusted [m]
+    lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
     penetration_tol: float,  # hand point deeper than this below the surface collides [m]
     # outputs
     out_link_contact: wp.array2d(dtype=int),  # (B, L) 1 where the link touches the object
@@ -125,10 +125,10 @@ def surface_contact_kernel(
         return
     v = hand_points[b, p] - obj_points[i]
     s = wp.dot(v, obj_normals[i])
-    dist = wp.length(v)
-    if dist < lateral_tol + contact_tol and wp.abs(s) < contact_tol:
+    lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
+    if lateral < lateral_tol and wp.abs(s) < contact_tol:
         out_link_contact[b, hand.point_link[p]] = 1
-    if s < 0.0 and dist < lateral_tol - s:
+    if s < 0.0 and lateral < 2.0 * lateral_tol + contact_tol:
         wp.atomic_max(out_depth, b, -s)
         if -s > penetration_tol:
             wp.atomic_add(out_penetrating, b, 1)

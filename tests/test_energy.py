@@ -105,24 +105,28 @@ def test_energy_term_value_and_gradient(barrett, sphere_cloud, term, device):
             wp.copy(batch.wrist_dw, wp.array(dw.astype(np.float32), dtype=wp.vec3, device=device))
         return batch.energy(odata).numpy().astype(np.float64)
 
-    h = {"t": 1e-4, "w": 1e-3, "q": 1e-3}
+    depends = {"point": "twq", "normal": "wq", "barrier": "twq", "force": "twq", "joint": "q"}[term]
+    for key, g in (("t", g_t), ("w", g_w), ("q", g_q)):
+        assert (np.abs(g).max() > 0) == (key in depends), f"term {term}: gradient w.r.t. {key}"
+    # steps large enough to beat float32 rounding of E (the force term is O(1), the others O(1e-3))
+    h = {"t": 1e-3, "w": 1e-2, "q": 1e-2} if term == "force" else {"t": 1e-4, "w": 1e-3, "q": 1e-3}
     for b in range(B):
         for k in range(3):
             up, dn = pose.copy(), pose.copy()
             up[b, k] += h["t"]
             dn[b, k] -= h["t"]
             fd = (energy_at(up, q)[b] - energy_at(dn, q)[b]) / (2 * h["t"])
-            assert fd == pytest.approx(g_t[b, k], rel=3e-2, abs=3e-3 * max(1.0, np.abs(g_t).max())), (term, "t", b, k)
+            assert fd == pytest.approx(g_t[b, k], rel=3e-2, abs=2e-3 * max(float(np.abs(g_t).max()), 1e-3)), (term, "t", b, k)
             dw = np.zeros((B, 3))
             dw[b, k] = h["w"]
             fd = (energy_at(pose, q, dw)[b] - energy_at(pose, q, -dw)[b]) / (2 * h["w"])
-            assert fd == pytest.approx(g_w[b, k], rel=3e-2, abs=3e-3 * max(1.0, np.abs(g_w).max())), (term, "R", b, k)
+            assert fd == pytest.approx(g_w[b, k], rel=3e-2, abs=2e-3 * max(float(np.abs(g_w).max()), 1e-3)), (term, "R", b, k)
         for j in range(q.shape[1]):
             up, dn = q.copy(), q.copy()
             up[b, j] += h["q"]
             dn[b, j] -= h["q"]
             fd = (energy_at(pose, up)[b] - energy_at(pose, dn)[b]) / (2 * h["q"])
-            assert fd == pytest.approx(g_q[b, j], rel=3e-2, abs=3e-3 * max(1.0, np.abs(g_q).max())), (term, "q", b, j)
+            assert fd == pytest.approx(g_q[b, j], rel=3e-2, abs=2e-3 * max(float(np.abs(g_q).max()), 1e-3)), (term, "q", b, j)
 
 
 def test_planner_energy_arrays_on_a_tape(barrett, sphere_cloud):

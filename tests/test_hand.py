@@ -39,7 +39,7 @@ def test_derived_annotations(name):
     assert 0.05 < hand.palmar.mean() < 0.6
     tips = hand.leaf_body[hand.point_body]
     assert set(np.unique(hand.point_weight[hand.palmar & tips])) == {1.0}
-    assert set(np.unique(hand.point_weight[hand.palmar & ~tips])) <= {0.2}
+    np.testing.assert_allclose(hand.point_weight[hand.palmar & ~tips], 0.2)
     assert (hand.point_weight[~hand.palmar] == 0).all()
     # palmar normals face the light
     X = hand.body_transforms(np.array([[0, 0, 0, 0, 0, 0, 1.0]]), hand.light_q[None])[0][hand.point_body]
@@ -51,15 +51,14 @@ def test_derived_annotations(name):
     assert (hand.light - hand.palm_center) @ hand.approach > 0
     assert (hand.open_q >= hand.joint_lower).all() and (hand.open_q <= hand.joint_upper).all()
     assert 0.05 < hand.d_gripper < 0.3
-    assert len(hand.box_link) == sum(m is not None for m in hand.link_meshes)
-    # every sample lies inside (or on) its link box, up to float error
+    assert set(hand.box_link) == {i for i, m in enumerate(hand.link_meshes) if m is not None}
+    # every sample lies inside (or on) one of its link's boxes, up to float error
     boxes = hand.box_poses(np.array([[0, 0, 0, 0, 0, 0, 1.0]]), hand.open_q[None])[0]
     pts = hand.surface_points(np.array([[0, 0, 0, 0, 0, 0, 1.0]]), hand.open_q[None])[0][0]
-    box_of_link = {int(li): k for k, li in enumerate(hand.box_link)}
     for p in range(0, hand.num_points, 7):
-        k = box_of_link[int(hand.point_link[p])]
-        local = (pts[p] - boxes[k][:3, 3]) @ boxes[k][:3, :3]
-        assert (np.abs(local) <= hand.box_half[k] + 1e-4).all()
+        inside = [(np.abs((pts[p] - boxes[k][:3, 3]) @ boxes[k][:3, :3]) <= hand.box_half[k] + 1e-4).all()
+                  for k in np.flatnonzero(hand.box_link == hand.point_link[p])]
+        assert any(inside), p
 
 
 def test_d_gripper_of_the_public_hands_matches_the_paper():

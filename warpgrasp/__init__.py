@@ -30,7 +30,7 @@ _LAZY = {
     "Validator": ".validation",
     "ValidationConfig": ".validation",
     "validate": ".validation",
-    "evaluate": ".evaluate",
+    "evaluate": ".evaluate",  # the module (its ``evaluate`` function shares the name)
 }
 
 __all__ = sorted(_LAZY)
@@ -41,7 +41,7 @@ def __getattr__(name: str):
     if module is None:
         raise AttributeError(f"module 'warpgrasp' has no attribute {name!r}")
     mod = importlib.import_module(module, __name__)
-    value = mod if name == "metrics" else getattr(mod, name)
+    value = mod if name in ("metrics", "evaluate") else getattr(mod, name)
     globals()[name] = value
     return value
 

@@ -81,7 +81,7 @@ class PlannerConfig:
     """Joint barrier width as a fraction of each joint's range."""
     contact_fraction: float = 0.2
     """Share of palmar points nearest the object among which the 4 force-closure contacts are chosen."""
-    eps0: float = 1e-6
+    eps0: float = 3e-6
     """Convergence threshold on |E* - E*_prev| between two steps."""
     min_steps: int = 30
     """Steps before the convergence test applies."""
@@ -93,7 +93,7 @@ class PlannerConfig:
     """Link boxes are shrunk by this before counting object points inside them [m]."""
     penetration_tolerance: float = 0.0015
     """Hand points deeper than this below the object surface make a grasp collide [m]."""
-    contact_tolerance: float = 0.004
+    contact_tolerance: float = 0.0045
     """A link whose surface comes this close to the object touches it [m]."""
     min_contact_links: int = 2
     """A valid grasp touches the object with at least this many links."""
@@ -101,6 +101,10 @@ class PlannerConfig:
     """Starts in collision are moved back along the surface normal by this, repeatedly [m]."""
     start_pushback_tries: int = 5
     """How often a colliding start is pushed back before it is dropped."""
+    cuda_graph: bool = True
+    """On CUDA, capture one outer iteration (re-match + inner steps) as a CUDA graph and replay it."""
+    check_every: int = 2
+    """Outer iterations between host checks of whether every start has converged (each is a sync)."""
     max_batch: int | None = None
     """Most starts optimised at once; None = as many as fit the device's free memory."""
 
@@ -120,6 +124,8 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig.contact_fraction must be in (0, 1], got {self.contact_fraction}")
         if not 0 <= self.joint_band < 0.5:
             raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
+        if self.check_every < 1:
+            raise ValueError(f"PlannerConfig.check_every must be >= 1, got {self.check_every}")
         if self.max_batch is not None and self.max_batch < 1:
             raise ValueError(f"PlannerConfig.max_batch must be >= 1, got {self.max_batch}")
         try:

@@ -141,24 +141,24 @@ class Batch:
         return np.concatenate([self.wrist_pos.numpy(), quat], 1).astype(np.float32), self.q.numpy()
 
     # ------------------------------------------------------------------ launches
-    def forward_kinematics(self):
-        """Body poses from the current state (recorded on an active tape)."""
+    def forward_kinematics(self, record: bool = True):
+        """Body poses from the current state (recorded on an active tape when ``record``)."""
         wp.launch(kf.fk_bodies_kernel, (self.B, self.hand.tree.num_bodies),
                   inputs=[self.hd, self.wrist_pos, self.wrist_quat, self.wrist_dw, self.q],
-                  outputs=[self.body_X], device=self.device)
+                  outputs=[self.body_X], device=self.device, record_tape=record)
 
     def match(self, obj: ObjectData, active=None):
         """Re-match every hand point to its nearest object point and re-pick the 4 contacts (not taped)."""
         active = self.active if active is None else active
-        self.forward_kinematics()
+        self.forward_kinematics(record=False)
         wp.launch(kf.hand_points_kernel, (self.B, self.P), inputs=[self.hd, self.body_X],
-                  outputs=[self.points, self.normals], device=self.device)
+                  outputs=[self.points, self.normals], device=self.device, record_tape=False)
         wp.launch(kn.nearest_neighbor_kernel, (self.B, self.P),
                   inputs=[obj.grid.id, obj.field, obj.points, self.points, active],
-                  outputs=[self.nn_index, self.nn_dist], device=self.device)
+                  outputs=[self.nn_index, self.nn_dist], device=self.device, record_tape=False)
         wp.launch(ke.select_contacts_kernel, self.B,
                   inputs=[self.hd, self.nn_dist, self.points, self.cfg.contact_fraction, active],
-                  outputs=[self.contacts], device=self.device)
+                  outputs=[self.contacts], device=self.device, record_tape=False)
 
     def energy(self, obj: ObjectData, active=None):
         """E* per start into ``energy_out`` (B,), for the current matches; differentiable on a tape."""
@@ -207,7 +207,7 @@ class Batch:
                       inputs=[self.hb, self.body_X, cfg.box_tolerance], outputs=[self.self_count], device=self.device)
         wp.launch(kc.surface_contact_kernel, (self.B, self.P),
                   inputs=[self.hd, self.points, obj.points, obj.normals, self.nn_index, cfg.contact_tolerance,
-                          2.0 * obj.spacing + cfg.contact_tolerance, cfg.penetration_tolerance],
+                          1.5 * obj.spacing, cfg.penetration_tolerance],
                   outputs=[self.link_contact, self.penetrating, self.depth], device=self.device)
         return {
             "box_points": self.box_count.numpy()[:, : self.K].sum(1),

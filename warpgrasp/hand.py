@@ -87,7 +87,8 @@ class Hand:
         self.joint_lower = tree.joint_lower.astype(np.float32)
         self.joint_upper = tree.joint_upper.astype(np.float32)
         self.link_names = list(tree.link_names)
-        self.link_meshes = load_link_meshes(tree, config.geometry)
+        self.link_parts = []
+        self.link_meshes = load_link_meshes(tree, config.geometry, self.link_parts)
         if all(m is None for m in self.link_meshes):
             raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
         self._sample_surface()
@@ -139,14 +140,15 @@ class Hand:
 
     def _fit_boxes(self):
         tree = self.tree
+        # one oriented box per geometry element of each link (a link built from several primitives gets
+        # several tight boxes instead of one loose one)
         box_link, box_T, box_half = [], [], []
-        for li, m in enumerate(self.link_meshes):
-            if m is None:
-                continue
-            obb = m.bounding_box_oriented
-            box_link.append(li)
-            box_T.append(tree.T_body_link[li] @ np.asarray(obb.primitive.transform))
-            box_half.append(0.5 * np.asarray(obb.primitive.extents))
+        for li, parts in enumerate(self.link_parts):
+            for m in parts:
+                obb = m.bounding_box_oriented
+                box_link.append(li)
+                box_T.append(tree.T_body_link[li] @ np.asarray(obb.primitive.transform))
+                box_half.append(0.5 * np.asarray(obb.primitive.extents))
         self.box_link = np.array(box_link, np.int32)
         self.box_body = tree.link_body[self.box_link].astype(np.int32)
         self.box_T = np.stack(box_T)
@@ -255,7 +257,7 @@ class Hand:
         T = self.link_transforms(_identity_pose(1), self.light_q[None])[0]
         parts = [m.copy().apply_transform(T[i]) for i, m in enumerate(self.link_meshes) if m is not None]
         merged = trimesh.util.concatenate(parts)
-        dev = "cpu"
+        dev = wp.get_device()  # Warp's default device (the GPU build ships no CPU compiler)
         mesh = wp.Mesh(
             points=wp.array(merged.vertices.astype(np.float32), dtype=wp.vec3, device=dev),
             indices=wp.array(merged.faces.astype(np.int32).ravel(), dtype=int, device=dev),

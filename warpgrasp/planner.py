@@ -25,7 +25,8 @@ from .grasps import GraspSet
 __all__ = ["Planner", "PlannerConfig", "Optimizer", "plan_grasps"]
 
 _BYTES_PER_START_POINT = 64  # device bytes per (start, hand point): points, normals, matches, distances
-_BYTES_PER_START = 4096  # per-start buffers independent of P (poses, grads, optimiser state, boxes)
+_BYTES_PER_START = 4096
+_GRAPH_ON_CPU = False  # tests set this to exercise graph capture on the CPU device  # per-start buffers independent of P (poses, grads, optimiser state, boxes)
 
 
 class Planner:
@@ -135,12 +136,7 @@ class Planner:
         batch = Batch(self.hand, self.config, B, self.device)
         batch.wrist_pos, batch.wrist_quat, batch.q = wrist_pos, wrist_quat, joint_q
         odata = self._object_data(obj)
-        tape = wp.context.runtime.tape
-        wp.context.runtime.tape = None  # matching is not differentiated
-        try:
-            batch.match(odata)
-        finally:
-            wp.context.runtime.tape = tape
+        batch.match(odata)  # launched with record_tape=False: matching is not differentiated
         return batch.energy(odata)
 
     def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -195,10 +191,26 @@ class Planner:
 
     def _optimise(self, batch: Batch, odata: ObjectData, report=None):
         cfg = self.config
-        for outer in range(cfg.outer_iterations):
+
+        def outer_iteration():
             batch.match(odata)
             for _inner in range(cfg.inner_iterations):
                 batch.step(odata)
+
+        graph = None
+        for outer in range(cfg.outer_iterations):
+            if graph is not None:
+                wp.capture_launch(graph)
+            else:
+                outer_iteration()  # eager the first time: loads every module before any capture
+                if cfg.cuda_graph and (self.device.is_cuda or _GRAPH_ON_CPU) and outer + 1 < cfg.outer_iterations:
+                    with wp.ScopedCapture(device=self.device) as capture:
+                        outer_iteration()
+                    graph = capture.graph
+                    continue  # the capture recorded but did not run the next iteration
+            last = outer + 1 == cfg.outer_iterations
+            if (outer + 1) % cfg.check_every and not last:
+                continue
             done = not batch.active.numpy().any()
             if report is not None:
                 report(1.0 if done else (outer + 1) / cfg.outer_iterations)

@@ -21,28 +21,24 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
 
 
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations -> (..., 4) unit quaternions (x, y, z, w) with w >= 0."""
+    """(..., 3, 3) rotations -> (..., 4) unit quaternions (x, y, z, w) with w >= 0 (vectorised Shepperd)."""
     R = np.asarray(R, np.float64)
     shape = R.shape[:-2]
-    R = R.reshape(-1, 3, 3)
-    out = np.empty((len(R), 4))
-    for i, m in enumerate(R):
-        tr = np.trace(m)
-        if tr > 0:
-            s = 2.0 * np.sqrt(tr + 1.0)
-            out[i] = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-        else:
-            k = int(np.argmax(np.diag(m)))
-            a, b = (k + 1) % 3, (k + 2) % 3
-            s = 2.0 * np.sqrt(1.0 + m[k, k] - m[a, a] - m[b, b])
-            v = np.empty(4)
-            v[k] = 0.25 * s
-            v[a] = (m[a, k] + m[k, a]) / s
-            v[b] = (m[b, k] + m[k, b]) / s
-            v[3] = (m[b, a] - m[a, b]) / s
-            out[i] = v
-    out *= np.where(out[:, 3:] < 0, -1.0, 1.0)
-    return out.reshape(*shape, 4)
+    m = R.reshape(-1, 3, 3)
+    diag = np.stack([m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]], 1)
+    tr = diag.sum(1)
+    # candidate quaternions scaled by 4*component; pick the best-conditioned one per row
+    cand = np.stack([
+        np.stack([m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1], 1 + tr], 1),
+        np.stack([1 + 2 * diag[:, 0] - tr, m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 2, 1] - m[:, 1, 2]], 1),
+        np.stack([m[:, 0, 1] + m[:, 1, 0], 1 + 2 * diag[:, 1] - tr, m[:, 1, 2] + m[:, 2, 1], m[:, 0, 2] - m[:, 2, 0]], 1),
+        np.stack([m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1], 1 + 2 * diag[:, 2] - tr, m[:, 1, 0] - m[:, 0, 1]], 1),
+    ], 1)  # (n, 4 candidates, 4)
+    pick = np.argmax(np.stack([tr, diag[:, 0], diag[:, 1], diag[:, 2]], 1), 1)
+    q = cand[np.arange(len(m)), pick]
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q *= np.where(q[:, 3:] < 0, -1.0, 1.0)
+    return q.reshape(*shape, 4)
 
 
 def pose_to_matrix(pose: np.ndarray) -> np.ndarray:
@@ -93,21 +89,19 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 
 
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Rotations (..., 3, 3) taking unit vectors ``a`` (3,) onto each of ``b`` (..., 3), shortest arc."""
+    """Rotations (..., 3, 3) taking the unit vector ``a`` (3,) onto each of ``b`` (..., 3), shortest arc."""
     a = np.asarray(a, np.float64) / np.linalg.norm(a)
     b = np.asarray(b, np.float64)
     b = b / np.linalg.norm(b, axis=-1, keepdims=True)
     v = np.cross(a, b)
     c = b @ a
-    out = np.empty(b.shape[:-1] + (3, 3))
-    flat_v, flat_c, flat = v.reshape(-1, 3), c.reshape(-1), out.reshape(-1, 3, 3)
-    perp = np.eye(3)[np.argmin(np.abs(a))]
-    perp = np.cross(a, perp)
-    perp /= np.linalg.norm(perp)
-    for i in range(len(flat_c)):
-        if flat_c[i] < -1 + 1e-9:
-            flat[i] = 2 * np.outer(perp, perp) - np.eye(3)
-            continue
-        vx = np.array([[0, -flat_v[i, 2], flat_v[i, 1]], [flat_v[i, 2], 0, -flat_v[i, 0]], [-flat_v[i, 1], flat_v[i, 0], 0]])
-        flat[i] = np.eye(3) + vx + vx @ vx / (1 + flat_c[i])
+    vx = np.zeros(b.shape[:-1] + (3, 3))
+    vx[..., 0, 1], vx[..., 0, 2], vx[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    vx[..., 1, 0], vx[..., 2, 0], vx[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    anti = c < -1 + 1e-9
+    out = np.eye(3) + vx + vx @ vx / np.where(anti, 1.0, 1 + c)[..., None, None]
+    if anti.any():  # b = -a: half turn about any axis perpendicular to a
+        perp = np.cross(a, np.eye(3)[np.argmin(np.abs(a))])
+        perp /= np.linalg.norm(perp)
+        out[anti] = 2 * np.outer(perp, perp) - np.eye(3)
     return out

@@ -113,6 +113,14 @@ def parse_urdf(path: str | os.PathLike) -> KinematicTree:
     path = Path(path).expanduser().resolve()
     if not path.is_file():
         raise FileNotFoundError(f"URDF file not found: {path}")
+    import xml.etree.ElementTree as ET
+
+    try:
+        root_el = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ValueError(f"malformed URDF {path.name}: {exc}") from None
+    if root_el.tag != "robot":
+        raise ValueError(f"malformed URDF {path.name}: root element is <{root_el.tag}>, expected <robot>")
     try:
         urdf = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
     except Exception as exc:  # yourdfpy/lxml raise many kinds
@@ -269,8 +277,11 @@ def resolve_mesh_path(filename: str, urdf_path: Path) -> Path:
     return p if p.is_absolute() else urdf_path.parent / p
 
 
-def load_link_meshes(tree: KinematicTree, prefer: str = "collision") -> list:
+def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: list | None = None) -> list:
     """Geometry of every link as one ``trimesh.Trimesh`` in the link frame (None for links without any).
+
+    When ``parts_out`` is a list, it receives per link the list of its geometry elements (one mesh per
+    ``<collision>``/``<visual>`` element), e.g. for one bounding box per element.
 
     Args:
         tree: the parsed hand.
@@ -316,4 +327,6 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision") -> list:
             m.apply_transform(np.asarray(origin, float))
             parts.append(m)
         out.append(trimesh.util.concatenate(parts) if parts else None)
+        if parts_out is not None:
+            parts_out.append(parts)
     return out

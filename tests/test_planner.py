@@ -1,0 +1,123 @@
+"""End to end: plan on CPU, then check every valid grasp independently with trimesh on the true mesh."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import SHARED_URDFS
+from warpgrasp.assets import ASSETS_DIR
+from warpgrasp.object import ObjectCloud
+from warpgrasp.planner import Planner, PlannerConfig
+
+
+def independent_check(hand, mesh: trimesh.Trimesh, grasps, tol=0.005):
+    """Per valid grasp: (links within ``tol`` of the surface, deepest hand point inside the mesh [m])."""
+    links, depth = [], []
+    for i in np.flatnonzero(grasps.valid):
+        pts, _ = hand.surface_points(grasps.wrist_pose[i : i + 1], grasps.joint_positions[i : i + 1])
+        sd = trimesh.proximity.signed_distance(mesh, pts[0].astype(np.float64))  # > 0 inside
+        touching = np.abs(sd) <= tol
+        links.append(len(np.unique(hand.point_link[touching])))
+        depth.append(max(0.0, float(sd.max())))
+    return np.array(links), np.array(depth)
+
+
+@pytest.fixture(scope="module")
+def can_plan(barrett):
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "can.obj", num_points=2048, seed=0)
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    return obj, planner, planner.plan(obj, num_starts=64, seed=0)
+
+
+def test_barrett_on_a_can(barrett, can_plan):
+    obj, _, grasps = can_plan
+    assert len(grasps) == 64
+    assert grasps.valid_fraction >= 0.30, f"only {grasps.num_valid}/64 valid"
+    links, depth = independent_check(barrett, obj.mesh, grasps)
+    assert (links >= 2).all(), f"valid grasps touching with < 2 links: {np.flatnonzero(links < 2)}"
+    assert depth.max() <= 0.002, f"deepest penetration {1000 * depth.max():.2f} mm"
+    # unit quaternions, joints inside their limits, energy finite
+    np.testing.assert_allclose(np.linalg.norm(grasps.wrist_pose[:, 3:], axis=1), 1.0, atol=1e-5)
+    assert (grasps.joint_positions >= barrett.joint_lower - 1e-6).all()
+    assert (grasps.joint_positions <= barrett.joint_upper + 1e-6).all()
+    assert np.isfinite(grasps.energy).all()
+    assert grasps.meta["hand_urdf_sha256"] == barrett.urdf_sha256 and grasps.meta["num_starts"] == 64
+
+
+def test_same_seed_same_grasps(barrett, can_plan):
+    obj, planner, first = can_plan
+    again = planner.plan(obj, num_starts=64, seed=0)
+    np.testing.assert_array_equal(again.wrist_pose, first.wrist_pose)
+    np.testing.assert_array_equal(again.joint_positions, first.joint_positions)
+    np.testing.assert_array_equal(again.valid, first.valid)
+    other = planner.plan(obj, num_starts=64, seed=1)
+    assert not np.array_equal(other.wrist_pose, first.wrist_pose)
+
+
+def test_batches_split_and_give_the_same_result(barrett, can_plan):
+    obj, planner, first = can_plan
+    split = Planner(barrett, replace(planner.config, max_batch=24)).plan(obj, num_starts=64, seed=0)
+    assert split.meta["batch_size"] == 24
+    np.testing.assert_allclose(split.wrist_pose, first.wrist_pose, atol=1e-6)
+    np.testing.assert_array_equal(split.valid, first.valid)
+
+
+def test_mask_restricts_the_starts(barrett):
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=1024, seed=0)
+    mask = obj.points[:, 2] > 0.02
+    planner = Planner(barrett, PlannerConfig(device="cpu", outer_iterations=2))
+    grasps = planner.plan(obj, num_starts=8, seed=0, mask=mask)
+    assert (grasps.start_point[:, 2] > 0.02).all()
+
+
+def test_energy_of_planned_grasps_matches(barrett, can_plan):
+    obj, planner, grasps = can_plan
+    e = planner.energy(obj, grasps.wrist_pose, grasps.joint_positions)
+    np.testing.assert_allclose(e, grasps.energy, rtol=1e-4, atol=1e-7)
+
+
+@pytest.mark.slow
+def test_real_schunk_svh_plans_valid_grasps():
+    path = SHARED_URDFS["schunk_svh"]
+    if not path.is_file():
+        pytest.skip(f"{path} not present")
+    from warpgrasp.hand import Hand
+
+    hand = Hand.from_urdf(path, name="schunk_svh")
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "can.obj", num_points=2048, seed=0)
+    grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=32, seed=0)
+    assert grasps.num_valid >= 1
+    links, depth = independent_check(hand, obj.mesh, grasps)
+    assert (links >= 2).all() and depth.max() <= 0.002
+
+
+def test_bad_arguments(barrett):
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=64, seed=0)
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    with pytest.raises(ValueError, match="num_starts must be a positive integer"):
+        planner.plan(obj, num_starts=0)
+    with pytest.raises(ValueError):
+        planner.plan(obj, num_starts=65)  # more starts than points
+    with pytest.raises(ValueError, match="PlannerConfig.decay"):
+        PlannerConfig(decay=0.0)
+    with pytest.raises(ValueError, match="PlannerConfig.optimizer"):
+        PlannerConfig(optimizer="newton")
+    with pytest.raises(ValueError, match=r"joint_positions must have shape \(G, 4\)"):
+        planner.energy(obj, np.zeros((2, 7)), np.zeros((2, 3)))
+
+
+def test_graph_capture_gives_the_same_grasps(barrett, monkeypatch):
+    """The captured outer iteration replays exactly what the eager loop does (on CPU, Warp captures too)."""
+    import warpgrasp.planner as planner_mod
+
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=1024, seed=0)
+    cfg = PlannerConfig(device="cpu", outer_iterations=4)
+    eager = Planner(barrett, replace(cfg, cuda_graph=False)).plan(obj, num_starts=6, seed=0)
+    monkeypatch.setattr(planner_mod, "_GRAPH_ON_CPU", True)
+    graphed = Planner(barrett, cfg).plan(obj, num_starts=6, seed=0)
+    np.testing.assert_allclose(graphed.wrist_pose, eager.wrist_pose, atol=1e-6)
+    np.testing.assert_allclose(graphed.joint_positions, eager.joint_positions, atol=1e-6)

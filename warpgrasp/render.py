@@ -1,0 +1,331 @@
+"""Headless previews of grasp scenes: Warp ray casting to RGB arrays, and a pure-Python PNG writer.
+
+All meshes of a scene are merged into one :class:`warp.Mesh`; every pixel of every view casts one ray
+(:func:`warpgrasp.kernels.render.render_kernel`) and is shaded with its hit face's mesh colour. Cameras are placed
+automatically so the whole scene is framed in each view. Z is up. Named views (the direction the camera looks in):
+
+=========== ===================================================
+``front``   along +y (x to the right, z up)
+``side``    along -x (y to the right, z up)
+``top``     along -z (x to the right, y up)
+``oblique`` from the (1, -1, 1) direction towards the centre
+=========== ===================================================
+
+A view may also be given as a 3-vector: the direction from the scene centre towards the camera.
+
+Example::
+
+    img = render_grid([(meshes_a, colors_a), (meshes_b, colors_b)])   # 2 rows x 4 views
+    write_png("/tmp/grasps.png", img)
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import tempfile
+import zlib
+from pathlib import Path
+
+import numpy as np
+import warp as wp
+
+from warpgrasp.kernels import render as _kernels
+
+__all__ = ["VIEWS", "render_views", "render_grid", "write_png", "read_png"]
+
+# name -> (direction from the scene centre towards the camera, up hint)
+VIEWS = {
+    "front": ((0.0, -1.0, 0.0), (0.0, 0.0, 1.0)),
+    "side": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    "top": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+    "oblique": ((1.0, -1.0, 1.0), (0.0, 0.0, 1.0)),
+}
+DEFAULT_VIEWS = ("front", "side", "top", "oblique")
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (N, 3) float64 [m], faces (F, 3) int64) of a trimesh-like object or a (vertices, faces) pair."""
+    if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):
+        verts, faces = mesh.vertices, mesh.faces
+    else:
+        verts, faces = mesh
+    verts = np.asarray(verts, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if faces.size and (faces.min() < 0 or faces.max() >= len(verts)):
+        raise ValueError("face indices out of range of the vertex array")
+    return verts, faces
+
+
+def _merge(meshes, colors) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Merge meshes into one triangle soup.
+
+    Returns:
+        vertices (N, 3) float64 [m], faces (F, 3) int32, face_mesh (F,) int32 source-mesh index of each face,
+        colors (M, 3) float32 RGB in [0, 1].
+    """
+    meshes = list(meshes)
+    if not meshes:
+        raise ValueError("render needs at least one mesh")
+    colors = np.clip(np.asarray(colors, dtype=np.float32).reshape(-1, 3), 0.0, 1.0)
+    if len(colors) != len(meshes):
+        raise ValueError(f"got {len(meshes)} meshes but {len(colors)} colours")
+    verts, faces, owner, offset = [], [], [], 0
+    for k, mesh in enumerate(meshes):
+        v, f = _mesh_arrays(mesh)
+        verts.append(v)
+        faces.append(f + offset)
+        owner.append(np.full(len(f), k, dtype=np.int32))
+        offset += len(v)
+    faces = np.concatenate(faces).astype(np.int32)
+    if len(faces) == 0:
+        raise ValueError("the meshes have no faces")
+    return np.concatenate(verts), faces, np.concatenate(owner), colors
+
+
+def _view_basis(view) -> np.ndarray:
+    """Camera-to-world rotation (3, 3), columns right, up, back, of a named view or an eye direction."""
+    if isinstance(view, str):
+        if view not in VIEWS:
+            raise ValueError(f"unknown view {view!r}; expected one of {sorted(VIEWS)} or a 3-vector")
+        eye, up = VIEWS[view]
+    else:
+        eye, up = view, (0.0, 0.0, 1.0)
+    back = np.asarray(eye, dtype=np.float64).reshape(3)
+    norm = np.linalg.norm(back)
+    if not norm > 0.0:
+        raise ValueError(f"view direction {view!r} has zero length")
+    back = back / norm
+    up = np.asarray(up, dtype=np.float64)
+    if abs(back @ up) > 0.999:
+        up = np.array([0.0, 1.0, 0.0])
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    return np.stack([right, np.cross(back, right), back], axis=1)
+
+
+def _cameras(points, views, height, width, projection, fov_deg, margin):
+    """Place one camera per view so that ``points`` (N, 3) [m] are framed with a relative ``margin``.
+
+    Orthographic cameras are fitted to the extent of the points projected on the image plane; perspective cameras
+    frame the bounding sphere.
+
+    Returns:
+        origins (V, 3) [m], bases (V, 3, 3), scales (V,) (half-height [m] or tan(fov_y / 2)), max_t [m].
+    """
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    radius = max(float(np.linalg.norm(points - centre, axis=1).max()), 1e-6)
+    tan_half = np.tan(np.radians(fov_deg) / 2.0)
+    if projection == "perspective":  # distance at which the bounding sphere fits the narrower image side
+        dist = radius * (1.0 + margin) / np.sin(np.arctan(tan_half * min(1.0, width / height)))
+    elif projection == "orthographic":  # rays start on a plane outside the bounding sphere
+        dist = 2.0 * radius
+    else:
+        raise ValueError(f"projection must be 'orthographic' or 'perspective', got {projection!r}")
+    origins, bases, scales = [], [], []
+    for view in views:
+        basis = _view_basis(view)
+        if projection == "perspective":
+            origins.append(centre + dist * basis[:, 2])
+            scales.append(tan_half)
+        else:
+            local = (points - centre) @ basis[:, :2]  # (N, 2) right, up coordinates
+            lo2, hi2 = local.min(axis=0), local.max(axis=0)
+            mid = 0.5 * (lo2 + hi2)
+            half_x, half_y = 0.5 * (hi2 - lo2)
+            half = max(half_y, half_x * height / width, 1e-3 * radius) * (1.0 + margin)
+            origins.append(centre + basis[:, :2] @ mid + dist * basis[:, 2])
+            scales.append(half)
+        bases.append(basis)
+    max_t = float(dist + 2.0 * radius) * 1.01
+    return np.array(origins), np.array(bases), np.array(scales, dtype=np.float32), max_t
+
+
+def render_views(
+    meshes,
+    colors,
+    views=DEFAULT_VIEWS,
+    size: tuple[int, int] = (320, 320),
+    background=(1.0, 1.0, 1.0),
+    device=None,
+    *,
+    projection: str = "orthographic",
+    fov: float = 35.0,
+    margin: float = 0.1,
+    supersample: int = 1,
+) -> np.ndarray:
+    """Render one scene from several viewpoints.
+
+    Args:
+        meshes: list of ``trimesh.Trimesh`` (anything with ``vertices`` and ``faces``) or (vertices (N, 3) [m],
+            faces (F, 3)) pairs, in the world frame.
+        colors: one RGB colour in [0, 1] per mesh, (M, 3).
+        views: names from :data:`VIEWS` and/or 3-vectors (direction from the scene centre towards the camera).
+        size: (height, width) of each view [px].
+        background: RGB in [0, 1] of pixels that hit nothing.
+        device: Warp device; None for Warp's default.
+        projection: ``"orthographic"`` (tight framing per view) or ``"perspective"``.
+        fov: vertical field of view of the perspective camera [deg].
+        margin: free border around the scene, relative to its size.
+        supersample: render at this many times the resolution and average down (anti-aliasing).
+
+    Returns:
+        (V, H, W, 3) uint8 images.
+
+    Raises:
+        ValueError: no meshes, no faces, colour count mismatch, unknown view or projection.
+    """
+    verts, faces, face_mesh, cols = _merge(meshes, colors)
+    views = list(views)
+    if not views:
+        raise ValueError("render needs at least one view")
+    height, width = (int(s) for s in size)
+    ss = int(supersample)
+    if height < 1 or width < 1 or ss < 1:
+        raise ValueError(f"bad size {size} or supersample {supersample}")
+    origins, bases, scales, max_t = _cameras(verts, views, height, width, projection, fov, margin)
+    device = wp.get_device(device)
+    mesh = wp.Mesh(
+        points=wp.array(verts, dtype=wp.vec3, device=device),
+        indices=wp.array(faces.reshape(-1), dtype=wp.int32, device=device),
+    )
+    out_rgb = wp.empty((len(views), height * ss, width * ss), dtype=wp.vec3, device=device)
+    wp.launch(
+        _kernels.render_kernel,
+        dim=out_rgb.shape,
+        inputs=[
+            mesh.id,
+            wp.array(face_mesh, dtype=wp.int32, device=device),
+            wp.array(cols, dtype=wp.vec3, device=device),
+            wp.array(origins, dtype=wp.vec3, device=device),
+            wp.array(bases, dtype=wp.mat33, device=device),
+            wp.array(scales, dtype=wp.float32, device=device),
+            int(projection == "perspective"),
+            max_t,
+            wp.vec3(*np.clip(np.asarray(background, dtype=np.float32).reshape(3), 0.0, 1.0)),
+        ],
+        outputs=[out_rgb],
+        device=device,
+    )
+    rgb = out_rgb.numpy()
+    if ss > 1:
+        rgb = rgb.reshape(len(views), height, ss, width, ss, 3).mean(axis=(2, 4))
+    return (np.clip(rgb, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def render_grid(
+    scenes,
+    views=DEFAULT_VIEWS,
+    size: tuple[int, int] = (320, 320),
+    background=(1.0, 1.0, 1.0),
+    device=None,
+    *,
+    separator: int = 2,
+    separator_color=(0.6, 0.6, 0.6),
+    **kwargs,
+) -> np.ndarray:
+    """Tile several scenes x views into one image: one row per scene, one column per view.
+
+    Args:
+        scenes: list of (meshes, colors) pairs, as taken by :func:`render_views`.
+        views, size, background, device: as in :func:`render_views`.
+        separator: width of the lines between tiles [px].
+        separator_color: RGB in [0, 1] of those lines.
+        **kwargs: passed on to :func:`render_views` (projection, fov, margin, supersample).
+
+    Returns:
+        (S H + (S - 1) separator, V W + (V - 1) separator, 3) uint8 image.
+    """
+    scenes = list(scenes)
+    if not scenes:
+        raise ValueError("render_grid needs at least one scene")
+    views = list(views)
+    height, width = (int(s) for s in size)
+    sep = int(separator)
+    rows, cols = len(scenes), len(views)
+    line = (np.clip(np.asarray(separator_color, dtype=np.float64), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    grid = np.empty((rows * height + (rows - 1) * sep, cols * width + (cols - 1) * sep, 3), dtype=np.uint8)
+    grid[:] = line
+    for r, (meshes, colors) in enumerate(scenes):
+        tiles = render_views(meshes, colors, views, (height, width), background, device, **kwargs)
+        for c, tile in enumerate(tiles):
+            y, x = r * (height + sep), c * (width + sep)
+            grid[y : y + height, x : x + width] = tile
+    return grid
+
+
+def _chunk(tag: bytes, data: bytes) -> bytes:
+    """One PNG chunk: length, tag, data, CRC-32 of tag and data."""
+    return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
+    """Write an RGB image as an 8-bit PNG (no external libraries), atomically (temporary file and rename).
+
+    Args:
+        path: destination file.
+        image: (H, W, 3) uint8.
+
+    Returns:
+        The path written.
+    """
+    image = np.asarray(image)
+    if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3 or 0 in image.shape:
+        raise ValueError(f"expected a non-empty (H, W, 3) uint8 image, got {image.shape} {image.dtype}")
+    height, width = image.shape[:2]
+    raw = np.zeros((height, 1 + 3 * width), dtype=np.uint8)  # filter byte 0 (None) at the start of every row
+    raw[:, 1:] = image.reshape(height, 3 * width)
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8 bit, truecolour, deflate, no interlace
+    data = _PNG_SIGNATURE + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
+    data += _chunk(b"IEND", b"")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return path
+
+
+def read_png(path: str | os.PathLike) -> np.ndarray:
+    """Read an 8-bit RGB, non-interlaced PNG whose rows all use filter 0, as :func:`write_png` writes them.
+
+    Returns:
+        (H, W, 3) uint8.
+
+    Raises:
+        ValueError: not a PNG, bad CRC, or a format this minimal reader does not handle.
+    """
+    data = Path(path).read_bytes()
+    if not data.startswith(_PNG_SIGNATURE):
+        raise ValueError(f"{path} is not a PNG file")
+    pos, header, idat = len(_PNG_SIGNATURE), None, []
+    while pos + 12 <= len(data):
+        (length,) = struct.unpack(">I", data[pos : pos + 4])
+        tag, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]
+        (crc,) = struct.unpack(">I", data[pos + 8 + length : pos + 12 + length])
+        if zlib.crc32(tag + body) & 0xFFFFFFFF != crc:
+            raise ValueError(f"bad CRC in {tag!r} chunk of {path}")
+        if tag == b"IHDR":
+            header = struct.unpack(">IIBBBBB", body)
+        elif tag == b"IDAT":
+            idat.append(body)
+        elif tag == b"IEND":
+            break
+        pos += 12 + length
+    if header is None or not idat:
+        raise ValueError(f"{path} has no IHDR or IDAT chunk")
+    width, height, depth, ctype, _, _, interlace = header
+    if (depth, ctype, interlace) != (8, 2, 0):
+        raise ValueError(f"unsupported PNG format (bit depth {depth}, colour type {ctype}, interlace {interlace})")
+    raw = np.frombuffer(zlib.decompress(b"".join(idat)), dtype=np.uint8).reshape(height, 1 + 3 * width)
+    if raw[:, 0].any():
+        raise ValueError("only PNG filter type 0 is supported")
+    return raw[:, 1:].reshape(height, width, 3).copy()
