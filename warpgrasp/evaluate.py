@@ -1,0 +1,482 @@
+"""Evaluation harness (``warpgrasp eval``): plan each object, measure every valid grasp, write a report.
+
+For each object file the harness plans ``starts`` grasps (paper Sec. V-B), measures each valid one with
+:mod:`warpgrasp.metrics` (epsilon, BSM energy E*, penetration) against the clean object, and writes, in the folder
+of ``report.json``:
+
+* ``<object file stem>.npz``: the :class:`~warpgrasp.grasps.GraspSet` fields plus per-grasp columns ``eps``, ``bsm``
+  and ``penetration`` [m], (G,) float32, NaN for invalid grasps; ``meta["eval"]`` records the settings and timings.
+  An object whose ``.npz`` exists and is complete for the same settings is not planned again (resume), unless
+  ``overwrite``.
+* ``<object file stem>.png``: the start locations over the object, valid green, invalid black (paper Fig. 5 style).
+* ``report.json`` (rewritten atomically after every object): per object, per category (``objects.json`` beside the
+  files, else ``uncategorized``) and overall: ``starts``, ``valid``, ``valid_fraction``, ``eps_mean`` (over valid
+  grasps, zeros included), ``eps_mean_force_closure``, ``eps_force_closure_fraction``, ``penetration_mm_mean``,
+  ``bsm_mean``, ``seconds`` (planning wall time), ``metric_seconds``, ``ms_per_valid_grasp``. Category and overall
+  rows pool all grasps (sums of counts and times, means over all valid grasps), as a dataset would.
+
+"Valid" is the planner's flag (converged and collision free). The paper's Table I valid proportions are counted
+after physics simulation; pass a ``validate`` callable (physics, added separately) to add ``sim_*`` columns and
+``sim_valid_fraction``. With ``noise_std`` > 0 the planner sees only the noisy cloud (points jittered, normals
+re-estimated, no mesh); metrics are still measured on the clean object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics
+from .grasps import GraspSet
+
+__all__ = ["PAPER_TABLE1", "PAPER_NOISE", "EvalConfig", "find_objects", "evaluate", "evaluate_object",
+           "summarize", "format_table", "render_starts", "add_eval_parser", "run_eval"]
+
+PAPER_TABLE1 = {
+    "barrett": {"method": "Ours (B), paper", "eps": 0.201, "valid_fraction": 0.6766, "s_per_valid": 0.030},
+    "schunk_svh": {"method": "Ours (S), paper", "eps": 0.170, "valid_fraction": 0.265, "s_per_valid": 0.118},
+}
+"""DiPGrasp Table I (RTX 3080; valid proportion after physics simulation)."""
+
+PAPER_NOISE = {
+    "barrett": {0.0: (0.6766, 0.030), 0.002: (0.6432, 0.032), 0.005: (0.5598, 0.036), 0.01: (0.3745, 0.054)},
+    "schunk_svh": {0.0: (0.2650, 0.118), 0.002: (0.2511, 0.125), 0.005: (0.2121, 0.147), 0.01: (0.1470, 0.213)},
+}
+"""DiPGrasp Table IV: noise sigma [m] -> (valid proportion, seconds per valid grasp)."""
+
+OBJECT_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".dae", ".npy", ".npz")
+_COLUMNS = ("eps", "bsm", "penetration")
+_MATCH_KEYS = ("hand", "urdf_sha256", "starts", "seed", "noise_std", "num_points", "mu", "cone_edges", "contact_tol")
+
+Validate = Callable[[GraspSet, object, object], GraspSet]
+"""Physics hook: (valid grasps, hand, clean object) -> the same grasps with a ``sim_success`` (G,) bool column."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class EvalConfig:
+    """Settings of one evaluation run."""
+
+    starts: int = 2000
+    """Start poses planned per object [count]."""
+    seed: int = 0
+    """Seed of the planner's start sampling, the object sampling and the noise."""
+    noise_std: float = 0.0
+    """Gaussian noise added to the planner's points [m]; 0 for none."""
+    num_points: int = 4096
+    """Object surface samples of a mesh file [count]."""
+    mu: float = 0.5
+    """Friction coefficient of the epsilon metric."""
+    cone_edges: int = 8
+    """Friction cone edges of the epsilon metric."""
+    contact_tol: float = 0.005
+    """Hand-object distance that counts as contact for epsilon [m]."""
+    render: bool = True
+    """Write a PNG of the start locations per object."""
+    overwrite: bool = False
+    """Re-plan objects whose complete ``.npz`` exists."""
+
+    def __post_init__(self):
+        if self.starts < 1:
+            raise ValueError(f"EvalConfig.starts must be >= 1, got {self.starts}")
+        if not (math.isfinite(self.noise_std) and self.noise_std >= 0):
+            raise ValueError(f"EvalConfig.noise_std must be >= 0 [m], got {self.noise_std}")
+        if not (math.isfinite(self.contact_tol) and self.contact_tol >= 0):
+            raise ValueError(f"EvalConfig.contact_tol must be >= 0 [m], got {self.contact_tol}")
+
+
+# ------------------------------------------------------------------------------------------- objects
+def find_objects(paths) -> list[Path]:
+    """Object files named by ``paths`` (files, or folders searched non-recursively for ``OBJECT_SUFFIXES``).
+
+    Returns:
+        sorted-per-folder, de-duplicated file paths; raises ValueError when two share a stem (their outputs would
+        collide) and FileNotFoundError for a path that does not exist.
+    """
+    files: list[Path] = []
+    for p in [Path(p) for p in ([paths] if isinstance(paths, (str, os.PathLike)) else paths)]:
+        if p.is_dir():
+            files += sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in OBJECT_SUFFIXES)
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise FileNotFoundError(f"object path not found: {p}")
+    files = list(dict.fromkeys(f.resolve() for f in files))
+    stems = [f.stem for f in files]
+    dup = sorted({s for s in stems if stems.count(s) > 1})
+    if dup:
+        raise ValueError(f"object files share stems {dup}: their .npz outputs would overwrite each other")
+    return files
+
+
+def _category(path: Path) -> str:
+    """The object's category from ``objects.json`` beside it (``file`` -> ``category``), else ``uncategorized``."""
+    index = path.parent / "objects.json"
+    if index.is_file():
+        try:
+            for entry in json.loads(index.read_text()):
+                if entry.get("file") == path.name:
+                    return str(entry.get("category", "uncategorized"))
+        except (ValueError, AttributeError):
+            pass
+    return "uncategorized"
+
+
+# ------------------------------------------------------------------------------------------- summaries
+def _mean(x) -> float | None:
+    x = np.asarray(x, np.float64)
+    return float(x.mean()) if len(x) else None
+
+
+def summarize(starts: int, eps, pen, bsm, seconds: float, metric_seconds: float = 0.0, sim=None) -> dict:
+    """Summary row of one object or a pool of objects.
+
+    Args:
+        starts: start poses planned.
+        eps, pen, bsm: per valid grasp (V,) epsilon, penetration [m] and E*.
+        seconds: planning wall time [s].
+        metric_seconds: measuring wall time [s].
+        sim: (V,) bool physics success of the valid grasps, or None.
+
+    Returns:
+        dict of JSON-ready numbers (None where undefined, e.g. means over no valid grasp).
+    """
+    eps, pen = np.asarray(eps, np.float64), np.asarray(pen, np.float64)
+    valid = len(eps)
+    fc = eps[eps > 0]
+    row = {
+        "starts": int(starts),
+        "valid": valid,
+        "valid_fraction": valid / starts if starts else 0.0,
+        "eps_mean": _mean(eps),
+        "eps_mean_force_closure": _mean(fc),
+        "eps_force_closure_fraction": len(fc) / valid if valid else None,
+        "penetration_mm_mean": None if not valid else 1e3 * float(pen.mean()),
+        "penetration_mm_max": None if not valid else 1e3 * float(pen.max()),
+        "bsm_mean": _mean(np.asarray(bsm, np.float64)[np.isfinite(bsm)]),
+        "seconds": float(seconds),
+        "metric_seconds": float(metric_seconds),
+        "ms_per_valid_grasp": 1e3 * seconds / valid if valid else None,
+    }
+    if sim is not None:
+        sim = np.asarray(sim, bool)
+        row["sim_success_fraction"] = float(sim.mean()) if valid else None
+        row["sim_valid_fraction"] = float(sim.sum()) / starts if starts else 0.0
+        row["ms_per_sim_valid_grasp"] = 1e3 * seconds / int(sim.sum()) if sim.any() else None
+    return row
+
+
+def _record(grasps: GraspSet) -> dict:
+    """What pooling needs from one evaluated grasp set: valid-grasp columns and the timings."""
+    ev, v = grasps.meta["eval"], grasps.valid
+    sim = grasps.extra.get("sim_success")
+    return {"starts": len(grasps), "eps": grasps.extra["eps"][v], "pen": grasps.extra["penetration"][v],
+            "bsm": grasps.extra["bsm"][v], "seconds": ev["seconds"], "metric_seconds": ev["metric_seconds"],
+            "sim": None if sim is None else np.asarray(sim, bool)[v]}
+
+
+def _pool(records: list[dict]) -> dict:
+    cat = lambda k: np.concatenate([np.asarray(r[k], np.float64) for r in records]) if records else np.zeros(0)  # noqa: E731
+    sim = None
+    if records and all(r["sim"] is not None for r in records):
+        sim = np.concatenate([r["sim"] for r in records])
+    row = summarize(sum(r["starts"] for r in records), cat("eps"), cat("pen"), cat("bsm"),
+                    sum(r["seconds"] for r in records), sum(r["metric_seconds"] for r in records), sim)
+    row["objects"] = len(records)
+    return row
+
+
+# ------------------------------------------------------------------------------------------- one object
+def _settings(hand, config: EvalConfig) -> dict:
+    return {"hand": hand.name, "urdf_sha256": getattr(hand, "urdf_sha256", None), "starts": config.starts,
+            "seed": config.seed, "noise_std": config.noise_std, "num_points": config.num_points, "mu": config.mu,
+            "cone_edges": config.cone_edges, "contact_tol": config.contact_tol}
+
+
+def _complete(path: Path, settings: dict) -> GraspSet | None:
+    """The evaluated grasp set at ``path`` when it exists and matches ``settings``, else None."""
+    if not path.is_file():
+        return None
+    try:
+        grasps = GraspSet.load(path)
+    except (OSError, ValueError, KeyError):
+        return None
+    ev = grasps.meta.get("eval", {})
+    if not ev.get("complete") or any(ev.get(k) != settings[k] for k in _MATCH_KEYS):
+        return None
+    if len(grasps) != settings["starts"] or any(c not in grasps.extra for c in _COLUMNS):
+        return None
+    return grasps
+
+
+def _noisy(obj, std: float, seed: int):
+    """The planner's view of ``obj`` with noise: jittered points, re-estimated normals, no mesh."""
+    from .object import ObjectCloud
+
+    noisy = obj.with_noise(std, seed=seed)
+    return ObjectCloud(noisy.points, noisy.normals, source=f"{obj.source} + noise {std:g} m")
+
+
+def _add_sim_columns(grasps: GraspSet, validated: GraspSet) -> None:
+    """Scatter the ``sim_*`` columns of the validated valid subset back into all G rows of ``grasps``."""
+    idx = np.flatnonzero(grasps.valid)
+    for key, col in validated.extra.items():
+        if not key.startswith("sim_"):
+            continue
+        col = np.asarray(col)
+        fill = {"b": False, "f": np.nan, "i": -1, "u": 0, "U": ""}.get(col.dtype.kind)
+        if fill is None:
+            continue
+        full = np.full((len(grasps),) + col.shape[1:], fill, dtype=col.dtype)
+        full[idx] = col
+        grasps.extra[key] = full
+    if "validation" in validated.meta:
+        grasps.meta["validation"] = validated.meta["validation"]
+
+
+def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: Validate | None = None,
+                    device=None) -> GraspSet:
+    """Plan, measure and save one object (see the module docstring); returns the evaluated grasp set."""
+    from .object import ObjectCloud
+
+    path, out_dir = Path(path), Path(out_dir)
+    obj = ObjectCloud.from_file(path, num_points=config.num_points, seed=config.seed)
+    plan_obj = _noisy(obj, config.noise_std, config.seed) if config.noise_std > 0 else obj
+    tic = time.perf_counter()
+    grasps = planner.plan(plan_obj, num_starts=config.starts, seed=config.seed)
+    wall = time.perf_counter() - tic
+    seconds = float(grasps.meta.get("timings", {}).get("total_s", wall))
+
+    tic = time.perf_counter()
+    valid = grasps.subset(grasps.valid)
+    surf = metrics.ObjectSurface(obj, seed=config.seed)
+    cols = {k: np.full(len(grasps), np.nan, np.float32) for k in _COLUMNS}
+    if len(valid):
+        cols["eps"][grasps.valid] = metrics.epsilon(valid, hand, surf, config.mu, config.cone_edges, config.contact_tol)
+        cols["penetration"][grasps.valid] = metrics.penetration(valid, hand, surf).depth
+        cols["bsm"][grasps.valid] = metrics.bsm(valid, hand, obj, planner=planner)
+    grasps.extra.update(cols)
+    if validate is not None and len(valid):
+        _add_sim_columns(grasps, validate(valid, hand, obj))
+    grasps.meta["eval"] = dict(_settings(hand, config), complete=True, seconds=seconds, plan_wall_s=wall,
+                               metric_seconds=time.perf_counter() - tic, category=_category(path),
+                               object=str(path), device=str(device) if device is not None else None)
+    grasps.save(out_dir / f"{path.stem}.npz")
+    if config.render:
+        render_starts(out_dir / f"{path.stem}.png", obj, grasps, device=device)
+    return grasps
+
+
+# ------------------------------------------------------------------------------------------- many objects
+def _write_json(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=1, allow_nan=False)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _report(hand, config: EvalConfig, device, done: dict[str, tuple[Path, GraspSet]]) -> dict:
+    objects, by_cat, records = {}, {}, []
+    for stem, (path, grasps) in done.items():
+        rec = _record(grasps)
+        cat = _category(path)
+        objects[stem] = dict(category=cat, source=str(path), **_pool([rec]))
+        objects[stem].pop("objects")
+        by_cat.setdefault(cat, []).append(rec)
+        records.append(rec)
+    return {
+        "hand": hand.name, "urdf_sha256": getattr(hand, "urdf_sha256", None),
+        "device": str(device) if device is not None else None, "config": asdict(config),
+        "valid_means": "planner-valid (converged, collision free); sim_* fields count physics successes",
+        "objects": objects,
+        "categories": {c: _pool(r) for c, r in sorted(by_cat.items())},
+        "overall": _pool(records),
+    }
+
+
+def evaluate(hand, objects, out, config: EvalConfig | None = None, planner=None, device=None,
+             validate: Validate | None = None, log: Callable[[str], None] | None = print) -> dict:
+    """Evaluate ``hand`` on every object and write the report (see the module docstring).
+
+    Args:
+        hand: :class:`~warpgrasp.hand.Hand`.
+        objects: object files and/or folders (see :func:`find_objects`).
+        out: path of ``report.json``; the per-object files go beside it.
+        config: :class:`EvalConfig`; default settings when None.
+        planner: a ``Planner`` for ``hand``; None builds one on ``device``.
+        device: Warp device ("cpu", "cuda", ...); None for Warp's default.
+        validate: optional physics hook (:data:`Validate`).
+        log: receives one progress line per object; None for silence.
+
+    Returns:
+        the report dict written to ``out``.
+    """
+    config = config or EvalConfig()
+    out = Path(out)
+    files = find_objects(objects)
+    if not files:
+        raise ValueError(f"no object files ({', '.join(OBJECT_SUFFIXES)}) found in {list(map(str, objects))}")
+    planner = planner if planner is not None else _make_planner(hand, device)
+    settings = _settings(hand, config)
+    done: dict[str, tuple[Path, GraspSet]] = {}
+    for i, path in enumerate(files, 1):
+        npz = out.parent / f"{path.stem}.npz"
+        grasps = None if config.overwrite else _complete(npz, settings)
+        status = "resumed"
+        if grasps is None:
+            grasps = evaluate_object(path, hand, planner, config, out.parent, validate, device)
+            status = "planned"
+        done[path.stem] = (path, grasps)
+        report = _report(hand, config, device, done)
+        _write_json(out, report)
+        if log is not None:
+            row = report["objects"][path.stem]
+            log(f"[{i}/{len(files)}] {path.stem}: {status}, {_row_text(row)}")
+    return report
+
+
+# ------------------------------------------------------------------------------------------- presentation
+def _fmt(x, spec: str, scale: float = 1.0) -> str:
+    return "-" if x is None else format(x * scale, spec)
+
+
+def _row_text(row: dict) -> str:
+    if not row["valid"]:
+        return f"valid 0/{row['starts']}, {row['seconds']:.1f} s plan"
+    return (f"valid {row['valid']}/{row['starts']} ({100 * row['valid_fraction']:.1f}%), "
+            f"eps {row['eps_mean']:.3f}, force closure {100 * row['eps_force_closure_fraction']:.0f}%, "
+            f"penetration {row['penetration_mm_mean']:.2f} mm, {row['seconds']:.1f} s plan "
+            f"+ {row['metric_seconds']:.1f} s metrics")
+
+
+def format_table(reports: list[dict], paper: bool = True) -> str:
+    """The paper's Table I layout (method, eps, valid proportion %, ave. time s per valid grasp).
+
+    Args:
+        reports: reports returned by :func:`evaluate` (one per hand).
+        paper: add the paper's row for each hand above ours.
+
+    Returns:
+        the table as text, one line per row.
+    """
+    lines = [f"{'Method':<34}{'eps':>8}{'valid proportion (%)':>22}{'ave. time (s)':>15}", "-" * 79]
+    for rep in reports:
+        ref = PAPER_TABLE1.get(rep["hand"])
+        if paper and ref:
+            lines.append(f"{ref['method'] + ' [RTX 3080]':<34}{ref['eps']:>8.3f}{100 * ref['valid_fraction']:>22.2f}"
+                         f"{ref['s_per_valid']:>15.3f}")
+        o = rep["overall"]
+        name = f"warpgrasp {rep['hand']} [{rep.get('device') or 'default'}]"
+        lines.append(f"{name:<34}{_fmt(o['eps_mean'], '.3f'):>8}{_fmt(o['valid_fraction'], '.2f', 100):>22}"
+                     f"{_fmt(o['ms_per_valid_grasp'], '.3f', 1e-3):>15}")
+        if "sim_valid_fraction" in o:
+            lines.append(f"{'  after physics validation':<34}{'':>8}{_fmt(o['sim_valid_fraction'], '.2f', 100):>22}"
+                         f"{_fmt(o['ms_per_sim_valid_grasp'], '.3f', 1e-3):>15}")
+    return "\n".join(lines)
+
+
+def _markers(points: np.ndarray, size: float):
+    """One mesh of small cubes (edge ``size`` [m]) centred at ``points`` (n, 3)."""
+    import trimesh
+
+    cube = trimesh.creation.box(extents=[size] * 3)
+    v = (np.asarray(points, np.float64)[:, None, :] + cube.vertices[None]).reshape(-1, 3)
+    f = (cube.faces[None] + len(cube.vertices) * np.arange(len(points))[:, None, None]).reshape(-1, 3)
+    return trimesh.Trimesh(v, f, process=False)
+
+
+def render_starts(path, obj, grasps: GraspSet, device=None, size=(240, 240)) -> Path:
+    """PNG of the start locations over the object from four views: valid green, invalid black, object grey."""
+    from .render import render_views, write_png
+
+    radius = float(obj.radius)
+    meshes, colors = [], []
+    if obj.mesh is not None:
+        meshes.append(obj.mesh)
+    else:
+        meshes.append(_markers(obj.points[:: max(1, len(obj.points) // 4096)], 0.015 * radius))
+    colors.append((0.82, 0.82, 0.82))
+    for mask, color in ((grasps.valid, (0.1, 0.75, 0.2)), (~grasps.valid, (0.0, 0.0, 0.0))):
+        if mask.any():
+            meshes.append(_markers(grasps.start_point[mask], 0.04 * radius))
+            colors.append(color)
+    views = render_views(meshes, colors, size=size, device=device)  # (V, H, W, 3)
+    return write_png(path, np.concatenate(list(views), axis=1))
+
+
+# ------------------------------------------------------------------------------------------- CLI
+def add_eval_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``warpgrasp eval`` on an ``argparse`` subparsers object; returns its parser."""
+    p = subparsers.add_parser("eval", help="plan objects and report grasp quality (paper Table I)",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("--hand", required=True, help="bundled hand name (barrett, schunk_svh) or a URDF path")
+    p.add_argument("--objects", required=True, nargs="+", help="object files and/or folders of them")
+    p.add_argument("--starts", type=int, default=2000, help="start poses per object (default 2000)")
+    p.add_argument("--device", default=None, help="Warp device: cpu, cuda, cuda:0 (default: Warp's default)")
+    p.add_argument("--seed", type=int, default=0, help="seed of starts, sampling and noise (default 0)")
+    p.add_argument("--noise-std", type=float, default=0.0, help="Gaussian point noise for the planner [m]")
+    p.add_argument("--num-points", type=int, default=4096, help="surface samples per mesh object (default 4096)")
+    p.add_argument("--mu", type=float, default=0.5, help="friction coefficient of epsilon (default 0.5)")
+    p.add_argument("--cone-edges", type=int, default=8, help="friction cone edges of epsilon (default 8)")
+    p.add_argument("--contact-tol", type=float, default=0.005, help="contact distance of epsilon [m]")
+    p.add_argument("--out", default="report.json", help="report path; per-object .npz/.png go beside it")
+    p.add_argument("--overwrite", action="store_true", help="re-plan objects whose complete .npz exists")
+    p.add_argument("--no-png", action="store_true", help="skip the start-location images")
+    return p
+
+
+def _make_planner(hand, device):
+    from .planner import Planner, PlannerConfig
+
+    return Planner(hand, PlannerConfig(device=None if device is None else str(device)))
+
+
+def _load_hand(name: str):
+    from .hand import Hand
+
+    return Hand.load(name)
+
+
+def run_eval(args, validate: Validate | None = None) -> int:
+    """Run ``warpgrasp eval`` from parsed ``args``; prints progress and the table. Returns the exit code.
+
+    ``validate`` (or ``args.validate_fn``) is the physics hook that ``--validate`` will supply.
+    """
+    import warp as wp
+
+    validate = validate or getattr(args, "validate_fn", None)
+    try:
+        config = EvalConfig(starts=args.starts, seed=args.seed, noise_std=args.noise_std,
+                            num_points=args.num_points, mu=args.mu, cone_edges=args.cone_edges,
+                            contact_tol=args.contact_tol, render=not args.no_png, overwrite=args.overwrite)
+        files = find_objects(args.objects)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"warpgrasp eval: {exc}", file=sys.stderr)
+        return 2
+    if not files:
+        print(f"warpgrasp eval: no object files found in {args.objects}", file=sys.stderr)
+        return 2
+    device = wp.get_device(args.device)
+    with wp.ScopedDevice(device):
+        hand = _load_hand(args.hand)
+        print(f"warpgrasp eval: {hand.name} on {len(files)} objects, {config.starts} starts each, device {device}")
+        report = evaluate(hand, files, args.out, config, device=device, validate=validate)
+    print(format_table([report]))
+    print(f"report: {Path(args.out).resolve()}")
+    return 0
