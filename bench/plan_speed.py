@@ -141,15 +141,13 @@ def main(argv=None) -> int:
                    help="largest start count given to the torch baseline (run on the first object only)")
     p.add_argument("--no-torch", action="store_true")
     p.add_argument("--object-points", type=int, default=None,
-                   help="object surface samples (default: 2x the largest start count, at least 4096)")
+                   help="object surface samples (default 10000, or 2x the start count when larger)")
     p.add_argument("--out", default=None, help="JSON details (default $OUT/plan_speed.json or bench-out/)")
     p.add_argument("--no-record", action="store_true", help="do not append to bench/RESULTS.md")
     args = p.parse_args(argv)
     if args.quick:
         args.starts, args.repeats, args.objects, args.torch_max_starts = [8], 1, args.objects[:1], 8
         args.object_points = 1024
-    if args.object_points is None:
-        args.object_points = max(4096, 2 * max(args.starts))
 
     import warp as wp
 
@@ -170,13 +168,14 @@ def main(argv=None) -> int:
             cfg = replace(cfg, outer_iterations=3)
         planner = Planner(hand, cfg)
         for oname in args.objects:
-            obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / oname, num_points=args.object_points, seed=0)
             for n in args.starts:
+                npts = max(args.object_points or 10000, 2 * n)
+                obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / oname, num_points=npts, seed=0)
                 w = run_warp(planner, obj, n, args.repeats)
                 t = None
                 if not args.no_torch and n <= args.torch_max_starts and oname == args.objects[0]:
                     t = run_torch(hand, planner.config, obj, n, args.device, planner)
-                rec = {"hand": hname, "object": oname, "starts": n, "warp": w, "torch": t}
+                rec = {"hand": hname, "object": oname, "starts": n, "object_points": npts, "warp": w, "torch": t}
                 details["runs"].append(rec)
                 print(json.dumps(rec), flush=True)
                 rows.append(rec)
@@ -185,7 +184,8 @@ def main(argv=None) -> int:
         prof_n = 2000 if 2000 in args.starts else max(args.starts)
         for hname in args.hands:
             prof = kernel_profile(Planner(Hand.load(hname), PlannerConfig(device=args.device)),
-                                  ObjectCloud.from_file(ASSETS_DIR / "objects" / args.objects[0], num_points=args.object_points, seed=0), prof_n)
+                                  ObjectCloud.from_file(ASSETS_DIR / "objects" / args.objects[0],
+                                                       num_points=max(args.object_points or 10000, 2 * prof_n), seed=0), prof_n)
             details.setdefault("kernel_profile", {})[hname] = prof
             print(f"kernel time, {hname}, {prof_n} starts (eager, uncaptured):")
             for name, ms, n in prof[:10]:

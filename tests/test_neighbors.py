@@ -62,3 +62,16 @@ def test_query_outside_the_field_is_unmatched(device):
     odata = ObjectData(obj, device, r_max=0.1)
     idx, dist = _query(odata, np.array([[5.0, 0, 0], [0, -3.0, 0], [np.nan, 0, 0]], np.float32), device)
     assert (idx == -1).all()
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_device_farthest_point_sampling_equals_numpy(device):
+    from warpgrasp.engine import farthest_point_sample
+
+    obj = ObjectCloud.from_mesh(trimesh.creation.annulus(r_min=0.02, r_max=0.05, height=0.03), num_points=1500, seed=2)
+    odata = ObjectData(obj, device, r_max=0.1)
+    mask = obj.points[:, 0] > -0.01
+    for m in (None, mask):
+        ref = obj.farthest_point_sample(200, mask=m, seed=5)
+        got = farthest_point_sample(obj, odata, 200, mask=m, seed=5, block_dim=1 if device == "cpu" else 256)
+        np.testing.assert_array_equal(got, ref)

@@ -15,6 +15,7 @@ from .kernels import energy as ke
 from .kernels import fk as kf
 from .kernels import neighbors as kn
 from .kernels import optim as ko
+from .kernels import sampling as ks
 
 __all__ = ["ObjectData", "Batch"]
 
@@ -62,6 +63,27 @@ class ObjectData:
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.grid.build(self.points, float(max(voxel, 0.25 * field.r_exact)))
         self.num_points = len(pts)
+
+
+def farthest_point_sample(obj, odata: "ObjectData", k: int, mask=None, seed: int = 0, block_dim: int = 256) -> np.ndarray:
+    """``ObjectCloud.farthest_point_sample`` on ``odata``'s device: same first sample, same result.
+
+    Returns:
+        (k,) int64 indices into ``obj.points``.
+    """
+    n = len(obj.points)
+    cand = np.arange(n) if mask is None else np.flatnonzero(np.asarray(mask, bool))
+    if mask is not None and np.asarray(mask).shape != (n,):
+        raise ValueError(f"mask must be a ({n},) bool array, got shape {np.asarray(mask).shape}")
+    if not 1 <= k <= len(cand):
+        raise ValueError(f"k={k} exceeds the {len(cand)} candidate points")
+    first = int(np.random.default_rng(seed).integers(len(cand)))
+    d = odata.device
+    cand_w = wp.array(cand.astype(np.int32), dtype=int, device=d)
+    out = wp.zeros(k, dtype=int, device=d)
+    wp.launch_tiled(ks.farthest_point_kernel, dim=[1], inputs=[odata.points, cand_w, first, int(k),
+                    wp.zeros(len(cand), dtype=float, device=d)], outputs=[out], block_dim=block_dim, device=d)
+    return cand[out.numpy()].astype(np.int64)
 
 
 class Batch:

@@ -19,7 +19,7 @@ import warp as wp
 
 from . import transforms as tf
 from .config import Optimizer, PlannerConfig
-from .engine import Batch, ObjectData
+from .engine import Batch, ObjectData, farthest_point_sample
 from .grasps import GraspSet
 
 __all__ = ["Planner", "PlannerConfig", "Optimizer", "plan_grasps"]
@@ -58,7 +58,10 @@ class Planner:
             raise ValueError(f"num_starts must be a positive integer, got {num_starts!r}")
         t0 = time.perf_counter()
         odata = self._object_data(obj)
-        idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
+        if self.device.is_cuda:  # one thread block on the GPU; the same samples as the NumPy version
+            idx = farthest_point_sample(obj, odata, int(num_starts), mask=mask, seed=seed)
+        else:
+            idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
         wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)
         t_sample = time.perf_counter() - t0
 
