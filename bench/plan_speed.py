@@ -117,7 +117,9 @@ def run_torch(hand, cfg, obj, starts, device, planner):
     try:
         import torch
 
+        tp.plan(obj, num_starts=2, seed=0)  # warm-up: CUDA/cuBLAS initialisation, object upload
         if tdev == "cuda":
+            torch.cuda.synchronize()
             torch.cuda.reset_peak_memory_stats()
         out = tp.plan(obj, num_starts=starts, seed=0)
         peak = torch.cuda.max_memory_allocated() / 2**20 if tdev == "cuda" else float("nan")

@@ -1,0 +1,150 @@
+"""bench/torch_reference.py (the plain-PyTorch speed baseline) computes warpgrasp's energy and optimisation.
+
+warpgrasp's nearest neighbour is exact only for hand points within ``r_exact`` (3 cm plus a voxel diagonal,
+~4.9 cm here) of the object and a voxel-seed approximation beyond, while the reference's dense ``cdist`` is
+exact everywhere. Near-surface Barrett poses always keep ~20-40 % of the points farther than that, so:
+
+* the energy itself is compared with matches and contacts forced equal (warpgrasp's own), tightly;
+* the dense matching is compared with warpgrasp's engine on an object whose ``r_exact`` covers every point
+  (``ObjectData(r_exact=1.0)``: the exact hash-grid query everywhere): same matches, contacts and E*;
+* against the default (approximate) warpgrasp, matches agree wherever warpgrasp is exact and E* loosely;
+* optimisation: 2 outer x 10 inner steps from identical starts with exact matching follow warpgrasp's
+  trajectory, and a short default plan of both gives final energies of the same order of magnitude.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+from torch_reference import TorchPlanner, warp_starts  # noqa: E402
+
+from warpgrasp.engine import Batch, ObjectData  # noqa: E402
+from warpgrasp.object import ObjectCloud  # noqa: E402
+from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def can():
+    return ObjectCloud.from_file(ROOT / "assets" / "objects" / "can.obj", num_points=1024)
+
+
+def _near_starts(planner, obj, B, rng):
+    """As tests/test_energy.py: starts moved in so part of the hand is within d_hat, random joints."""
+    idx = obj.farthest_point_sample(B, seed=1)
+    hand = planner.hand
+    pose, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed=3)
+    pose[:, :3] -= 0.8 * hand.d_gripper * obj.normals[idx]
+    q = rng.uniform(hand.joint_lower + 0.02, hand.joint_upper - 0.02, q.shape).astype(np.float32)
+    q[0] = hand.joint_lower + 0.01 * (hand.joint_upper - hand.joint_lower)  # inside the joint barrier band
+    return pose, q
+
+
+def _warp_matches(planner, odata, pose, q):
+    batch = Batch(planner.hand, planner.config, len(pose), planner.device)
+    batch.set_state(pose, q)
+    batch.match(odata)
+    e = batch.energy(odata).numpy().copy()
+    return batch.nn_index.numpy(), batch.nn_dist.numpy(), batch.contacts.numpy(), e
+
+
+def test_energy_with_forced_matches(barrett, can):
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    ref = TorchPlanner(barrett, PlannerConfig(device="cpu"), device="cpu")
+    pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
+    nn, _, contacts, _ = _warp_matches(planner, planner._object_data(can), pose, q)
+    assert (nn >= 0).all() and (contacts >= 0).all()
+    e_warp = planner.energy(can, pose, q)
+    e_ref = ref.energy(can, pose, q, matches=(nn, contacts))
+    assert e_warp.min() > 0
+    np.testing.assert_allclose(e_ref, e_warp, rtol=1e-4)
+
+
+def test_dense_matching_equals_exact_warp_matching(barrett, can):
+    cfg = PlannerConfig(device="cpu")
+    planner = Planner(barrett, cfg)
+    ref = TorchPlanner(barrett, cfg, device="cpu")
+    pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
+    exact = ObjectData(can, "cpu", cfg.nn_max_radius, r_exact=1.0)
+    nn_w, d_w, c_w, e_w = _warp_matches(planner, exact, pose, q)
+    nn_r, d_r, c_r = ref.match(can, pose, q)
+    assert (nn_r == nn_w).mean() > 0.999  # float32 ties between equidistant object points may differ
+    np.testing.assert_allclose(d_r, d_w, atol=1e-6)
+    np.testing.assert_array_equal(c_r, c_w)
+    np.testing.assert_allclose(ref.energy(can, pose, q), e_w, rtol=1e-3)
+
+
+def test_dense_matching_against_default_warp(barrett, can):
+    """Default warpgrasp: identical matches where it is exact (true distance <= 3 cm); E* close."""
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    ref = TorchPlanner(barrett, PlannerConfig(device="cpu"), device="cpu")
+    pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
+    nn_w, _, c_w, _ = _warp_matches(planner, planner._object_data(can), pose, q)
+    nn_r, d_r, c_r = ref.match(can, pose, q)
+    near = d_r <= 0.03
+    assert near.mean() > 0.3
+    assert (nn_r[near] == nn_w[near]).mean() > 0.999
+    np.testing.assert_array_equal(c_r, c_w)  # contacts lie among the nearest points: exact in both
+    # far points (> r_exact) use warpgrasp's voxel seed, so E* differs by up to ~0.5 % on these poses
+    np.testing.assert_allclose(ref.energy(can, pose, q), planner.energy(can, pose, q), rtol=2e-2)
+
+
+def test_optimisation_follows_warpgrasp(barrett, can):
+    """2 outer x 10 inner steps from identical starts, exact matching in both: the same trajectory."""
+    cfg = PlannerConfig(device="cpu", outer_iterations=2)
+    planner = Planner(barrett, cfg)
+    ref = TorchPlanner(barrett, cfg, device="cpu")
+    exact = ObjectData(can, "cpu", cfg.nn_max_radius, r_exact=1.0)
+    wrist, q = ref.start_poses(can, 8, seed=0)
+    batch = Batch(barrett, planner.config, 8, planner.device)
+    batch.set_state(wrist, q)
+    planner._optimise(batch, exact)
+    w_w, q_w = batch.get_state()
+    batch.match(exact, batch.all_active)
+    e_w = batch.energy(exact, batch.all_active).numpy()
+    res = ref.plan(can, 8, starts=(wrist, q))
+    moved = np.abs(w_w[:, :3] - wrist[:, :3]).max()
+    assert moved > 5e-3  # the starts really moved
+    np.testing.assert_allclose(res["wrist_pose"][:, :3], w_w[:, :3], atol=2e-3)
+    np.testing.assert_allclose(np.abs((res["wrist_pose"][:, 3:] * w_w[:, 3:]).sum(1)), 1.0, atol=1e-4)
+    np.testing.assert_allclose(res["q"], q_w, atol=2e-2)
+    np.testing.assert_allclose(res["energy"], e_w, rtol=5e-2)
+    np.testing.assert_array_equal(res["converged"], batch.converged.numpy().astype(bool))
+
+
+def test_short_plan_energies_correlate(barrett, can):
+    cfg = PlannerConfig(device="cpu", outer_iterations=3)
+    grasps = Planner(barrett, cfg).plan(can, 8, seed=0)
+    ref = TorchPlanner(barrett, cfg, device="cpu", batch_size=4)  # two batches
+    starts = warp_starts(barrett, can, 8, seed=0, config=cfg)
+    wrist, _ = ref.start_poses(can, 8, seed=0)
+    np.testing.assert_allclose(starts[0], wrist, atol=1e-6)  # no push-back needed on the can
+    res = ref.plan(can, 8, seed=0)
+    assert set(res) >= {"wrist_pose", "q", "energy", "converged", "seconds"}
+    assert res["wrist_pose"].shape == (8, 7) and res["q"].shape == (8, len(barrett.joint_names))
+    assert np.isfinite(res["energy"]).all() and (res["energy"] > 0).all() and res["seconds"] > 0
+    ratio = res["energy"] / grasps.energy
+    assert 0.5 < np.median(ratio) < 2.0, ratio
+    assert (ratio > 0.1).all() and (ratio < 10).all(), ratio
+    if len(np.unique(grasps.energy)) > 2:
+        assert np.corrcoef(np.log(res["energy"]), np.log(grasps.energy))[0, 1] > 0.3
+
+
+def test_energy_batches_and_device_argument(barrett, can):
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    pose, q = _near_starts(planner, can, 5, np.random.default_rng(3))
+    a = TorchPlanner(barrett, replace(PlannerConfig(), device="cpu"), device=torch.device("cpu"), batch_size=2)
+    b = TorchPlanner(barrett, PlannerConfig(), device="cpu")
+    e = a.energy(can, pose, q)
+    assert e.dtype == np.float32 and e.shape == (5,)
+    np.testing.assert_allclose(e, b.energy(can, pose, q), rtol=1e-6)
