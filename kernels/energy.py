@@ -147,7 +147,7 @@ def select_contacts_kernel(
     if num_palmar == 0:
         return
     want = wp.max(int(fraction * float(num_palmar)), 4)
-    for _it in range(24):
+    for _it in range(16):
         mid = 0.5 * (lo + hi)
         count = int(0)
         for p in range(num_points):

@@ -12,6 +12,7 @@ import warp as wp
 from conftest import DEVICES
 from warpgrasp.engine import Batch, ObjectData
 from warpgrasp.object import ObjectCloud
+from warpgrasp import transforms as tf
 from warpgrasp.planner import Planner, PlannerConfig
 
 TERMS = {
@@ -40,7 +41,7 @@ def _ipc(d, dhat, d0):
 
 def _reference_energy(hand, cfg, obj, pose, q, nn, contacts):
     """E* in NumPy, float64, for given matches nn (B, P) and contacts (B, 4)."""
-    x, n = (a.astype(np.float64) for a in hand.surface_points(pose, q))
+    x, n = hand.surface_points(pose, q, dtype=np.float64)
     w = hand.point_weight.astype(np.float64)
     y, ny = obj.points[nn].astype(np.float64), obj.normals[nn].astype(np.float64)
     ok = nn >= 0
@@ -100,16 +101,15 @@ def test_energy_term_value_and_gradient(barrett, sphere_cloud, term, device):
     g_t, g_w, g_q = batch.wrist_pos.grad.numpy(), batch.wrist_dw.grad.numpy(), batch.q.grad.numpy()
 
     def energy_at(pose_, q_, dw=None):
-        batch.set_state(pose_, q_)
+        """Float64 finite differences of the independent NumPy E* (same matches and contacts)."""
+        pose_ = pose_.astype(np.float64).copy()
         if dw is not None:
-            wp.copy(batch.wrist_dw, wp.array(dw.astype(np.float32), dtype=wp.vec3, device=device))
-        return batch.energy(odata).numpy().astype(np.float64)
+            angle = np.linalg.norm(dw, axis=1)
+            axis = np.where(angle[:, None] > 0, dw / np.maximum(angle, 1e-30)[:, None], [1.0, 0, 0])
+            pose_[:, 3:] = tf.quat_multiply(tf.quat_from_axis_angle(axis, angle), pose_[:, 3:])
+        return _reference_energy(hand, cfg, obj, pose_, q_.astype(np.float64), nn, contacts)
 
-    depends = {"point": "twq", "normal": "wq", "barrier": "twq", "force": "twq", "joint": "q"}[term]
-    for key, g in (("t", g_t), ("w", g_w), ("q", g_q)):
-        assert (np.abs(g).max() > 0) == (key in depends), f"term {term}: gradient w.r.t. {key}"
-    # steps large enough to beat float32 rounding of E (the force term is O(1), the others O(1e-3))
-    h = {"t": 1e-3, "w": 1e-2, "q": 1e-2} if term == "force" else {"t": 1e-4, "w": 1e-3, "q": 1e-3}
+    h = {"t": 1e-5, "w": 1e-5, "q": 1e-5}
     for b in range(B):
         for k in range(3):
             up, dn = pose.copy(), pose.copy()

@@ -39,9 +39,9 @@ def test_nearest_neighbour_matches_brute_force(device):
     idx, dist = _query(odata, q, device)
     d_all = np.linalg.norm(q[:, None, :] - obj.points[None], axis=2)
     true_d = d_all.min(1)
-    exact = true_d <= 0.03  # ObjectData's default r_exact
+    exact = true_d <= 0.01  # ObjectData default r_exact
     # exact region: the distance is the true nearest distance (index may differ only on exact ties)
-    assert exact.sum() > 2000
+    assert exact.sum() > 500
     np.testing.assert_allclose(dist[exact], true_d[exact], atol=1e-6)
     assert (idx[exact] >= 0).all()
     np.testing.assert_allclose(d_all[exact, idx[exact]], true_d[exact], atol=1e-6)

@@ -87,8 +87,11 @@ class PlannerConfig:
     """Steps before the convergence test applies."""
     d_gripper: float | None = None
     """Start standoff of the palm centre from the surface [m]; None = the hand's (derived from its size)."""
-    nn_max_radius: float = 0.3
+    nn_max_radius: float = 0.2
     """Farthest nearest-neighbour match [m]; hand points beyond it are unmatched."""
+    nn_exact_radius: float = 0.01
+    """Hand points within this of the object get their exact nearest neighbour; farther ones the voxel seed
+    (off by at most a voxel diagonal), which keeps the hash-grid queries small on dense clouds [m]."""
     box_tolerance: float = 0.004
     """Link boxes are shrunk by this before counting object points inside them [m]."""
     penetration_tolerance: float = 0.0015

@@ -33,7 +33,7 @@ class ObjectData:
         max_voxels: voxels along the longest side of the seed field.
     """
 
-    def __init__(self, obj, device, r_max: float = 0.3, r_exact: float = 0.03, max_voxels: int = 64):
+    def __init__(self, obj, device, r_max: float = 0.2, r_exact: float = 0.01, max_voxels: int = 64):
         from scipy.spatial import cKDTree
 
         self.device = wp.get_device(device)

@@ -321,13 +321,13 @@ class Hand:
         X = self.body_transforms(wrist_pose, q)
         return X[:, self.box_body] @ self.box_T
 
-    def surface_points(self, wrist_pose: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Surface samples (G, P, 3) and outward normals (G, P, 3), float32, object frame [m]."""
+    def surface_points(self, wrist_pose: np.ndarray, q: np.ndarray, dtype=np.float32) -> tuple[np.ndarray, np.ndarray]:
+        """Surface samples (G, P, 3) and outward normals (G, P, 3) of ``dtype``, object frame [m]."""
         X = self.body_transforms(wrist_pose, q)[:, self.point_body]  # (G, P, 4, 4)
         R, t = X[..., :3, :3], X[..., :3, 3]
         pts = np.einsum("gpij,pj->gpi", R, self.points) + t
         nrm = np.einsum("gpij,pj->gpi", R, self.normals)
-        return pts.astype(np.float32), nrm.astype(np.float32)
+        return pts.astype(dtype), nrm.astype(dtype)
 
     def link_meshes_world(self, wrist_pose: np.ndarray, q: np.ndarray) -> list:
         """Each link's mesh posed by one wrist pose (7,) and joints (J,) (None for links without geometry)."""

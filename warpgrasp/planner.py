@@ -175,7 +175,7 @@ class Planner:
         key = id(obj)
         hit = self._objects.get(key)
         if hit is None or hit[0] is not obj:
-            self._objects = {key: (obj, ObjectData(obj, self.device, self.config.nn_max_radius))}
+            self._objects = {key: (obj, ObjectData(obj, self.device, self.config.nn_max_radius, self.config.nn_exact_radius))}
         return self._objects[key][1]
 
     def _resolve_start_collisions(self, batch: Batch, odata: ObjectData, wrist, q, normals) -> np.ndarray:
