@@ -14,8 +14,15 @@ Names are imported lazily so ``import warpgrasp`` stays light.
 from __future__ import annotations
 
 import importlib
+from pathlib import Path as _Path
 
 __version__ = "0.1.0"
+
+# Run from a plain source checkout (PYTHONPATH=repo, no install): the top-level kernels/ and assets/ folders
+# are the subpackages warpgrasp.kernels and warpgrasp.assets, as the package-dir mapping installs them.
+_root = _Path(__file__).resolve().parent.parent
+if not (_Path(__file__).parent / "kernels").exists() and (_root / "kernels" / "__init__.py").is_file():
+    __path__.append(str(_root))
 
 _LAZY = {
     "Hand": ".hand",

@@ -1,0 +1,95 @@
+"""Per-step drive kernels of the physics validation (host code in ``warpgrasp.validation``).
+
+One thread per simulated world. A protocol is a fixed timeline of segments, shared by all worlds; each
+segment says how the finger targets, the wrist offset and the external force on the object evolve over
+it, and per-world tables hold the values those segments interpolate between. The step counter lives on
+the device, so a whole step (these kernels plus the solver step) can be captured in a CUDA graph.
+
+Frames: every world is simulated in its own hand frame (the hand's URDF root at the origin at rest, with
+a translation-only wrist joint); the object frame of the grasp only enters through the per-world tables.
+"""
+
+import warp as wp
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.func
+def smoothstep(s: float):
+    """Cubic ease ``3 s^2 - 2 s^3`` on [0, 1]: zero slope at both ends."""
+    return s * s * (3.0 - 2.0 * s)
+
+
+@wp.func
+def smoothstep_slope(s: float):
+    """Derivative of :func:`smoothstep` with respect to ``s``."""
+    return 6.0 * s * (1.0 - s)
+
+
+@wp.kernel
+def drive_worlds_kernel(
+    step: wp.array[wp.int32],  # (1,) current step index
+    seg_end: wp.array[wp.int32],  # (K,) exclusive end step of each segment, increasing
+    seg_q: wp.array2d[wp.float32],  # (K, 2) finger blend (0 = pre-grasp, 1 = squeeze) at segment start, end
+    seg_lift: wp.array2d[wp.float32],  # (K, 2) fraction of the lift at segment start, end
+    seg_force: wp.array[wp.int32],  # (K,) column of `force` applied during the segment, -1 for none
+    q_pre: wp.array2d[wp.float32],  # (W, C) pre-grasp hand coordinates [rad or m]
+    q_squeeze: wp.array2d[wp.float32],  # (W, C) squeeze targets of the hand coordinates [rad or m]
+    lift: wp.array[wp.vec3],  # (W,) full wrist displacement of the lift, hand frame [m]
+    force: wp.array2d[wp.vec3],  # (W, F) forces on the object's centre of mass, hand frame [N]
+    hand_coord: wp.array[wp.int32],  # (C,) coordinate index (within a world) of each hand coordinate
+    hand_driven: wp.array[wp.int32],  # (C,) 1 where the coordinate has a PD drive, 0 for mimic followers
+    wrist_coord: int,  # first of the 3 wrist coordinates within a world
+    wrist_dof: int,  # first of the 3 wrist DOFs within a world
+    coords_per_world: int,
+    dofs_per_world: int,
+    obj_body: int,  # object body index within a world
+    bodies_per_world: int,
+    dt: float,  # [s]
+    # outputs
+    joint_target_q: wp.array[wp.float32],  # (W * coords_per_world,)
+    joint_q: wp.array[wp.float32],  # (W * coords_per_world,) wrist coordinates overwritten
+    joint_qd: wp.array[wp.float32],  # (W * dofs_per_world,) wrist velocities overwritten
+    body_f: wp.array[wp.spatial_vector],  # (W * bodies_per_world,) object wrench overwritten
+):
+    w = wp.tid()
+    n = step[0]
+    k = int(0)
+    while k < seg_end.shape[0] - 1 and n >= seg_end[k]:
+        k += 1
+    start = int(0)
+    if k > 0:
+        start = seg_end[k - 1]
+    length = wp.max(seg_end[k] - start, 1)
+    s = wp.clamp(float(n - start) / float(length), 0.0, 1.0)
+
+    # finger targets: linear blend between pre-grasp and squeeze
+    blend = seg_q[k, 0] + (seg_q[k, 1] - seg_q[k, 0]) * s
+    base = w * coords_per_world
+    for c in range(hand_coord.shape[0]):
+        if hand_driven[c] != 0:
+            joint_target_q[base + hand_coord[c]] = q_pre[w, c] + (q_squeeze[w, c] - q_pre[w, c]) * blend
+
+    # wrist: prescribed position and velocity on a smooth profile, also the PD target
+    l0 = seg_lift[k, 0]
+    dl = seg_lift[k, 1] - l0
+    p = lift[w] * (l0 + dl * smoothstep(s))
+    v = lift[w] * (dl * smoothstep_slope(s) / (float(length) * dt))
+    for i in range(3):
+        joint_q[base + wrist_coord + i] = p[i]
+        joint_qd[w * dofs_per_world + wrist_dof + i] = v[i]
+        joint_target_q[base + wrist_coord + i] = p[i]
+
+    # external force on the object (gravity is applied this way, see the module docstring of validation)
+    f = wp.vec3(0.0, 0.0, 0.0)
+    if seg_force[k] >= 0:
+        f = force[w, seg_force[k]]
+    body_f[w * bodies_per_world + obj_body] = wp.spatial_vector(f, wp.vec3(0.0, 0.0, 0.0))
+
+
+@wp.kernel
+def advance_step_kernel(
+    # outputs
+    step: wp.array[wp.int32],  # (1,)
+):
+    step[0] = step[0] + 1

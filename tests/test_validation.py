@@ -1,0 +1,272 @@
+"""Tests of warpgrasp.validation on the CPU (C MuJoCo backend, a few worlds, shortened phases).
+
+The designed grasp: the bundled Barrett hand, palm up, under a 10 x 6 x 5 cm box 2 mm above the palm, the three fingers closed to where they first touch the box (found here by forward kinematics with
+yourdfpy, independently of Newton). Variants: the same grasp with the hand 5 cm further away, and the hand
+1 m away (the object has no hand). Durations are shortened (``FAST``); a full-length run is marked slow.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from warpgrasp.grasps import GraspSet
+from warpgrasp.validation import SIX_DIRECTIONS, ValidationConfig, Validator, sim_success_fraction, validate
+
+ASSETS = Path(__file__).resolve().parents[1] / "assets"
+BARRETT = ASSETS / "hands" / "barrett" / "barrett.urdf"
+BOX_EXTENTS = (0.10, 0.06, 0.05)  # x (along the finger rows), y (between the finger sides), z (off the palm) [m]
+FLEXION = ("bh_j12_joint", "bh_j22_joint", "bh_j32_joint")
+FAST = dict(close_duration=0.3, settle_duration=0.1, lift_distance=0.1, lift_duration=0.4, hold_duration=0.5,
+            shake_duration=0.3, force_duration=0.4)
+
+pytestmark = pytest.mark.skipif(not BARRETT.is_file(), reason=f"bundled Barrett URDF missing: {BARRETT}")
+
+
+@dataclasses.dataclass
+class StandInHand:
+    """The hand attributes the Validator uses, read from a URDF with yourdfpy."""
+
+    name: str
+    urdf_path: Path
+    joint_names: list
+    joint_lower: np.ndarray
+    joint_upper: np.ndarray
+    open_q: np.ndarray
+
+
+def _stand_in(path: Path) -> StandInHand:
+    import yourdfpy
+
+    u = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=False)
+    names = list(u.actuated_joint_names)
+    lo = np.array([u.joint_map[n].limit.lower for n in names], np.float32)
+    hi = np.array([u.joint_map[n].limit.upper for n in names], np.float32)
+    return StandInHand("barrett", path, names, lo, hi, np.clip(np.zeros_like(lo), lo, hi))
+
+
+def _box_sdf(p: np.ndarray, half: np.ndarray) -> np.ndarray:
+    d = np.abs(p) - half
+    return np.linalg.norm(np.maximum(d, 0.0), axis=1) + np.minimum(d.max(axis=1), 0.0)
+
+
+def _design_box_grasp(path: Path):
+    """Wrist height and per-finger contact flexion for the box, by forward kinematics of the collision geometry."""
+    import yourdfpy
+
+    u = yourdfpy.URDF.load(str(path), build_collision_scene_graph=True, load_collision_meshes=True)
+    names, scene = u.actuated_joint_names, u.collision_scene
+
+    def points(cfg, links=None):
+        u.update_cfg(cfg)
+        out = []
+        for node in scene.graph.nodes_geometry:
+            T, geom = scene.graph[node]
+            link = scene.graph.transforms.parents[node]
+            if links is None or link in links:
+                m = scene.geometry[geom]
+                out.append(trimesh.transform_points(np.vstack([m.vertices, m.triangles_center]), T))
+        return np.concatenate(out)
+
+    finger_links = {n: set() for n in FLEXION}
+    for n in FLEXION:  # the flexion joint's child and everything below it
+        stack = [u.joint_map[n].child]
+        while stack:
+            link = stack.pop()
+            finger_links[n].add(link)
+            stack += [j.child for j in u.robot.joints if j.parent == link]
+    zero = np.zeros(len(names))
+    fingers = set().union(*finger_links.values())
+    palm_links = {l.name for l in u.robot.links} - fingers
+    half = np.array(BOX_EXTENTS) / 2
+    palm = points(zero, palm_links)
+    under = palm[(np.abs(palm[:, 0]) < half[0]) & (np.abs(palm[:, 1]) < half[1])]  # palm geometry below the box
+    center_z = under[:, 2].max() + 0.002 + half[2]  # box 2 mm above the palm
+    q = zero.copy()
+    for n in FLEXION:
+        for value in np.arange(0.0, 2.44, 0.005):
+            cfg = zero.copy()
+            cfg[names.index(n)] = value
+            if _box_sdf(points(cfg, finger_links[n]) - [0, 0, center_z], half).min() <= 0.0:
+                q[names.index(n)] = value
+                break
+        else:
+            raise AssertionError(f"finger {n} never reaches the box")
+    return center_z, q.astype(np.float32)
+
+
+@pytest.fixture(scope="module")
+def designed():
+    """Hand, box and grasps: [good, 5 cm away, 1 m away (no hand), good but marked invalid]."""
+    hand = _stand_in(BARRETT)
+    center_z, q = _design_box_grasp(BARRETT)
+    box = trimesh.creation.box(BOX_EXTENTS)
+    z = np.array([-center_z, -center_z - 0.05, -center_z - 1.0, -center_z])
+    pose = np.zeros((4, 7), np.float32)
+    pose[:, 2], pose[:, 6] = z, 1.0
+    grasps = GraspSet(pose, hand.joint_names, np.tile(q, (4, 1)), np.zeros(4), [True, True, True, False],
+                      np.zeros((4, 3)), meta={"hand": "barrett"})
+    return hand, box, grasps
+
+
+@pytest.fixture(scope="module")
+def paper(designed):
+    hand, box, grasps = designed
+    validator = Validator(hand, box, ValidationConfig(**FAST), device="cpu")
+    return validator, validator.run(grasps)
+
+
+def test_designed_grasp_holds_under_paper_protocol(paper):
+    _, r = paper
+    assert r.phase_names == ["close", "lift", "hold", "shake"]
+    assert r.success[0], (r.failed_phase[0], r.phase_translation[0], r.phase_rotation[0])
+    assert r.translation[0] < 0.02 and r.rotation[0] < 15.0
+
+
+def test_hand_moved_away_fails(paper):
+    _, r = paper
+    assert not r.success[1] and r.failed_phase[1] != ""
+    assert r.translation[1] > 0.02 or r.rotation[1] > 15.0
+
+
+def test_object_without_hand_falls(paper):
+    _, r = paper
+    assert not r.success[2] and r.failed_phase[2] == "lift"
+    # it falls under gravity while the hand rises: far more than the 2 cm tolerance after 0.4 s
+    assert r.phase_translation[2, 1] > 0.3
+    assert r.phase_translation[2, 0] < 1e-3  # and did not move while weightless during the close
+
+
+def test_invalid_grasps_are_not_simulated(designed, paper):
+    _, _, grasps = designed
+    _, r = paper
+    assert r.simulated.tolist() == [True, True, True, False]
+    assert not r.success[3] and r.failed_phase[3] == "not_simulated" and np.isnan(r.translation[3])
+
+
+def test_world_isolation_shuffle(designed, paper):
+    _, _, grasps = designed
+    validator, r = paper
+    perm = np.array([2, 0, 3, 1])
+    shuffled = validator.run(grasps.subset(perm))
+    np.testing.assert_array_equal(shuffled.success, r.success[perm])
+    np.testing.assert_array_equal(shuffled.failed_phase, r.failed_phase[perm])
+    np.testing.assert_allclose(shuffled.phase_translation, r.phase_translation[perm], atol=1e-5)
+
+
+def test_mimic_joints_move_coupled(designed, paper):
+    hand, _, grasps = designed
+    validator, r = paper
+    lay = validator._layout
+    names = r.hand_coord_names
+    followers = [i for i in range(len(names)) if lay.hand_driven[i] == 0]
+    assert {names[i] for i in followers} == {"bh_j13_joint", "bh_j23_joint", "bh_j33_joint", "bh_j21_joint"}
+    q = r.final_hand_q[0]
+    for i in followers:
+        leader = names.index(hand.joint_names[lay.actuated_index[i]])
+        offset, mult = lay.mimic_coeffs[i]
+        assert mult == pytest.approx(0.3442622950819672 if names[i] != "bh_j21_joint" else 1.0, rel=1e-6)
+        assert q[i] == pytest.approx(offset + mult * q[leader], abs=0.02), names[i]
+    assert min(q[names.index(n)] for n in ("bh_j13_joint", "bh_j23_joint", "bh_j33_joint")) > 0.3  # they closed
+
+
+def test_six_direction_protocol(designed):
+    hand, box, grasps = designed
+    cfg = ValidationConfig(protocol="six-direction", **FAST)
+    r = Validator(hand, box, cfg, device="cpu").run(grasps.subset([0, 1, 2]))
+    assert r.phase_names == ["close", "force"]
+    assert r.success[0], (r.failed_phase[0], r.phase_translation[0], r.phase_rotation[0])
+    assert r.translation[0] < 0.05 and r.rotation[0] < 15.0
+    # no hand: the first direction (-x) pushes the object away
+    assert not r.success[2] and r.failed_phase[2] == "-x" and r.translation[2] > 0.5
+    # 5 cm away, the closing fingers drag the weightless object toward the palm: it moves far more than the
+    # designed grasp's object (whether it then holds within 5 cm depends on the closing dynamics)
+    assert r.phase_translation[1, 0] > r.phase_translation[0, 0] + 0.01
+
+
+def test_validate_writes_graspset_columns(designed, tmp_path):
+    hand, box, grasps = designed
+    g = grasps.subset([3])  # invalid: nothing is simulated, so this runs no physics
+    out = validate(g, hand, box, ValidationConfig(**FAST), device="cpu")
+    assert out.extra["sim_success"].dtype == bool and out.extra["sim_success"].tolist() == [False]
+    assert out.meta["validation"]["protocol"] == "paper"
+    loaded = GraspSet.load(out.save(tmp_path / "val.npz"))
+    assert loaded.extra["sim_failed_phase"].tolist() == ["not_simulated"]
+    assert loaded.meta["validation"]["config"]["mu"] == 0.5
+    assert sim_success_fraction(loaded) == 0.0
+
+
+def test_cli_validate(designed, tmp_path, capsys):
+    from warpgrasp.validate_cli import main
+
+    _, box, grasps = designed
+    src = grasps.subset([3]).save(tmp_path / "grasps.npz")  # one invalid grasp: the CLI path without physics
+    box.export(tmp_path / "box.obj")
+    rc = main(["validate", str(src), "--hand", str(BARRETT), "--object", str(tmp_path / "box.obj"), "--device", "cpu",
+               "--out", str(tmp_path / "out.npz")])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "success rate" in out and "grasps simulated per second" in out
+    loaded = GraspSet.load(tmp_path / "out.npz")
+    assert loaded.extra["sim_success"].tolist() == [False] and loaded.meta["validation"]["protocol"] == "paper"
+
+
+def test_config_rejects_bad_values():
+    with pytest.raises(ValueError, match="dt"):
+        ValidationConfig(dt=0.0)
+    with pytest.raises(ValueError):
+        ValidationConfig(protocol="shake-it")
+    with pytest.raises(ValueError, match="object_mass"):
+        ValidationConfig(object_mass=-1.0)
+
+
+def test_validator_rejects_unknown_squeeze_joint(designed):
+    hand, box, _ = designed
+    with pytest.raises(ValueError, match="squeeze_joints"):
+        Validator(hand, box, ValidationConfig(squeeze_joints=("no_such_joint",)), device="cpu")
+
+
+def test_targets_open_and_squeeze(designed):
+    hand, box, _ = designed
+    v = Validator(hand, box, ValidationConfig(pregrasp_open=0.1, squeeze=0.2), device="cpu")
+    q = np.zeros((1, len(hand.joint_names)), np.float32)
+    q[0, hand.joint_names.index("bh_j12_joint")] = 1.0
+    q[0, hand.joint_names.index("bh_j22_joint")] = 0.05  # closer to open than pregrasp_open
+    q[0, hand.joint_names.index("bh_j32_joint")] = 2.4  # near the 2.44 limit
+    pre, sq = v.targets(q)
+    j = hand.joint_names.index
+    assert pre[0, j("bh_j12_joint")] == pytest.approx(0.9) and sq[0, j("bh_j12_joint")] == pytest.approx(1.2)
+    assert pre[0, j("bh_j22_joint")] == pytest.approx(0.0)
+    assert sq[0, j("bh_j32_joint")] == pytest.approx(2.44)
+    assert pre[0, j("bh_j11_joint")] == 0.0 and sq[0, j("bh_j11_joint")] == 0.0  # at open: untouched
+    only = Validator(hand, box, ValidationConfig(squeeze=0.2, squeeze_joints=("bh_j12_joint",)), device="cpu")
+    pre, sq = only.targets(q)
+    assert sq[0, j("bh_j12_joint")] == pytest.approx(1.2) and sq[0, j("bh_j32_joint")] == pytest.approx(2.4)
+
+
+@pytest.mark.slow
+def test_full_length_paper_protocol(designed):
+    hand, box, grasps = designed
+    r = Validator(hand, box, ValidationConfig(), device="cpu").run(grasps.subset([0, 1]))
+    assert r.success.tolist() == [True, False], (r.failed_phase, r.phase_translation, r.phase_rotation)
+
+
+@pytest.mark.slow
+def test_mujoco_warp_backend_matches(designed, paper):
+    """The same protocol code on MuJoCo Warp (all worlds in one model: the CUDA path, here on the CPU), with
+    world isolation inside one model (shuffled batch) and automatic splitting into models of 2 worlds."""
+    hand, box, grasps = designed
+    _, ref = paper
+    r = Validator(hand, box, ValidationConfig(backend="mujoco-warp", **FAST), device="cpu").run(grasps)
+    assert r.meta["worlds_per_model"] == 3
+    np.testing.assert_array_equal(r.success, ref.success)
+    perm = np.array([2, 0, 3, 1])
+    split = Validator(hand, box, ValidationConfig(backend="mujoco-warp", max_worlds=2, **FAST), device="cpu")
+    shuffled = split.run(grasps.subset(perm))
+    assert shuffled.meta["worlds_per_model"] == 2
+    np.testing.assert_array_equal(shuffled.success, r.success[perm])
+    np.testing.assert_allclose(shuffled.phase_translation, r.phase_translation[perm], atol=1e-4)

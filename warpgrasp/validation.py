@@ -1,0 +1,505 @@
+"""Physics validation of planned grasps in Newton: every grasp a parallel world.
+
+Two protocols (:class:`Protocol`):
+
+* ``paper`` (DiPGrasp): the hand is placed at the grasp with the fingers opened by ``pregrasp_open``,
+  closes to the planned joints plus ``squeeze`` (object weightless meanwhile), lifts ``lift_distance``
+  against gravity, holds ``hold_duration``, then feels gravity re-directed at random (seeded per grasp) for
+  ``shake_duration``. Success: at the end of every phase the object is within ``max_translation`` and
+  ``max_rotation`` of its planned pose relative to the hand.
+* ``six-direction`` (DexGraspBench, used by BODex and Dexonomy): gravity off, the hand fixed; after
+  closing, a force of ``force_per_mass`` x mass pulls the object along -x, +x, -y, +y, -z, +z of the
+  object frame, each direction in its own world from the same start (as DexGraspBench resets per
+  direction). Success: every direction keeps the object within ``force_max_translation`` and
+  ``force_max_rotation``.
+
+Model. One Newton model holds one world per simulated trial (``ModelBuilder.replicate``). The hand comes
+from its URDF through Newton's importer (``<mimic>`` becomes a joint-owned mimic, simulated by MuJoCo as a
+joint equality), its actuated joints have PD position drives, and its root rides a translation-only D6
+wrist joint whose coordinates and velocities are prescribed every step (a kinematically driven wrist:
+exact, with no gain to tune, and contacts see the true wrist velocity). Each world is simulated in the
+hand frame; model gravity is zero and gravity acts on the object as an external force, rotated into the
+hand frame per world (equivalent physics, because the hand's own weight is carried by the prescribed
+wrist). The object is a free body with a mesh shape; MuJoCo collides with the mesh's convex hull, so a
+non-convex object (a mug) is validated as its hull; no convex decomposition is made. No table.
+
+Solver: ``newton.solvers.SolverMuJoCo`` with MuJoCo's own contacts. On CUDA the MuJoCo Warp backend runs
+all worlds of a model in one batch; on CPU the C MuJoCo backend (``use_mujoco_cpu=True``) is the default:
+it simulates one world per model, so the worlds run one after another. ``bench/NOTES.md`` has the numbers.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import time
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from .grasps import GraspSet
+from .validation_scene import build_template, collision_mesh
+from .validation_sim import make_timeline
+
+__all__ = ["Protocol", "Backend", "ValidationConfig", "ValidationResult", "Validator", "validate", "sim_success_fraction"]
+
+SIX_DIRECTIONS = ("-x", "+x", "-y", "+y", "-z", "+z")
+_DIR_VECTORS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]], np.float64)
+
+
+class Protocol(str, Enum):
+    """Validation protocol."""
+
+    PAPER = "paper"
+    """Close, lift 20 cm, hold 3 s, 1 s of randomly re-directed gravity (DiPGrasp)."""
+    SIX_DIRECTION = "six-direction"
+    """Close, then an external force along each of +-x, +-y, +-z, gravity off (DexGraspBench)."""
+
+
+class Backend(str, Enum):
+    """Which MuJoCo implementation steps the worlds."""
+
+    AUTO = "auto"
+    """``mujoco-warp`` on CUDA devices, ``mujoco-cpu`` on the CPU."""
+    MUJOCO_CPU = "mujoco-cpu"
+    """MuJoCo's C library: one world per model, fastest on the CPU."""
+    MUJOCO_WARP = "mujoco-warp"
+    """MuJoCo Warp: all worlds of a model in one batch, on CUDA or (slowly) on the CPU."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ValidationConfig:
+    """Settings of the physics validation; durations in seconds of simulated time."""
+
+    protocol: Protocol | str = Protocol.PAPER
+    """Protocol to run, ``"paper"`` or ``"six-direction"``. Default ``"paper"``."""
+    dt: float = 0.002
+    """Simulation time step [s]. Default 0.002."""
+    pregrasp_open: float = 0.1
+    """How far each closing joint starts opened from its planned value, toward ``hand.open_q``, never past
+    it [rad or m]. Default 0.1."""
+    squeeze: float = 0.15
+    """How far past its planned value each closing joint is driven (squeeze margin), within the joint
+    limits [rad or m]. Default 0.15."""
+    squeeze_joints: tuple | None = None
+    """Names of the joints that get the pre-grasp opening and the squeeze; None: every joint whose planned
+    value differs from ``hand.open_q`` (a spread joint then gets squeezed too; name the flexion joints to
+    avoid that). Default None."""
+    close_duration: float = 0.5
+    """Time over which the finger targets ramp from the pre-grasp to the squeeze configuration [s]. Default 0.5."""
+    settle_duration: float = 0.25
+    """Time the closed hand settles before the test forces start [s]. Default 0.25."""
+    lift_distance: float = 0.2
+    """Lift of the hand against gravity, protocol ``paper`` [m]. Default 0.2."""
+    lift_duration: float = 1.0
+    """Duration of the lift (smooth start and stop) [s]. Default 1.0."""
+    hold_duration: float = 3.0
+    """Hold after the lift, protocol ``paper`` [s]. Default 3.0."""
+    shake_duration: float = 1.0
+    """Time with gravity re-directed at random, protocol ``paper`` [s]. Default 1.0."""
+    max_translation: float = 0.02
+    """Largest accepted displacement of the object's centre of mass relative to the hand, protocol
+    ``paper`` [m]. Default 0.02."""
+    max_rotation: float = 15.0
+    """Largest accepted rotation of the object relative to the hand, protocol ``paper`` [deg]. Default 15."""
+    force_per_mass: float = 10.0
+    """External force per object mass, protocol ``six-direction`` [N/kg]. Default 10, DexGraspBench's
+    ``10 * direction * obj_mass`` (about 1 g); 98.1 gives 10 x mass x g."""
+    force_duration: float = 1.0
+    """Time each external force acts, protocol ``six-direction`` [s]. Default 1.0."""
+    force_max_translation: float = 0.05
+    """Largest accepted displacement, protocol ``six-direction`` [m]. Default 0.05."""
+    force_max_rotation: float = 15.0
+    """Largest accepted rotation, protocol ``six-direction`` [deg]. Default 15."""
+    gravity: float = 9.81
+    """Gravitational acceleration [m/s^2]. Default 9.81."""
+    density: float = 500.0
+    """Object density [kg/m^3], used when ``object_mass`` is None. Default 500."""
+    object_mass: float | None = None
+    """Object mass [kg]; overrides ``density``. Default None."""
+    mu: float = 0.5
+    """Coulomb friction coefficient of every hand and object shape (the epsilon metric's mu). Default 0.5."""
+    joint_ke: float = 50.0
+    """PD stiffness of the actuated hand joints [N m/rad or N/m]. Default 50."""
+    joint_kd: float = 2.0
+    """PD damping of the actuated hand joints [N m s/rad or N s/m]. Default 2."""
+    joint_armature: float = 0.01
+    """Armature (reflected rotor inertia) of every moving hand joint [kg m^2 or kg]; keeps the PD
+    drives stable at ``dt``. Default 0.01."""
+    wrist_ke: float = 2.0e4
+    """PD stiffness of the wrist on top of its prescribed motion [N/m]. Default 2e4."""
+    wrist_kd: float = 500.0
+    """PD damping of the wrist [N s/m]. Default 500."""
+    backend: Backend | str = Backend.AUTO
+    """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
+    iterations: int = 100
+    """MuJoCo solver iterations. Default 100."""
+    ls_iterations: int = 50
+    """MuJoCo line-search iterations. Default 50."""
+    cone: str = "elliptic"
+    """Friction cone, ``"elliptic"`` or ``"pyramidal"``. Default ``"elliptic"``."""
+    impratio: float = 10.0
+    """MuJoCo frictional-to-normal impedance ratio (higher: less slip). Default 10."""
+    nconmax: int | None = 96
+    """Contact capacity per world of MuJoCo Warp (None: Newton's estimate). Default 96."""
+    njmax: int | None = 384
+    """Constraint-row capacity per world of MuJoCo Warp (None: Newton's estimate, which overflowed at 64
+    rows for the bundled hands on CUDA). Default 384."""
+    multiccd: bool = True
+    """Up to 4 contact points per convex pair instead of 1 (MuJoCo multi-CCD), so flat faces do not pivot on
+    a single point. Default True."""
+    max_worlds: int | None = None
+    """Most worlds per Newton model (``mujoco-cpu`` always uses 1); None: 64 for ``mujoco-warp`` on the CPU,
+    on CUDA all (up to 1,024) or a device-memory estimate. Larger batches are split. Default None."""
+    simulate_invalid: bool = False
+    """Also simulate grasps marked invalid by the planner. Default False."""
+    seed: int = 0
+    """Seed of the random gravity directions, mixed with each grasp's own values so a grasp's direction
+    does not depend on its position in the batch. Default 0."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "protocol", Protocol(self.protocol))
+        object.__setattr__(self, "backend", Backend(self.backend))
+        positive = ("dt", "close_duration", "lift_duration", "max_translation", "max_rotation", "force_duration",
+                    "force_max_translation", "force_max_rotation", "density", "mu", "joint_ke", "iterations")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"ValidationConfig.{name} must be > 0, got {getattr(self, name)!r}")
+        nonneg = ("pregrasp_open", "squeeze", "settle_duration", "lift_distance", "hold_duration", "shake_duration",
+                  "force_per_mass", "gravity", "joint_kd", "joint_armature", "wrist_ke", "wrist_kd", "ls_iterations")
+        for name in nonneg:
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"ValidationConfig.{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.object_mass is not None and not self.object_mass > 0:
+            raise ValueError(f"ValidationConfig.object_mass must be > 0 or None, got {self.object_mass!r}")
+        if self.max_worlds is not None and self.max_worlds < 1:
+            raise ValueError(f"ValidationConfig.max_worlds must be >= 1 or None, got {self.max_worlds!r}")
+        if self.squeeze_joints is not None:
+            object.__setattr__(self, "squeeze_joints", tuple(str(n) for n in self.squeeze_joints))
+        if self.cone not in ("elliptic", "pyramidal"):
+            raise ValueError(f"ValidationConfig.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready copy of the fields."""
+        d = asdict(self)
+        d["protocol"], d["backend"] = self.protocol.value, self.backend.value
+        return d
+
+
+@dataclass
+class ValidationResult:
+    """Per-grasp outcome of :meth:`Validator.run`, G rows in the input order.
+
+    Attributes:
+        success: (G,) bool, every phase check passed (False where not simulated).
+        simulated: (G,) bool, the grasp was simulated.
+        translation: (G,) float32 final displacement of the object's centre of mass relative to the hand
+            [m] (largest over the six directions); NaN where not simulated, inf after a blow-up.
+        rotation: (G,) float32 final rotation of the object relative to the hand [deg], same conventions.
+        failed_phase: (G,) str, the first phase whose check failed; "" on success, "not_simulated".
+        phase_names: the P checked phases, in order.
+        phase_translation: (G, P) float32 displacement at the end of each phase [m].
+        phase_rotation: (G, P) float32 rotation at the end of each phase [deg].
+        hand_coord_names: the C moving hand joints (actuated and mimic).
+        final_hand_q: (G, C) float32 simulated hand joint values at the end [rad or m] (first direction
+            for ``six-direction``).
+        meta: protocol, config, backend, device, worlds per model and timings.
+    """
+
+    success: np.ndarray
+    simulated: np.ndarray
+    translation: np.ndarray
+    rotation: np.ndarray
+    failed_phase: np.ndarray
+    phase_names: list
+    phase_translation: np.ndarray
+    phase_rotation: np.ndarray
+    hand_coord_names: list
+    final_hand_q: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def success_rate(self) -> float:
+        """Successes over simulated grasps (0 when none was simulated)."""
+        n = int(self.simulated.sum())
+        return float(self.success.sum()) / n if n else 0.0
+
+    def apply_to(self, grasps: GraspSet) -> GraspSet:
+        """A copy of ``grasps`` with the ``sim_*`` columns and ``meta["validation"]`` added."""
+        out = grasps.subset(np.arange(len(grasps)))
+        out.extra.update(
+            sim_success=self.success.copy(),
+            sim_simulated=self.simulated.copy(),
+            sim_translation=self.translation.copy(),
+            sim_rotation=self.rotation.copy(),
+            sim_failed_phase=self.failed_phase.copy(),
+            sim_phase_translation=self.phase_translation.copy(),
+            sim_phase_rotation=self.phase_rotation.copy(),
+        )
+        out.meta = dict(grasps.meta)
+        out.meta["validation"] = dict(self.meta, phase_names=list(self.phase_names),
+                                      success_rate=self.success_rate)
+        return out
+
+
+def _grasp_seed(seed: int, pose: np.ndarray, q: np.ndarray) -> int:
+    h = hashlib.blake2b(np.ascontiguousarray(pose, np.float32).tobytes(), digest_size=8, key=str(seed).encode())
+    h.update(np.ascontiguousarray(q, np.float32).tobytes())
+    return int.from_bytes(h.digest(), "little")
+
+
+def _random_directions(seed: int, poses: np.ndarray, qs: np.ndarray) -> np.ndarray:
+    out = np.empty((len(poses), 3))
+    for i, (p, q) in enumerate(zip(poses, qs)):
+        v = np.random.default_rng(_grasp_seed(seed, p, q)).normal(size=3)
+        out[i] = v / max(np.linalg.norm(v), 1e-12)
+    return out
+
+
+@contextlib.contextmanager
+def _backward_disabled():
+    """Compile the kernels first loaded in this block without adjoints (simulation only)."""
+    import warp as wp
+
+    old = wp.config.enable_backward
+    wp.config.enable_backward = False
+    try:
+        yield
+    finally:
+        wp.config.enable_backward = old
+
+
+class Validator:
+    """Simulates grasps of one hand on one object; see the module docstring for the protocols.
+
+    Args:
+        hand: object with ``name``, ``urdf_path``, ``joint_names`` (J actuated joints), ``joint_lower``,
+            ``joint_upper`` and ``open_q`` ((J,) float32 [rad or m]).
+        obj: :class:`warpgrasp.object.ObjectCloud`, ``trimesh.Trimesh`` or mesh path, in the object frame
+            of the grasps.
+        config: settings; default :class:`ValidationConfig()`.
+        device: Warp device (default: Warp's current device).
+    """
+
+    def __init__(self, hand, obj, config: ValidationConfig | None = None, device=None):
+        import warp as wp
+
+        self.hand = hand
+        self.config = config or ValidationConfig()
+        self.device = wp.get_device(device)
+        self.mesh = collision_mesh(obj)
+        backend = self.config.backend
+        if backend is Backend.AUTO:
+            backend = Backend.MUJOCO_WARP if self.device.is_cuda else Backend.MUJOCO_CPU
+        if backend is Backend.MUJOCO_CPU and self.device.is_cuda:
+            raise ValueError(f"backend 'mujoco-cpu' needs the cpu device, got {self.device}")
+        self.backend = backend
+        self.open_q = np.asarray(hand.open_q, np.float32).reshape(len(hand.joint_names))
+        self.lower = np.asarray(hand.joint_lower, np.float32).reshape(-1)
+        self.upper = np.asarray(hand.joint_upper, np.float32).reshape(-1)
+        unknown = set(self.config.squeeze_joints or ()) - set(hand.joint_names)
+        if unknown:
+            raise ValueError(f"ValidationConfig.squeeze_joints not joints of hand {hand.name!r}: {sorted(unknown)}")
+        self.timeline = make_timeline(self.config)
+        self._sim = None
+        self._layout = self._builder = self._world_cap = None
+
+    # ------------------------------------------------------------------------------------------ tables
+    def targets(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pre-grasp and squeeze configurations of planned joint values.
+
+        Each joint closes in the direction ``sign(q - open_q)`` (joints within 1e-3 of ``open_q``, and joints
+        not in ``squeeze_joints`` when that is given, stay);
+        the pre-grasp opens it by ``pregrasp_open`` but not past ``open_q``, the squeeze target closes it
+        ``squeeze`` further, clipped to the joint limits.
+
+        Args:
+            q: (G, J) planned values in ``hand.joint_names`` order [rad or m].
+
+        Returns:
+            (q_pre, q_squeeze), both (G, J) float32.
+        """
+        q = np.asarray(q, np.float32)
+        delta = q - self.open_q
+        direction = np.where(np.abs(delta) > 1e-3, np.sign(delta), 0.0)
+        if self.config.squeeze_joints is not None:
+            direction = direction * np.isin(self.hand.joint_names, list(self.config.squeeze_joints))
+        q_pre = q - direction * np.minimum(self.config.pregrasp_open, np.abs(delta))
+        q_sq = np.clip(q + direction * self.config.squeeze, self.lower, self.upper)
+        return q_pre.astype(np.float32), q_sq.astype(np.float32)
+
+    def _columns(self, grasps: GraspSet) -> np.ndarray:
+        names = list(grasps.joint_names)
+        missing = [n for n in self.hand.joint_names if n not in names]
+        if missing:
+            raise ValueError(f"grasps.joint_names lack joints of hand {self.hand.name!r}: {missing}")
+        return grasps.joint_positions[:, [names.index(n) for n in self.hand.joint_names]]
+
+    # ------------------------------------------------------------------------------------------ run
+    def run(self, grasps: GraspSet) -> ValidationResult:
+        """Simulate the selected grasps (the valid ones unless ``simulate_invalid``).
+
+        Args:
+            grasps: G grasps of ``hand`` on ``obj``; wrist poses in the object frame.
+
+        Returns:
+            :class:`ValidationResult` with G rows in the input order.
+        """
+        from scipy.spatial.transform import Rotation
+
+        from .validation_sim import WorldBatch
+
+        cfg = self.config
+        t_start = time.perf_counter()
+        q_all = self._columns(grasps)
+        sel = np.flatnonzero(np.ones(len(grasps), bool) if cfg.simulate_invalid else grasps.valid)
+        pose = grasps.wrist_pose[sel].astype(np.float64)
+        rot = Rotation.from_quat(pose[:, 3:7])  # hand in object frame, (x, y, z, w)
+        # object in hand frame: inverse of the wrist pose
+        obj_q = np.concatenate([-rot.inv().apply(pose[:, :3]), rot.inv().as_quat()], axis=1)
+        q_pre, q_sq = self.targets(q_all[sel])
+        repeat = 1 if cfg.protocol is Protocol.PAPER else len(SIX_DIRECTIONS)
+        world_grasp = np.repeat(np.arange(len(sel)), repeat)
+
+        with _backward_disabled():
+            if self._layout is None:
+                self._builder, self._layout = build_template(self.hand, self.mesh, cfg)
+            layout = self._layout
+            mg = layout.obj_mass * cfg.gravity
+            if cfg.protocol is Protocol.PAPER:
+                up = rot.inv().apply(np.array([0.0, 0.0, 1.0]))  # object-frame +z in the hand frame
+                shake = rot.inv().apply(_random_directions(cfg.seed, pose, q_all[sel]))
+                lift = up * cfg.lift_distance
+                forces = np.stack([-up * mg, shake * mg], axis=1)  # (k, 2, 3): gravity, re-directed gravity
+            else:
+                lift = np.zeros((len(sel), 3))
+                dirs = np.tile(_DIR_VECTORS, (len(sel), 1))  # object frame, world by world
+                forces = (rot[world_grasp].inv().apply(dirs) * cfg.force_per_mass * layout.obj_mass)[:, None, :]
+                forces = forces.reshape(len(sel), repeat, 1, 3)
+            wq = self._simulate_all(
+                WorldBatch,
+                obj_q[world_grasp],
+                layout.hand_coordinates(q_pre)[world_grasp],
+                layout.hand_coordinates(q_sq)[world_grasp],
+                lift[world_grasp],
+                forces.reshape(len(world_grasp), forces.shape[-2], 3),
+            )
+        trans_w, rot_w, final_q = wq
+        return self._collect(grasps, sel, repeat, trans_w, rot_w, final_q, time.perf_counter() - t_start)
+
+    def _simulate_all(self, batch_cls, obj_q, hand_pre, hand_sq, lift, forces):
+        n = len(obj_q)
+        n_checks = len(self.timeline.checks)
+        trans = np.zeros((n, n_checks), np.float32)
+        rots = np.zeros((n, n_checks), np.float32)
+        final_q = np.zeros((n, hand_pre.shape[1]), np.float32)
+        self._build_s = self._sim_s = 0.0
+        if n == 0:
+            return trans, rots, final_q
+        t0 = time.perf_counter()
+        worlds = self._worlds_for(n, batch_cls)
+        if self._sim is None or self._sim.world_count < worlds:  # reused by later runs that fit in it
+            self._sim = None
+            self._sim = batch_cls(self._builder, self._layout, self.config, self.timeline, worlds, self.device,
+                                  self.backend)
+        self._build_s = time.perf_counter() - t0
+        w = self._sim.world_count
+        for start in range(0, n, w):
+            idx = np.arange(start, min(start + w, n))
+            pad = np.concatenate([idx, np.full(w - len(idx), idx[0])])
+            t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_sq[pad], lift[pad], forces[pad])
+            trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
+        self._sim_s = time.perf_counter() - t0 - self._build_s
+        return trans, rots, final_q
+
+    def _worlds_for(self, n: int, batch_cls) -> int:
+        """Worlds per model for n trials: the config's cap, 1 for C MuJoCo, 64 on the CPU; on CUDA up to 1,024
+        without asking, beyond that a device-memory estimate (made once per Validator)."""
+        if self.backend is Backend.MUJOCO_CPU:
+            return 1
+        if self.config.max_worlds is not None:
+            return min(n, self.config.max_worlds)
+        if not self.device.is_cuda:
+            return min(n, 64)
+        if n <= 1024:
+            return n
+        if self._world_cap is None:
+            self._world_cap = batch_cls.max_worlds_for_memory(self._builder, self._layout, self.config,
+                                                              self.timeline, self.device, self.backend)
+        return min(n, self._world_cap)
+
+    def _collect(self, grasps, sel, repeat, trans_w, rot_w, final_q, wall) -> ValidationResult:
+        g, tl = len(grasps), self.timeline
+        names = [c[1] for c in tl.checks]
+        lim_t = np.array([c[2] for c in tl.checks], np.float32)
+        lim_r = np.array([c[3] for c in tl.checks], np.float32)
+        trans_w = np.where(np.isfinite(trans_w) & np.isfinite(rot_w), trans_w, np.inf)
+        rot_w = np.where(np.isfinite(trans_w), rot_w, np.inf)
+        ok_w = (trans_w <= lim_t) & (rot_w <= lim_r)  # (n_worlds, P)
+        k, n_p, n_c = len(sel), len(names), final_q.shape[1]
+        ok = ok_w.reshape(k, repeat, n_p)
+        success = np.zeros(g, bool)
+        success[sel] = ok.all(axis=(1, 2))
+        failed = np.full(g, "not_simulated", dtype="<U24")
+        failed[sel] = ""
+        for i, row in enumerate(ok):
+            if not row.all():
+                r, p = next((r, p) for p in range(row.shape[1]) for r in range(repeat) if not row[r, p])
+                failed[sel[i]] = names[p] if repeat == 1 else (names[p] if p < len(names) - 1 else SIX_DIRECTIONS[r])
+        pt = np.full((g, len(names)), np.nan, np.float32)
+        pr = np.full((g, len(names)), np.nan, np.float32)
+        pt[sel] = trans_w.reshape(k, repeat, n_p).max(axis=1)
+        pr[sel] = rot_w.reshape(k, repeat, n_p).max(axis=1)
+        fq = np.full((g, n_c), np.nan, np.float32)
+        fq[sel] = final_q.reshape(k, repeat, n_c)[:, 0]
+        simulated = np.zeros(g, bool)
+        simulated[sel] = True
+        sim_seconds = self.timeline.seg_end[-1] * self.config.dt
+        meta = {
+            "protocol": self.config.protocol.value,
+            "config": self.config.to_dict(),
+            "backend": self.backend.value,
+            "device": str(self.device),
+            "worlds_per_model": int(self._sim.world_count) if self._sim is not None else 0,
+            "simulated_seconds_per_world": float(sim_seconds),
+            "wall_s": float(wall),
+            "grasps_per_second": float(k / wall) if wall > 0 else 0.0,
+            "model_build_s": float(self._build_s),
+            "simulate_s": float(self._sim_s),
+            "hand": getattr(self.hand, "name", ""),
+            "object_mass_kg": float(self._layout.obj_mass),
+        }
+        return ValidationResult(success, simulated, pt[:, -1].copy(), pr[:, -1].copy(), failed, names, pt, pr,
+                                list(self._layout.hand_coord_names), fq, meta)
+
+
+def validate(grasps: GraspSet, hand, obj, config: ValidationConfig | None = None, device=None) -> GraspSet:
+    """Validate ``grasps`` in simulation and return a copy with ``sim_success`` and details.
+
+    Args:
+        grasps: G planned grasps (object frame).
+        hand: the hand (see :class:`Validator`).
+        obj: the object (see :class:`Validator`).
+        config: settings; default :class:`ValidationConfig()`.
+        device: Warp device.
+
+    Returns:
+        The grasps with extra columns ``sim_success`` (G,) bool (False for grasps not simulated),
+        ``sim_simulated``, ``sim_translation`` [m], ``sim_rotation`` [deg], ``sim_failed_phase``,
+        ``sim_phase_translation``, ``sim_phase_rotation`` and ``meta["validation"]``.
+    """
+    return Validator(hand, obj, config, device).run(grasps).apply_to(grasps)
+
+
+def sim_success_fraction(grasps: GraspSet) -> float:
+    """Simulated successes over simulated grasps of a validated set (0 when none was simulated).
+
+    Raises:
+        ValueError: ``grasps`` carries no ``sim_success`` column (run :func:`validate` first).
+    """
+    if "sim_success" not in grasps.extra:
+        raise ValueError("grasps have no sim_success column: validate them first")
+    simulated = np.asarray(grasps.extra.get("sim_simulated", grasps.valid), bool)
+    n = int(simulated.sum())
+    return float(np.asarray(grasps.extra["sim_success"], bool)[simulated].sum()) / n if n else 0.0

@@ -1,0 +1,243 @@
+"""Stepping of one Newton model of validation worlds (used by :mod:`warpgrasp.validation`).
+
+A :class:`WorldBatch` owns the replicated model, the MuJoCo solver, two states and the per-world drive
+tables. :meth:`WorldBatch.simulate` loads new worlds into it (the model and solver are reused from batch
+to batch), runs the shared timeline and reads the object pose relative to the hand at every phase check.
+On CUDA two steps (state 0 -> 1 -> 0) are captured in one graph and replayed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["WorldBatch", "Timeline", "make_timeline"]
+
+
+@dataclass
+class Timeline:
+    """Segments shared by all worlds, and the phase checks at segment ends (steps are even)."""
+
+    seg_end: np.ndarray  # (K,) int32
+    seg_q: np.ndarray  # (K, 2) float32 finger blend
+    seg_lift: np.ndarray  # (K, 2) float32 lift fraction
+    seg_force: np.ndarray  # (K,) int32 force column or -1
+    checks: list  # (step, phase name, max translation [m], max rotation [deg])
+
+
+def _steps(duration: float, dt: float) -> int:
+    n = int(round(duration / dt))
+    return max(2, n + (n % 2))
+
+
+def make_timeline(cfg) -> Timeline:
+    """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.validation.ValidationConfig`).
+
+    Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` 0 = the
+    world's test force. Finger blend 0 = pre-grasp, 1 = squeeze.
+    """
+    from .validation import Protocol
+
+    segs = []  # (steps, q0, q1, lift0, lift1, force, check)
+    close = (cfg.max_translation, cfg.max_rotation) if cfg.protocol is Protocol.PAPER else (
+        cfg.force_max_translation, cfg.force_max_rotation)
+    segs.append((_steps(cfg.close_duration, cfg.dt), 0, 1, 0, 0, -1, None))
+    segs.append((_steps(cfg.settle_duration, cfg.dt), 1, 1, 0, 0, -1, ("close", *close)))
+    if cfg.protocol is Protocol.PAPER:
+        lim = (cfg.max_translation, cfg.max_rotation)
+        segs.append((_steps(cfg.lift_duration, cfg.dt), 1, 1, 0, 1, 0, ("lift", *lim)))
+        segs.append((_steps(cfg.hold_duration, cfg.dt), 1, 1, 1, 1, 0, ("hold", *lim)))
+        segs.append((_steps(cfg.shake_duration, cfg.dt), 1, 1, 1, 1, 1, ("shake", *lim)))
+    else:
+        lim = (cfg.force_max_translation, cfg.force_max_rotation)
+        segs.append((_steps(cfg.force_duration, cfg.dt), 1, 1, 0, 0, 0, ("force", *lim)))
+    ends = np.cumsum([s[0] for s in segs]).astype(np.int32)
+    checks = [(int(e), *s[6]) for e, s in zip(ends, segs) if s[6] is not None]
+    return Timeline(ends, np.array([s[1:3] for s in segs], np.float32), np.array([s[3:5] for s in segs], np.float32),
+                     np.array([s[5] for s in segs], np.int32), checks)
+
+
+
+
+def _relative(root_q: np.ndarray, obj_q: np.ndarray):
+    """Pose of the object in the hand root frame from (W, 7) body poses (position, quaternion x y z w)."""
+    from scipy.spatial.transform import Rotation
+
+    r_root = Rotation.from_quat(root_q[:, 3:7])
+    r_obj = Rotation.from_quat(obj_q[:, 3:7])
+    return r_root.inv().apply(obj_q[:, :3] - root_q[:, :3]), r_root.inv() * r_obj
+
+
+class WorldBatch:
+    """``world_count`` validation worlds in one Newton model on one device.
+
+    Args:
+        builder: one-world ``newton.ModelBuilder`` from :func:`warpgrasp.validation_scene.build_template`.
+        layout: its :class:`~warpgrasp.validation_scene.SceneLayout`.
+        cfg: the :class:`~warpgrasp.validation.ValidationConfig`.
+        timeline: the protocol's segments and checks.
+        world_count: worlds in the model.
+        device: a ``warp.context.Device``.
+        backend: :class:`~warpgrasp.validation.Backend` (``MUJOCO_CPU`` needs ``world_count == 1``).
+    """
+
+    def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend):
+        import newton
+        import warp as wp
+
+        from .validation import Backend
+
+        self.layout, self.cfg, self.timeline, self.device = layout, cfg, timeline, device
+        self.world_count = int(world_count)
+        use_cpu = backend is Backend.MUJOCO_CPU
+        if use_cpu and self.world_count != 1:
+            raise ValueError(f"backend 'mujoco-cpu' simulates one world per model, got world_count={world_count}")
+        scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
+        newton.solvers.SolverMuJoCo.register_custom_attributes(scene)
+        scene.replicate(builder, self.world_count)
+        self.model = scene.finalize(device=device)
+        self.coords = self.model.joint_coord_count // self.world_count
+        self.dofs = self.model.joint_dof_count // self.world_count
+        self.bodies = self.model.body_count // self.world_count
+        self.solver = newton.solvers.SolverMuJoCo(
+            self.model,
+            use_mujoco_cpu=use_cpu,
+            use_mujoco_contacts=True,
+            solver="newton",
+            integrator="implicitfast",
+            cone=cfg.cone,
+            impratio=cfg.impratio,
+            iterations=cfg.iterations,
+            ls_iterations=cfg.ls_iterations,
+            enable_multiccd=cfg.multiccd,
+            **({} if use_cpu else dict(nconmax=cfg.nconmax, njmax=cfg.njmax)),
+        )
+        self.states = [self.model.state(), self.model.state()]
+        self.control = self.model.control()
+        w, c = self.world_count, len(layout.hand_coord)
+        arr = lambda a, dtype: wp.array(np.ascontiguousarray(a), dtype=dtype, device=device)  # noqa: E731
+        self.step = wp.zeros(1, dtype=wp.int32, device=device)
+        self.seg_end = arr(timeline.seg_end, wp.int32)
+        self.seg_q = arr(timeline.seg_q, wp.float32)
+        self.seg_lift = arr(timeline.seg_lift, wp.float32)
+        self.seg_force = arr(timeline.seg_force, wp.int32)
+        self.hand_coord = arr(layout.hand_coord, wp.int32)
+        self.hand_driven = arr(layout.hand_driven, wp.int32)
+        self.q_pre = wp.zeros((w, c), dtype=wp.float32, device=device)
+        self.q_squeeze = wp.zeros((w, c), dtype=wp.float32, device=device)
+        self.lift = wp.zeros(w, dtype=wp.vec3, device=device)
+        n_force = int(timeline.seg_force.max()) + 1
+        self.force = wp.zeros((w, max(n_force, 1)), dtype=wp.vec3, device=device)
+        self._graph = None
+        # initial joint state template: the model defaults (hand at its URDF zero, object at the origin)
+        self._q0 = self.model.joint_q.numpy().reshape(w, self.coords)
+
+    @staticmethod
+    def max_worlds_for_memory(builder, layout, cfg, timeline, device, backend, probe: int = 32,
+                              fraction: float = 0.6) -> int:
+        """Worlds that fit in ``fraction`` of the free memory of a CUDA ``device``, from a probe model."""
+        import gc
+
+        free0 = device.free_memory
+        probe_batch = WorldBatch(builder, layout, cfg, timeline, probe, device, backend)
+        per_world = max((free0 - device.free_memory) / probe, 1.0)
+        del probe_batch
+        gc.collect()
+        # from the free memory before the probe: Warp's memory pool may keep the probe's blocks reserved
+        return max(1, int(fraction * free0 / per_world))
+
+    # -------------------------------------------------------------------------------------------------
+    def _launch_step(self, state_in, state_out):
+        import warp as wp
+
+        from warpgrasp.kernels.validation import advance_step_kernel, drive_worlds_kernel
+
+        lay = self.layout
+        wp.launch(
+            drive_worlds_kernel,
+            dim=self.world_count,
+            inputs=[self.step, self.seg_end, self.seg_q, self.seg_lift, self.seg_force, self.q_pre, self.q_squeeze,
+                    self.lift, self.force, self.hand_coord, self.hand_driven, lay.wrist_coord, lay.wrist_dof,
+                    self.coords, self.dofs, lay.obj_body, self.bodies, float(self.cfg.dt)],
+            outputs=[self.control.joint_target_q, state_in.joint_q, state_in.joint_qd, state_in.body_f],
+            device=self.device,
+        )
+        self.solver.step(state_in, state_out, self.control, None, self.cfg.dt)
+        wp.launch(advance_step_kernel, dim=1, outputs=[self.step], device=self.device)
+
+    def _two_steps(self):
+        self._launch_step(self.states[0], self.states[1])
+        self._launch_step(self.states[1], self.states[0])
+
+    def _run_to(self, n_from: int, n_to: int):
+        import warp as wp
+
+        pairs = (n_to - n_from) // 2
+        if self.device.is_cuda:
+            if self._graph is None:
+                with wp.ScopedCapture(device=self.device) as capture:
+                    self._two_steps()
+                self._graph = capture.graph
+                pairs -= 1  # the capture above does not run; count it as launched below
+                wp.capture_launch(self._graph)
+            for _ in range(pairs):
+                wp.capture_launch(self._graph)
+        else:
+            for _ in range(pairs):
+                self._two_steps()
+
+    def simulate(self, obj_q, hand_pre, hand_sq, lift, forces):
+        """Run the timeline on ``world_count`` new worlds.
+
+        Args:
+            obj_q: (W, 7) object pose in the hand frame (position [m], quaternion x y z w).
+            hand_pre: (W, C) pre-grasp hand coordinates [rad or m] (mimic followers included).
+            hand_sq: (W, C) squeeze targets [rad or m].
+            lift: (W, 3) wrist lift displacement in the hand frame [m].
+            forces: (W, F, 3) external forces on the object [N], columns as the timeline's ``seg_force``.
+
+        Returns:
+            (translation (W, P) [m], rotation (W, P) [deg], final hand coordinates (W, C)).
+        """
+        lay, w = self.layout, self.world_count
+        q = self._q0.copy()
+        q[:, lay.hand_coord] = hand_pre
+        q[:, lay.obj_coord : lay.obj_coord + 7] = obj_q
+        q[:, lay.wrist_coord : lay.wrist_coord + 3] = 0.0
+        state = self.states[0]
+        state.joint_q.assign(q.reshape(-1).astype(np.float32))
+        state.joint_qd.zero_()
+        state.body_f.zero_()
+        self.states[1].body_f.zero_()
+        target = self.control.joint_target_q.numpy().reshape(w, self.coords)
+        target[:, lay.hand_coord] = hand_pre
+        self.control.joint_target_q.assign(target.reshape(-1))
+        self.q_pre.assign(np.asarray(hand_pre, np.float32))
+        self.q_squeeze.assign(np.asarray(hand_sq, np.float32))
+        self.lift.assign(np.asarray(lift, np.float32))
+        self.force.assign(np.asarray(forces, np.float32).reshape(w, -1, 3))
+        self.step.zero_()
+        self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
+
+        ref_p = obj_q[:, :3]
+        from scipy.spatial.transform import Rotation
+
+        ref_r = Rotation.from_quat(obj_q[:, 3:7])
+        ref_com = ref_r.apply(lay.obj_com) + ref_p
+        trans = np.zeros((w, len(self.timeline.checks)), np.float32)
+        rots = np.zeros_like(trans)
+        n = 0
+        for i, (step, _name, _t, _r) in enumerate(self.timeline.checks):
+            self._run_to(n, step)
+            n = step
+            body_q = self.states[0].body_q.numpy().reshape(w, self.bodies, 7).astype(np.float64)
+            root, obj = body_q[:, lay.root_body], body_q[:, lay.obj_body]
+            finite = np.isfinite(root).all(axis=1) & np.isfinite(obj).all(axis=1)
+            root[~finite], obj[~finite] = [0, 0, 0, 0, 0, 0, 1], [1e3, 0, 0, 0, 0, 0, 1]
+            p, r = _relative(root, obj)
+            com = r.apply(lay.obj_com) + p
+            trans[:, i] = np.where(finite, np.linalg.norm(com - ref_com, axis=1), np.inf)
+            rots[:, i] = np.where(finite, np.degrees((ref_r.inv() * r).magnitude()), np.inf)
+        final_q = self.states[0].joint_q.numpy().reshape(w, self.coords)[:, lay.hand_coord]
+        return trans, rots, final_q
