@@ -270,3 +270,18 @@ def test_mujoco_warp_backend_matches(designed, paper):
     assert shuffled.meta["worlds_per_model"] == 2
     np.testing.assert_array_equal(shuffled.success, r.success[perm])
     np.testing.assert_allclose(shuffled.phase_translation, r.phase_translation[perm], atol=1e-4)
+
+
+def test_eval_validate_flag_adds_sim_success_fraction(tmp_path):
+    """`warpgrasp eval --validate` simulates the valid grasps and reports sim_success_fraction."""
+    import json
+
+    from warpgrasp.assets import ASSETS_DIR
+    from warpgrasp.cli import main
+
+    out = tmp_path / "report.json"
+    code = main(["eval", "--hand", "barrett", "--objects", str(ASSETS_DIR / "objects" / "sphere.obj"), "--starts", "4",
+                 "--device", "cpu", "--num-points", "512", "--no-png", "--validate", "--out", str(out)])
+    assert code == 0
+    report = json.loads(out.read_text())
+    assert "sim_success_fraction" in json.dumps(report)

@@ -438,6 +438,8 @@ def add_eval_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--out", default="report.json", help="report path; per-object .npz/.png go beside it")
     p.add_argument("--overwrite", action="store_true", help="re-plan objects whose complete .npz exists")
     p.add_argument("--no-png", action="store_true", help="skip the start-location images")
+    p.add_argument("--validate", action="store_true",
+                   help="also simulate every valid grasp in Newton (paper protocol) and report sim_success_fraction")
     return p
 
 
@@ -461,6 +463,12 @@ def run_eval(args, validate: Validate | None = None) -> int:
     import warp as wp
 
     validate = validate or getattr(args, "validate_fn", None)
+    if validate is None and getattr(args, "validate", False):
+        from .validation import validate as _physics
+
+        def validate(grasps, hand, obj, _device=args.device):
+            return _physics(grasps, hand, obj, device=_device)
+
     try:
         config = EvalConfig(starts=args.starts, seed=args.seed, noise_std=args.noise_std,
                             num_points=args.num_points, mu=args.mu, cone_edges=args.cone_edges,
