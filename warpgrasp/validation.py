@@ -103,9 +103,9 @@ class ValidationConfig:
     ``paper`` [m]. Default 0.02."""
     max_rotation: float = 15.0
     """Largest accepted rotation of the object relative to the hand, protocol ``paper`` [deg]. Default 15."""
-    force_per_mass: float = 10.0
-    """External force per object mass, protocol ``six-direction`` [N/kg]. Default 10, DexGraspBench's
-    ``10 * direction * obj_mass`` (about 1 g); 98.1 gives 10 x mass x g."""
+    force_per_mass: float = 98.1
+    """External force per object mass, protocol ``six-direction`` [N/kg]. Default 98.1 = 10 x g, the
+    issue's 10 x mass x g; DexGraspBench's code applies ``10 * direction * obj_mass`` (10 N/kg, about 1 g)."""
     force_duration: float = 1.0
     """Time each external force acts, protocol ``six-direction`` [s]. Default 1.0."""
     force_max_translation: float = 0.05
