@@ -108,15 +108,13 @@ def torch_valid(planner, obj, wrist, q):
 
 def run_torch(hand, cfg, obj, starts, device, planner):
     try:
-        import torch  # noqa: F401
+        import torch
         from torch_reference import TorchPlanner
     except ImportError as exc:
         return {"error": f"torch baseline unavailable: {exc}"}
     tdev = "cuda" if str(device).startswith("cuda") else "cpu"
     tp = TorchPlanner(hand, cfg, device=tdev, batch_size=256)
     try:
-        import torch
-
         tp.plan(obj, num_starts=2, seed=0)  # warm-up: CUDA/cuBLAS initialisation, object upload
         if tdev == "cuda":
             torch.cuda.synchronize()

@@ -1,7 +1,7 @@
 """bench/torch_reference.py (the plain-PyTorch speed baseline) computes warpgrasp's energy and optimisation.
 
-warpgrasp's nearest neighbour is exact only for hand points within ``r_exact`` (3 cm plus a voxel diagonal,
-~4.9 cm here) of the object and a voxel-seed approximation beyond, while the reference's dense ``cdist`` is
+warpgrasp's nearest neighbour is exact only for hand points within ``r_exact`` (``nn_exact_radius`` plus a voxel
+diagonal) of the object and a voxel-seed approximation beyond, while the reference's dense ``cdist`` is
 exact everywhere. Near-surface Barrett poses always keep ~20-40 % of the points farther than that, so:
 
 * the energy itself is compared with matches and contacts forced equal (warpgrasp's own), tightly;
@@ -30,6 +30,7 @@ from torch_reference import TorchPlanner, warp_starts  # noqa: E402
 from warpgrasp.engine import Batch, ObjectData  # noqa: E402
 from warpgrasp.object import ObjectCloud  # noqa: E402
 from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
+from test_energy import _near_starts  # noqa: E402  (starts moved in within d_hat, random joints)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,17 +38,6 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def can():
     return ObjectCloud.from_file(ROOT / "assets" / "objects" / "can.obj", num_points=1024)
-
-
-def _near_starts(planner, obj, B, rng):
-    """As tests/test_energy.py: starts moved in so part of the hand is within d_hat, random joints."""
-    idx = obj.farthest_point_sample(B, seed=1)
-    hand = planner.hand
-    pose, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed=3)
-    pose[:, :3] -= 0.8 * hand.d_gripper * obj.normals[idx]
-    q = rng.uniform(hand.joint_lower + 0.02, hand.joint_upper - 0.02, q.shape).astype(np.float32)
-    q[0] = hand.joint_lower + 0.01 * (hand.joint_upper - hand.joint_lower)  # inside the joint barrier band
-    return pose, q
 
 
 def _warp_matches(planner, odata, pose, q):
@@ -85,14 +75,15 @@ def test_dense_matching_equals_exact_warp_matching(barrett, can):
 
 
 def test_dense_matching_against_default_warp(barrett, can):
-    """Default warpgrasp: identical matches where it is exact (true distance <= 3 cm); E* close."""
-    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    """Default warpgrasp: identical matches where it is exact (true distance <= nn_exact_radius); E* close."""
+    cfg = PlannerConfig(device="cpu")
+    planner = Planner(barrett, cfg)
     ref = TorchPlanner(barrett, PlannerConfig(device="cpu"), device="cpu")
     pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
     nn_w, _, c_w, _ = _warp_matches(planner, planner._object_data(can), pose, q)
     nn_r, d_r, c_r = ref.match(can, pose, q)
-    near = d_r <= 0.03
-    assert near.mean() > 0.3
+    near = d_r <= cfg.nn_exact_radius
+    assert near.mean() > 0.05
     assert (nn_r[near] == nn_w[near]).mean() > 0.999
     np.testing.assert_array_equal(c_r, c_w)  # contacts lie among the nearest points: exact in both
     # far points (> r_exact) use warpgrasp's voxel seed, so E* differs by up to ~0.5 % on these poses

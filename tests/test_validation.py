@@ -15,7 +15,7 @@ import pytest
 import trimesh
 
 from warpgrasp.grasps import GraspSet
-from warpgrasp.validation import SIX_DIRECTIONS, ValidationConfig, Validator, sim_success_fraction, validate
+from warpgrasp.validation import ValidationConfig, Validator, sim_success_fraction, validate
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
 BARRETT = ASSETS / "hands" / "barrett" / "barrett.urdf"

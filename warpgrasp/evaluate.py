@@ -28,7 +28,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -37,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics
-from .grasps import GraspSet
+from .grasps import GraspSet, atomic_write
 
 __all__ = ["PAPER_TABLE1", "PAPER_NOISE", "EvalConfig", "find_objects", "evaluate", "evaluate_object",
            "summarize", "format_table", "render_starts", "add_eval_parser", "run_eval"]
@@ -278,17 +277,12 @@ def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: 
 
 # ------------------------------------------------------------------------------------------- many objects
 def _write_json(path: Path, data: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
+    def _write(tmp):
+        with open(tmp, "w") as f:
             json.dump(data, f, indent=1, allow_nan=False)
             f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+
+    atomic_write(path, _write)
 
 
 def _report(hand, config: EvalConfig, device, done: dict[str, tuple[Path, GraspSet]]) -> dict:

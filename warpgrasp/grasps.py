@@ -31,30 +31,36 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["GraspSet", "atomic_save_npz"]
+__all__ = ["GraspSet", "atomic_save_npz", "atomic_write"]
 
 _CORE = ("wrist_pose", "joint_names", "joint_positions", "energy", "valid", "start_point", "meta")
 
 
-def atomic_save_npz(path: str | os.PathLike, **arrays) -> Path:
-    """Write ``arrays`` to ``path`` as an uncompressed ``.npz`` through a temporary file and a rename.
+def atomic_write(path: str | os.PathLike, write, suffix: str = ".tmp") -> Path:
+    """Create ``path`` by calling ``write(tmp_path)`` on a temporary file beside it, then renaming it.
 
-    A crash mid-write never leaves a partial file at ``path``.
+    A crash or an exception mid-write never leaves a partial file at ``path`` (nor the temporary file).
     """
     path = Path(path)
-    if path.suffix != ".npz":
-        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp.npz", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=suffix, dir=path.parent)
     os.close(fd)
     try:
-        np.savez(tmp, **arrays)
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
     return path
+
+
+def atomic_save_npz(path: str | os.PathLike, **arrays) -> Path:
+    """Write ``arrays`` to ``path`` (``.npz`` appended if missing) as an uncompressed ``.npz``, atomically."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+    return atomic_write(path, lambda tmp: np.savez(tmp, **arrays), suffix=".tmp.npz")
 
 
 @dataclass
