@@ -285,3 +285,18 @@ def test_eval_validate_flag_adds_sim_success_fraction(tmp_path):
     assert code == 0
     report = json.loads(out.read_text())
     assert "sim_success_fraction" in json.dumps(report)
+
+
+def test_spread_joints_are_not_squeezed():
+    """A hand that flags spread-like joints (warpgrasp.Hand.spread_joint) keeps them at their planned value."""
+    from warpgrasp.hand import Hand
+
+    hand = Hand.load("barrett")
+    v = Validator(hand, trimesh.creation.box((0.05, 0.05, 0.05)), ValidationConfig(), device="cpu")
+    q = np.array([hand.open_q + 0.5])
+    q = np.clip(q, hand.joint_lower, hand.joint_upper)
+    pre, sq = v.targets(q)
+    spread = hand.spread_joint
+    assert spread.any() and not spread.all()
+    np.testing.assert_allclose(sq[0, spread], q[0, spread])
+    assert (np.abs(sq[0, ~spread] - q[0, ~spread]) > 0.1).all()

@@ -84,8 +84,8 @@ class ValidationConfig:
     limits [rad or m]. Default 0.15."""
     squeeze_joints: tuple | None = None
     """Names of the joints that get the pre-grasp opening and the squeeze; None: every joint whose planned
-    value differs from ``hand.open_q`` (a spread joint then gets squeezed too; name the flexion joints to
-    avoid that). Default None."""
+    value differs from ``hand.open_q`` except the hand's spread-like joints (``hand.spread_joint``, when the
+    hand has it): squeezing the Barrett spread turns fingers 1 and 2 sideways off the object. Default None."""
     close_duration: float = 0.5
     """Time over which the finger targets ramp from the pre-grasp to the squeeze configuration [s]. Default 0.5."""
     settle_duration: float = 0.25
@@ -310,7 +310,7 @@ class Validator:
         """Pre-grasp and squeeze configurations of planned joint values.
 
         Each joint closes in the direction ``sign(q - open_q)`` (joints within 1e-3 of ``open_q``, and joints
-        not in ``squeeze_joints`` when that is given, stay);
+        not in ``squeeze_joints`` when that is given, else the hand's spread joints, stay);
         the pre-grasp opens it by ``pregrasp_open`` but not past ``open_q``, the squeeze target closes it
         ``squeeze`` further, clipped to the joint limits.
 
@@ -325,6 +325,8 @@ class Validator:
         direction = np.where(np.abs(delta) > 1e-3, np.sign(delta), 0.0)
         if self.config.squeeze_joints is not None:
             direction = direction * np.isin(self.hand.joint_names, list(self.config.squeeze_joints))
+        elif getattr(self.hand, "spread_joint", None) is not None:
+            direction = direction * ~np.asarray(self.hand.spread_joint, bool)
         q_pre = q - direction * np.minimum(self.config.pregrasp_open, np.abs(delta))
         q_sq = np.clip(q + direction * self.config.squeeze, self.lower, self.upper)
         return q_pre.astype(np.float32), q_sq.astype(np.float32)
