@@ -133,6 +133,9 @@ class ValidationConfig:
     """PD damping of the wrist [N s/m]. Default 500."""
     backend: Backend | str = Backend.AUTO
     """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
+    contact_timeconst: float = 0.02
+    """MuJoCo contact time constant (solref[0], damping ratio 1) of hand and object shapes [s]; at least
+    2 x dt. Default 0.02 (MuJoCo's default)."""
     iterations: int = 100
     """MuJoCo solver iterations. Default 100."""
     ls_iterations: int = 50

@@ -194,8 +194,15 @@ def build_template(hand, mesh, cfg):
         coords.append(builder.joint_q_start[j])
         lower.append(builder.joint_limit_lower[d])
         upper.append(builder.joint_limit_upper[d])
+    # contact stiffness: MuJoCo solref (timeconst, dampratio 1) through Newton's ke/kd mapping
+    # (timeconst = 2 / kd, dampratio = kd / 2 / sqrt(ke)); MuJoCo's default 0.02 s lets light finger links sink
+    # a centimetre into the object under their PD squeeze, and the grip then slips at the lift
+    contact_kd = 2.0 / cfg.contact_timeconst
+    contact_ke = (contact_kd / 2.0) ** 2
     for s in range(len(builder.shape_material_mu)):
         builder.shape_material_mu[s] = cfg.mu
+        builder.shape_material_ke[s] = contact_ke
+        builder.shape_material_kd[s] = contact_kd
         # one negative group: hand shapes never collide with each other, only with the object (group 1). As
         # pair filters, the 2,000+ hand-hand exclusions of a 67-primitive hand defeat Newton's exact MuJoCo
         # contype/conaffinity compiler, whose fallback (graph colouring) launches a CPU kernel
@@ -203,7 +210,8 @@ def build_template(hand, mesh, cfg):
 
     mass, com, inertia = object_mass_properties(mesh, cfg.density, cfg.object_mass)
     obj_body = builder.add_body(mass=mass, com=com.tolist(), inertia=inertia.tolist(), lock_inertia=True, label="object")
-    shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1)
+    shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1,
+                                                ke=contact_ke, kd=contact_kd)
     builder.add_shape_mesh(
         obj_body,
         mesh=newton.Mesh(np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int32).ravel()),
