@@ -65,12 +65,13 @@ class Planner:
         wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)
         t_sample = time.perf_counter() - t0
 
-        chunk = self.batch_size(len(idx))
+        chunk, batch = self._allocate(self.batch_size(len(idx)))
         out = {k: [] for k in ("wrist", "q", "energy", "valid", "converged", "dropped", "contacts", "depth", "box", "self")}
         t_opt = t_col = 0.0
         for s in range(0, len(idx), chunk):
             e = min(s + chunk, len(idx))
-            batch = Batch(self.hand, cfg, e - s, self.device)
+            if batch is None or batch.B != e - s:
+                batch = Batch(self.hand, cfg, e - s, self.device)
             n = obj.normals[idx[s:e]]
             ta = time.perf_counter()
             dropped = self._resolve_start_collisions(batch, odata, wrist[s:e], q[s:e], n)
@@ -171,6 +172,20 @@ class Planner:
         return min(num_starts, fit)
 
     # ------------------------------------------------------------------ internals
+    def _allocate(self, chunk: int) -> tuple[int, Batch]:
+        """A batch of ``chunk`` starts, halving ``chunk`` while the device runs out of memory."""
+        while True:
+            try:
+                return chunk, Batch(self.hand, self.config, chunk, self.device)
+            except (RuntimeError, MemoryError) as exc:
+                if "alloc" not in str(exc).lower() and not isinstance(exc, MemoryError):
+                    raise
+                if chunk == 1:
+                    per = _BYTES_PER_START + _BYTES_PER_START_POINT * self.hand.num_points
+                    raise MemoryError(f"out of memory on {self.device}: one start of hand {self.hand.name} needs "
+                                      f"about {per / 2**20:.1f} MB of buffers") from None
+                chunk = max(1, chunk // 2)
+
     def _object_data(self, obj) -> ObjectData:
         key = id(obj)
         hit = self._objects.get(key)
