@@ -48,6 +48,7 @@ def drive_worlds_kernel(
     dt: float,  # [s]
     # outputs
     joint_target_q: wp.array[wp.float32],  # (W * coords_per_world,)
+    joint_target_qd: wp.array[wp.float32],  # (W * dofs_per_world,) wrist target velocities overwritten
     joint_q: wp.array[wp.float32],  # (W * coords_per_world,) wrist coordinates overwritten
     joint_qd: wp.array[wp.float32],  # (W * dofs_per_world,) wrist velocities overwritten
     body_f: wp.array[wp.spatial_vector],  # (W * bodies_per_world,) object wrench overwritten
@@ -78,6 +79,10 @@ def drive_worlds_kernel(
     for i in range(3):
         joint_q[base + wrist_coord + i] = p[i]
         joint_qd[w * dofs_per_world + wrist_dof + i] = v[i]
+        # the wrist's PD drive follows the same profile: a target left at rest would yank the hand back
+        # towards the start every step and fling a held object during the lift
+        joint_target_q[base + wrist_coord + i] = p[i]
+        joint_target_qd[w * dofs_per_world + wrist_dof + i] = v[i]
         joint_target_q[base + wrist_coord + i] = p[i]
 
     # external force on the object (gravity is applied this way, see the module docstring of validation)

@@ -300,3 +300,20 @@ def test_spread_joints_are_not_squeezed():
     assert spread.any() and not spread.all()
     np.testing.assert_allclose(sq[0, spread], q[0, spread])
     assert (np.abs(sq[0, ~spread] - q[0, ~spread]) > 0.1).all()
+
+
+def test_planned_grasps_survive_the_lift():
+    """Planned Barrett grasps on a sphere hold through the full paper protocol (the lift used to fling them:
+    the wrist's PD target stayed at rest and its damping braked the prescribed motion)."""
+    from warpgrasp.assets import ASSETS_DIR
+    from warpgrasp.hand import Hand
+    from warpgrasp.object import ObjectCloud
+    from warpgrasp.planner import Planner, PlannerConfig
+
+    hand = Hand.load("barrett")
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "sphere.obj", num_points=1024, seed=0)
+    grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=6, seed=0)
+    assert grasps.num_valid >= 3
+    r = Validator(hand, obj, ValidationConfig(), device="cpu").run(grasps)
+    assert r.simulated.sum() == grasps.num_valid
+    assert r.success.sum() >= max(2, grasps.num_valid // 2), r.failed_phase[r.simulated]

@@ -128,9 +128,12 @@ class ValidationConfig:
     """Armature (reflected rotor inertia) of every moving hand joint [kg m^2 or kg]; keeps the PD
     drives stable at ``dt``. Default 0.01."""
     wrist_ke: float = 2.0e4
-    """PD stiffness of the wrist on top of its prescribed motion [N/m]. Default 2e4."""
-    wrist_kd: float = 500.0
-    """PD damping of the wrist [N s/m]. Default 500."""
+    """PD stiffness of the wrist about its prescribed position (the target follows the lift) [N/m].
+    Default 2e4."""
+    wrist_kd: float = 0.0
+    """PD damping of the wrist [N s/m]. Default 0: MuJoCo's position actuator damps the absolute velocity
+    (not the error to the prescribed one), so any damping brakes the lifting hand every step; with 500 it
+    jolted planned grasps loose at the lift (0/12 held on an apple, against 10/12 without)."""
     backend: Backend | str = Backend.AUTO
     """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
     contact_timeconst: float = 0.02

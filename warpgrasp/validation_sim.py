@@ -160,7 +160,8 @@ class WorldBatch:
             inputs=[self.step, self.seg_end, self.seg_q, self.seg_lift, self.seg_force, self.q_pre, self.q_squeeze,
                     self.lift, self.force, self.hand_coord, self.hand_driven, lay.wrist_coord, lay.wrist_dof,
                     self.coords, self.dofs, lay.obj_body, self.bodies, float(self.cfg.dt)],
-            outputs=[self.control.joint_target_q, state_in.joint_q, state_in.joint_qd, state_in.body_f],
+            outputs=[self.control.joint_target_q, self.control.joint_target_qd, state_in.joint_q, state_in.joint_qd,
+                     state_in.body_f],
             device=self.device,
         )
         self.solver.step(state_in, state_out, self.control, None, self.cfg.dt)
