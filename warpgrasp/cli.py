@@ -65,6 +65,7 @@ def _plan(args, out: Path):
 
 
 def cmd_plan(args) -> int:
+    """``warpgrasp plan``: plan one hand on one object and write a GraspSet ``.npz``."""
     out = Path(args.out)
     if out.suffix != ".npz":
         raise ValueError(f"--out must end in .npz, got {out}")
@@ -73,6 +74,7 @@ def cmd_plan(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    """``warpgrasp demo``: bundled Barrett on the bundled can; writes grasps.npz, summary.json, grasps.png."""
     from .render import render_grid, write_png
 
     outdir = Path(args.out_dir)
@@ -96,6 +98,7 @@ def cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``warpgrasp`` argument parser with every sub-command."""
     parser = argparse.ArgumentParser(prog="warpgrasp", description="Fast differentiable dexterous grasp planning (DiPGrasp) on Warp.")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -134,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Console entry point; returns the exit status (2 with a one-line ``error:`` for bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -388,6 +388,7 @@ class Hand:
 
     @property
     def num_points(self) -> int:
+        """Number of surface samples P."""
         return len(self.points)
 
     def __repr__(self) -> str:

@@ -81,6 +81,7 @@ class KinematicTree:
 
     @property
     def num_bodies(self) -> int:
+        """Number of bodies NB (root plus one per moving joint)."""
         return len(self.body_names)
 
     def body_values(self, q: np.ndarray) -> np.ndarray:
