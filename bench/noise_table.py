@@ -22,6 +22,9 @@ import importlib
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from table1 import dev_object_files  # noqa: E402  (same object discovery and skip messages)
+
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
 SIGMAS = (0.0, 0.002, 0.005, 0.01)
@@ -71,18 +74,14 @@ def table(results: dict[str, dict[float, dict]], sigmas, ev) -> str:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if not args.objects.is_dir():
-        print(f"skip: objects folder {args.objects} not found")
+    files = dev_object_files(args.objects, args.max_objects)
+    if files is None:
         return 0
     import warp as wp
 
     from warpgrasp.hand import Hand
 
     ev = importlib.import_module("warpgrasp.evaluate")
-    files = ev.find_objects([args.objects])[: args.max_objects]
-    if not files:
-        print(f"skip: no object files in {args.objects}")
-        return 0
     device = wp.get_device(args.device)
     results: dict[str, dict[float, dict]] = {}
     with wp.ScopedDevice(device):

@@ -74,20 +74,28 @@ def check(report: dict, stems: list[str]) -> None:
     assert report["overall"]["starts"] == report["config"]["starts"] * len(stems)
 
 
+def dev_object_files(folder: Path, max_objects: int | None) -> list | None:
+    """Object files in ``folder`` (the first ``max_objects``), or None after printing why the bench skips."""
+    if not folder.is_dir():
+        print(f"skip: objects folder {folder} not found")
+        return None
+    files = importlib.import_module("warpgrasp.evaluate").find_objects([folder])[:max_objects]
+    if not files:
+        print(f"skip: no object files in {folder}")
+        return None
+    return files
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if not args.objects.is_dir():
-        print(f"skip: objects folder {args.objects} not found")
+    files = dev_object_files(args.objects, args.max_objects)
+    if files is None:
         return 0
     import warp as wp
 
     from warpgrasp.hand import Hand
 
     ev = importlib.import_module("warpgrasp.evaluate")
-    files = ev.find_objects([args.objects])[: args.max_objects]
-    if not files:
-        print(f"skip: no object files in {args.objects}")
-        return 0
     device = wp.get_device(args.device)
     config = ev.EvalConfig(starts=args.starts, seed=args.seed, render=not args.no_png, overwrite=args.overwrite)
     reports = []
