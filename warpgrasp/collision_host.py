@@ -4,13 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boxes_overlap_np", "points_in_box_np"]
-
-
-def points_in_box_np(T_box: np.ndarray, half: np.ndarray, x: np.ndarray, tol: float = 0.0) -> np.ndarray:
-    """Which of the points ``x`` (N, 3) lie inside the box (frame (4, 4), half extents (3,)) shrunk by ``tol``."""
-    p = (np.asarray(x, np.float64) - T_box[:3, 3]) @ T_box[:3, :3]
-    return np.all(np.abs(p) < np.asarray(half) - tol, axis=1)
+__all__ = ["boxes_overlap_np"]
 
 
 def boxes_overlap_np(Ta: np.ndarray, ha: np.ndarray, Tb: np.ndarray, hb: np.ndarray, tol: float = 0.0) -> bool:

@@ -160,7 +160,11 @@ class Planner:
         R = Rr @ R0
         t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
         pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
-        return pose, np.tile(hand.open_q, (len(n), 1)).astype(np.float32)
+        # the open hand, kept outside this config's joint-barrier band (Hand.open_q uses the default band)
+        lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
+        band = self.config.joint_band * (hi - lo)
+        q = np.clip(hand.open_q, lo + band, hi - band)
+        return pose, np.tile(q, (len(n), 1)).astype(np.float32)
 
     def batch_size(self, num_starts: int) -> int:
         """Starts per batch: ``max_batch`` if set, else what fits half the device's free memory."""
