@@ -1,9 +1,10 @@
 """The box-containment collision test (paper Sec. IV-B) and contact/penetration bookkeeping.
 
-Each link with geometry is bounded by an oriented box. A grasp collides when an object point lies inside a
-link box shrunk by a tolerance, when a hand surface point lies deeper than a tolerance below the object
-surface (point-to-plane against its nearest object point), or when two non-adjacent link boxes overlap
-(separating-axis test). None of this is differentiated.
+Each geometry element of a link is bounded by an oriented box, which holds the element's exact shape when it
+is a URDF box, cylinder or sphere (a mesh element is tested as its box). A grasp collides when an object
+point lies inside such a shape shrunk by a tolerance, when a hand surface point lies deeper than a
+tolerance below the object surface (point-to-plane against its nearest object point), or when two
+non-adjacent link boxes overlap (separating-axis test). None of this is differentiated.
 """
 
 import warp as wp
@@ -18,14 +19,20 @@ class HandBoxes:
     box_body: wp.array(dtype=int)  # (K,) body carrying the box
     box_X: wp.array(dtype=wp.transform)  # (K,) box frame in the body frame
     box_half: wp.array(dtype=wp.vec3)  # (K,) half extents [m]
+    box_kind: wp.array(dtype=int)  # (K,) shape inside the box: 0 box, 1 z-axis cylinder, 2 sphere
     pair_a: wp.array(dtype=int)  # (NP,) first box of each tested pair
     pair_b: wp.array(dtype=int)  # (NP,) second box
 
 
 @wp.func
-def inside_box(X_box: wp.transform, half: wp.vec3, x: wp.vec3, tol: float):
-    """True when ``x`` lies inside the box shrunk by ``tol`` on every side."""
+def inside_shape(kind: int, X_box: wp.transform, half: wp.vec3, x: wp.vec3, tol: float):
+    """True when ``x`` lies inside the shape shrunk by ``tol``: kind 0 the box itself, 1 the cylinder of
+    radius ``half[0]`` and half length ``half[2]`` along the box's z axis, 2 the sphere of radius ``half[0]``."""
     p = wp.transform_point(wp.transform_inverse(X_box), x)
+    if kind == 1:
+        return wp.sqrt(p[0] * p[0] + p[1] * p[1]) < half[0] - tol and wp.abs(p[2]) < half[2] - tol
+    if kind == 2:
+        return wp.length(p) < half[0] - tol
     return wp.abs(p[0]) < half[0] - tol and wp.abs(p[1]) < half[1] - tol and wp.abs(p[2]) < half[2] - tol
 
 
@@ -46,7 +53,7 @@ def box_containment_kernel(
     index = int(0)
     count = int(0)
     while wp.hash_grid_query_next(query, index):
-        if inside_box(X, half, obj_points[index], tol):
+        if inside_shape(boxes.box_kind[k], X, half, obj_points[index], tol):
             count += 1
     out_count[b, k] = count
 

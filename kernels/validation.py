@@ -26,6 +26,34 @@ def smoothstep_slope(s: float):
     return 6.0 * s * (1.0 - s)
 
 
+@wp.func
+def support_wrench(
+    X: wp.transform,
+    v: wp.spatial_vector,
+    X_rest: wp.transform,
+    com: wp.vec3,
+    mass: float,
+    inertia: wp.mat33,
+    kp: float,
+    kd: float,
+):
+    """Critically damped spring-damper wrench (force, torque; world frame, at the centre of mass) pulling a
+    body at pose ``X`` with velocity ``v`` (COM linear, angular) back to ``X_rest``, with gains per unit mass
+    and per unit inertia."""
+    dx = wp.transform_point(X, com) - wp.transform_point(X_rest, com)
+    dq = wp.transform_get_rotation(X) * wp.quat_inverse(wp.transform_get_rotation(X_rest))
+    axis = wp.vec3(0.0)
+    angle = float(0.0)
+    wp.quat_to_axis_angle(wp.normalize(dq), axis, angle)
+    if angle > wp.pi:
+        angle -= 2.0 * wp.pi
+    R = wp.quat_to_matrix(wp.transform_get_rotation(X))
+    I_world = R * inertia * wp.transpose(R)
+    force = mass * (-kp * dx - kd * wp.spatial_top(v))
+    torque = I_world * (-kp * angle * axis - kd * wp.spatial_bottom(v))
+    return wp.spatial_vector(force, torque)
+
+
 @wp.kernel
 def drive_worlds_kernel(
     step: wp.array[wp.int32],  # (1,) current step index
@@ -33,10 +61,14 @@ def drive_worlds_kernel(
     seg_q: wp.array2d[wp.float32],  # (K, 2) finger blend (0 = pre-grasp, 1 = squeeze) at segment start, end
     seg_lift: wp.array2d[wp.float32],  # (K, 2) fraction of the lift at segment start, end
     seg_force: wp.array[wp.int32],  # (K,) column of `force` applied during the segment, -1 for none
+    seg_support: wp.array2d[wp.float32],  # (K, 2) strength of the object's support at segment start, end
     q_pre: wp.array2d[wp.float32],  # (W, C) pre-grasp hand coordinates [rad or m]
     q_squeeze: wp.array2d[wp.float32],  # (W, C) squeeze targets of the hand coordinates [rad or m]
     lift: wp.array[wp.vec3],  # (W,) full wrist displacement of the lift, hand frame [m]
     force: wp.array2d[wp.vec3],  # (W, F) forces on the object's centre of mass, hand frame [N]
+    obj_start: wp.array[wp.transform],  # (W,) object pose at the start, hand frame (the support's rest pose)
+    body_q: wp.array[wp.transform],  # (W * bodies_per_world,) current body poses
+    body_qd: wp.array[wp.spatial_vector],  # (W * bodies_per_world,) current body velocities (COM, world)
     hand_coord: wp.array[wp.int32],  # (C,) coordinate index (within a world) of each hand coordinate
     hand_driven: wp.array[wp.int32],  # (C,) 1 where the coordinate has a PD drive, 0 for mimic followers
     wrist_coord: int,  # first of the 3 wrist coordinates within a world
@@ -45,6 +77,11 @@ def drive_worlds_kernel(
     dofs_per_world: int,
     obj_body: int,  # object body index within a world
     bodies_per_world: int,
+    obj_com: wp.vec3,  # object centre of mass in its body frame [m]
+    obj_mass: float,  # [kg]
+    obj_inertia: wp.mat33,  # about the centre of mass, body frame [kg m^2]
+    support_kp: float,  # support stiffness per unit mass (inertia) [1/s^2]
+    support_kd: float,  # support damping per unit mass (inertia) [1/s]
     dt: float,  # [s]
     # outputs
     joint_target_q: wp.array[wp.float32],  # (W * coords_per_world,)
@@ -83,13 +120,20 @@ def drive_worlds_kernel(
         # towards the start every step and fling a held object during the lift
         joint_target_q[base + wrist_coord + i] = p[i]
         joint_target_qd[w * dofs_per_world + wrist_dof + i] = v[i]
-        joint_target_q[base + wrist_coord + i] = p[i]
 
     # external force on the object (gravity is applied this way, see the module docstring of validation)
     f = wp.vec3(0.0, 0.0, 0.0)
     if seg_force[k] >= 0:
         f = force[w, seg_force[k]]
-    body_f[w * bodies_per_world + obj_body] = wp.spatial_vector(f, wp.vec3(0.0, 0.0, 0.0))
+    tau = wp.vec3(0.0, 0.0, 0.0)
+    support = seg_support[k, 0] + (seg_support[k, 1] - seg_support[k, 0]) * s
+    if support > 0.0:
+        ob = w * bodies_per_world + obj_body
+        sw = support_wrench(body_q[ob], body_qd[ob], obj_start[w], obj_com, obj_mass, obj_inertia, support_kp,
+                            support_kd)
+        f = f + support * wp.spatial_top(sw)
+        tau = support * wp.spatial_bottom(sw)
+    body_f[w * bodies_per_world + obj_body] = wp.spatial_vector(f, tau)
 
 
 @wp.kernel

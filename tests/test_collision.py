@@ -32,6 +32,7 @@ def test_box_containment_matches_trimesh(device):
     hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
     hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in boxes]), dtype=wp.transform, device=device)
     hb.box_half = wp.array(np.stack([h for _, h in boxes]).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.box_kind = wp.zeros(K, dtype=int, device=device)
     hb.pair_a = wp.zeros(0, dtype=int, device=device)
     hb.pair_b = wp.zeros(0, dtype=int, device=device)
     body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
@@ -47,6 +48,46 @@ def test_box_containment_matches_trimesh(device):
 
 
 @pytest.mark.parametrize("device", DEVICES)
+def test_cylinder_and_sphere_containment_match_trimesh(device):
+    """Kinds 1 and 2 count the object points inside the exact (shrunk) cylinder / sphere, not its box."""
+    rng = np.random.default_rng(3)
+    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.05), num_points=4000)
+    odata = ObjectData(obj, device, r_max=0.1)
+    K, tol = 12, 0.002
+    boxes = [_random_box(rng) for _ in range(K)]
+    kinds = np.array([1 + k % 2 for k in range(K)], np.int32)
+    halves = []
+    for (T, h), kind in zip(boxes, kinds):
+        r = max(h[0], 0.01)
+        halves.append(np.array([r, r, h[2]]) if kind == 1 else np.array([r, r, r]))
+    hb = kc.HandBoxes()
+    hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
+    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in boxes]), dtype=wp.transform, device=device)
+    hb.box_half = wp.array(np.stack(halves).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.box_kind = wp.array(kinds, dtype=int, device=device)
+    hb.pair_a = wp.zeros(0, dtype=int, device=device)
+    hb.pair_b = wp.zeros(0, dtype=int, device=device)
+    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
+    out = wp.zeros((1, K), dtype=int, device=device)
+    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
+              outputs=[out], device=device)
+    got = out.numpy()[0]
+    in_box = 0
+    for k, ((T, _), kind, h) in enumerate(zip(boxes, kinds, halves)):
+        if kind == 1:
+            shape = trimesh.creation.cylinder(radius=h[0] - tol, height=2 * (h[2] - tol), sections=256, transform=T)
+        else:
+            shape = trimesh.creation.icosphere(subdivisions=5, radius=h[0] - tol).apply_transform(T)
+        ref = shape.contains(obj.points)
+        local = (obj.points - T[:3, 3]) @ T[:3, :3]
+        in_box += int((np.abs(local) < h - tol).all(axis=1).sum())
+        # the tessellated reference is inscribed: allow the few points within its chord error
+        assert abs(int(got[k]) - int(ref.sum())) <= max(2, ref.sum() // 50), (k, kind, got[k], ref.sum())
+    assert got.sum() > 20, "no shape touched the object: the test proves nothing"
+    assert got.sum() < in_box, "cylinders/spheres counted like their boxes"
+
+
+@pytest.mark.parametrize("device", DEVICES)
 def test_self_collision_sat_matches_numpy_and_sampling(device):
     rng = np.random.default_rng(1)
     n = 300
@@ -56,6 +97,7 @@ def test_self_collision_sat_matches_numpy_and_sampling(device):
     hb.box_body = wp.array(np.arange(2 * n, dtype=np.int32) % 2, dtype=int, device=device)
     hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in A + Bx]), dtype=wp.transform, device=device)
     hb.box_half = wp.array(np.stack([h for _, h in A + Bx]).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.box_kind = wp.zeros(2 * n, dtype=int, device=device)
     hb.pair_a = wp.array(np.arange(n, dtype=np.int32), dtype=int, device=device)
     hb.pair_b = wp.array(np.arange(n, 2 * n, dtype=np.int32), dtype=int, device=device)
     hb.box_body = wp.zeros(2 * n, dtype=int, device=device)
@@ -63,7 +105,7 @@ def test_self_collision_sat_matches_numpy_and_sampling(device):
     got = np.zeros(n, int)
     for k in range(n):  # one pair per launch so each result is read on its own
         hb_k = kc.HandBoxes()
-        hb_k.box_body, hb_k.box_X, hb_k.box_half = hb.box_body, hb.box_X, hb.box_half
+        hb_k.box_body, hb_k.box_X, hb_k.box_half, hb_k.box_kind = hb.box_body, hb.box_X, hb.box_half, hb.box_kind
         hb_k.pair_a = wp.array([k], dtype=int, device=device)
         hb_k.pair_b = wp.array([n + k], dtype=int, device=device)
         out = wp.zeros(1, dtype=int, device=device)

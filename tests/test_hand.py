@@ -59,6 +59,16 @@ def test_derived_annotations(name):
         inside = [(np.abs((pts[p] - boxes[k][:3, 3]) @ boxes[k][:3, :3]) <= hand.box_half[k] + 1e-4).all()
                   for k in np.flatnonzero(hand.box_link == hand.point_link[p])]
         assert any(inside), p
+    # URDF cylinders keep their exact shape for the containment test: every sample of a cylinder element
+    # lies within its radius (a box test would also accept the corners, 0.41 r beyond)
+    n_cyl = int((hand.box_kind == 1).sum())
+    assert n_cyl > 0 and set(np.unique(hand.box_kind)) <= {0, 1, 2}
+    for k in np.flatnonzero(hand.box_kind == 1)[:20]:
+        local = (pts[hand.point_link == hand.box_link[k]] - boxes[k][:3, 3]) @ boxes[k][:3, :3]
+        in_cyl = (np.hypot(local[:, 0], local[:, 1]) <= hand.box_half[k][0] + 1e-4) & (
+            np.abs(local[:, 2]) <= hand.box_half[k][2] + 1e-4)
+        assert in_cyl.any(), k
+        assert hand.box_half[k][0] == pytest.approx(hand.box_half[k][1])
 
 
 def test_d_gripper_of_the_public_hands_matches_the_paper():

@@ -14,7 +14,10 @@ import numpy as np
 import pytest
 import trimesh
 
+import warp as wp
+
 from warpgrasp.grasps import GraspSet
+from warpgrasp.kernels.validation import support_wrench
 from warpgrasp.validation import ValidationConfig, Validator, sim_success_fraction, validate
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
@@ -136,6 +139,7 @@ def test_hand_moved_away_fails(paper):
 def test_object_without_hand_falls(paper):
     _, r = paper
     assert not r.success[2] and r.failed_phase[2] == "lift"
+    assert r.phase_translation[2, 0] < 1e-3, "the support let the weightless object drift while closing"
     # it falls under gravity while the hand rises: far more than the 2 cm tolerance after 0.4 s
     assert r.phase_translation[2, 1] > 0.3
     assert r.phase_translation[2, 0] < 1e-3  # and did not move while weightless during the close
@@ -317,3 +321,74 @@ def test_planned_grasps_survive_the_lift():
     r = Validator(hand, obj, ValidationConfig(), device="cpu").run(grasps)
     assert r.simulated.sum() == grasps.num_valid
     assert r.success.sum() >= max(2, grasps.num_valid // 2), r.failed_phase[r.simulated]
+
+
+@wp.kernel
+def _support_wrench_kernel(
+    X: wp.array[wp.transform], v: wp.array[wp.spatial_vector], X_rest: wp.array[wp.transform], com: wp.vec3,
+    mass: float, inertia: wp.mat33, kp: float, kd: float, out: wp.array[wp.spatial_vector],
+):
+    i = wp.tid()
+    out[i] = support_wrench(X[i], v[i], X_rest[i], com, mass, inertia, kp, kd)
+
+
+def test_support_wrench_matches_numpy():
+    """The closing support: force m(-kp dx - kd v) at the COM, torque I_w(-kp theta - kd w), theta the rotation
+    vector of R R_rest^T (shortest way round)."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(0)
+    n = 64
+    rest = Rotation.random(n, random_state=1)
+    rot = Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.8) * rest
+    p_rest, p = rng.normal(size=(n, 3)) * 0.05, rng.normal(size=(n, 3)) * 0.05
+    vel = rng.normal(size=(n, 6))
+    com, mass, kp, kd = np.array([0.01, -0.02, 0.03]), 0.4, 900.0, 60.0
+    A = rng.normal(size=(3, 3))
+    inertia = A @ A.T * 1e-3 + np.eye(3) * 1e-3
+    tf7 = lambda pos, r: np.concatenate([pos, r.as_quat()], axis=1).astype(np.float32)  # noqa: E731
+    out = wp.zeros(n, dtype=wp.spatial_vector, device="cpu")
+    wp.launch(_support_wrench_kernel, n, inputs=[
+        wp.array(tf7(p, rot), dtype=wp.transform, device="cpu"),
+        wp.array(vel.astype(np.float32), dtype=wp.spatial_vector, device="cpu"),
+        wp.array(tf7(p_rest, rest), dtype=wp.transform, device="cpu"), wp.vec3(*com), mass,
+        wp.mat33(*inertia.ravel()), kp, kd], outputs=[out], device="cpu")
+    got = out.numpy()
+    dx = (rot.apply(com) + p) - (rest.apply(com) + p_rest)
+    theta = (rot * rest.inv()).as_rotvec()  # |theta| <= pi
+    R = rot.as_matrix()
+    I_w = R @ inertia @ R.transpose(0, 2, 1)
+    force = mass * (-kp * dx - kd * vel[:, :3])
+    torque = np.einsum("nij,nj->ni", I_w, -kp * theta - kd * vel[:, 3:])
+    np.testing.assert_allclose(got[:, :3], force, rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(got[:, 3:], torque, rtol=1e-3, atol=1e-5)
+
+
+def test_nonconvex_object_is_decomposed_and_effort_reaches_mujoco(designed):
+    """A U-shaped object becomes several convex parts (CoACD) whose union stays close to it; with
+    ``convex_hull`` it is one hull. The finger drives' effort bound reaches MuJoCo as actuator force range."""
+    from warpgrasp.validation_scene import build_template
+
+    hand = designed[0]
+    parts = [trimesh.creation.box((0.02, 0.06, 0.06), transform=trimesh.transformations.translation_matrix((x, 0, 0)))
+             for x in (-0.04, 0.04)]
+    parts.append(trimesh.creation.box((0.10, 0.06, 0.02), transform=trimesh.transformations.translation_matrix((0, 0, -0.04))))
+    u_shape = trimesh.boolean.union(parts, engine="manifold") if trimesh.boolean.engines_available else None
+    if u_shape is None or not u_shape.is_watertight:
+        u_shape = trimesh.util.concatenate(parts)
+    counts = {}
+    for mode in ("coacd", "convex_hull"):
+        cfg = ValidationConfig(object_collision=mode, joint_effort=0.7, **FAST)
+        builder, layout = build_template(hand, u_shape, cfg)
+        shapes = [s for s in range(len(builder.shape_body)) if builder.shape_body[s] == layout.obj_body]
+        counts[mode] = len(shapes)
+        if mode == "coacd":
+            volume = sum(trimesh.Trimesh(builder.shape_source[s].vertices, builder.shape_source[s].indices.reshape(-1, 3)).convex_hull.volume for s in shapes)
+            assert volume < 1.3 * u_shape.volume, (volume, u_shape.volume)  # the hull would be 0.10 x 0.06 x 0.06
+    assert counts["convex_hull"] == 1 and counts["coacd"] >= 3, counts
+    v = Validator(hand, u_shape, ValidationConfig(joint_effort=0.7, **FAST), device="cpu")
+    grasps = designed[2].subset(np.array([2]))  # hand far away: only the model matters
+    v.run(grasps)
+    mj = v._sim.solver.mj_model
+    bounded = mj.jnt_actfrclimited.astype(bool) & np.isclose(mj.jnt_actfrcrange, [-0.7, 0.7]).all(axis=1)
+    assert bounded.sum() == len(hand.joint_names), mj.jnt_actfrcrange  # every finger drive, not the wrist

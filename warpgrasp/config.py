@@ -93,7 +93,10 @@ class PlannerConfig:
     """Hand points within this of the object get their exact nearest neighbour; farther ones the voxel seed
     (off by at most a voxel diagonal), which keeps the hash-grid queries small on dense clouds [m]."""
     box_tolerance: float = 0.004
-    """Link boxes are shrunk by this before counting object points inside them [m]."""
+    """Link shapes (URDF boxes, cylinders, spheres; oriented boxes of mesh elements) are shrunk by this
+    before counting object points inside them [m]."""
+    self_collision_tolerance: float = 0.004
+    """Link boxes are shrunk by this before the self-collision overlap test [m]."""
     penetration_tolerance: float = 0.0015
     """Hand points deeper than this below the object surface make a grasp collide [m]."""
     contact_tolerance: float = 0.0045
@@ -117,8 +120,8 @@ class PlannerConfig:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
-        for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "penetration_tolerance",
-                     "contact_tolerance", "start_pushback"]:
+        for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "self_collision_tolerance",
+                     "penetration_tolerance", "contact_tolerance", "start_pushback"]:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 < self.decay <= 1:

@@ -25,6 +25,8 @@ from . import transforms as tf
 
 __all__ = ["Hand", "HandConfig", "BUNDLED_HANDS"]
 
+PRIMITIVE_KINDS = {"box": 0, "cylinder": 1, "sphere": 2}
+"""Shape codes of ``Hand.box_kind`` (the collision kernels' ``inside_shape``)."""
 BUNDLED_HANDS = {"barrett": "barrett/barrett.urdf", "schunk_svh": "schunk_svh/schunk_svh.urdf"}
 """Names accepted by :meth:`Hand.load` and the URDF each opens under ``assets/hands``."""
 
@@ -70,6 +72,9 @@ class Hand:
         point_link: (P,) int32 URDF link of each sample; point_body: (P,) int32 its body.
         palmar: (P,) bool palmar-side samples; point_weight: (P,) float32 palmar weight (0 dorsal).
         box_link, box_body: (K,) int32; box_T: (K, 4, 4) box frame in the body frame; box_half: (K, 3) [m].
+        box_kind: (K,) int32 shape inside each box for the containment test (``PRIMITIVE_KINDS``: 0 the box
+            itself, for box elements and meshes' oriented boxes; 1 a z-axis cylinder of radius
+            ``box_half[0]``; 2 a sphere).
         self_pairs: (NP, 2) int32 box pairs tested for self-collision.
         palm_link: index of the palm link; palm_center: (3,) and approach: (3,) unit, in the root frame.
         light: (3,) light position used for the palmar map, root frame [m].
@@ -142,14 +147,23 @@ class Hand:
         tree = self.tree
         # one oriented box per geometry element of each link (a link built from several primitives gets
         # several tight boxes instead of one loose one)
-        box_link, box_T, box_half = [], [], []
+        # several tight boxes instead of one loose one); URDF boxes, cylinders and spheres keep their exact
+        # shape for the containment test (a cylinder's box reaches 0.41 r beyond it at the corners)
+        box_link, box_T, box_half, box_kind = [], [], [], []
         for li, parts in enumerate(self.link_parts):
             for m in parts:
-                obb = m.bounding_box_oriented
+                prim = m.metadata.get("primitive")
+                if prim is not None:
+                    kind, T, half = prim
+                else:
+                    obb = m.bounding_box_oriented
+                    kind, T, half = "box", np.asarray(obb.primitive.transform), 0.5 * np.asarray(obb.primitive.extents)
                 box_link.append(li)
-                box_T.append(tree.T_body_link[li] @ np.asarray(obb.primitive.transform))
-                box_half.append(0.5 * np.asarray(obb.primitive.extents))
+                box_T.append(tree.T_body_link[li] @ T)
+                box_half.append(half)
+                box_kind.append(PRIMITIVE_KINDS[kind])
         self.box_link = np.array(box_link, np.int32)
+        self.box_kind = np.array(box_kind, np.int32)
         self.box_body = tree.link_body[self.box_link].astype(np.int32)
         self.box_T = np.stack(box_T)
         self.box_half = np.stack(box_half).astype(np.float32)
@@ -380,6 +394,7 @@ class Hand:
         hb.box_body = wp.array(self.box_body, dtype=int, device=device)
         hb.box_X = wp.array(tf.matrix_to_transform7(self.box_T), dtype=wp.transform, device=device)
         hb.box_half = wp.array(self.box_half, dtype=wp.vec3, device=device)
+        hb.box_kind = wp.array(self.box_kind, dtype=int, device=device)
         pairs = self.self_pairs if len(self.self_pairs) else np.zeros((0, 2), np.int32)
         hb.pair_a = wp.array(pairs[:, 0].copy(), dtype=int, device=device)
         hb.pair_b = wp.array(pairs[:, 1].copy(), dtype=int, device=device)

@@ -282,7 +282,9 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
     """Geometry of every link as one ``trimesh.Trimesh`` in the link frame (None for links without any).
 
     When ``parts_out`` is a list, it receives per link the list of its geometry elements (one mesh per
-    ``<collision>``/``<visual>`` element), e.g. for one bounding box per element.
+    ``<collision>``/``<visual>`` element), e.g. for one bounding box per element. A box, cylinder or sphere
+    element's mesh carries ``metadata["primitive"] = (kind, T, half)``: kind "box", "cylinder" (axis z) or
+    "sphere", T (4, 4) its frame in the link frame and half (3,) its half extents [m].
 
     Args:
         tree: the parsed hand.
@@ -302,12 +304,18 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
             g = e.geometry
             if g is None:
                 continue
+            prim = None  # exact primitive: (kind, half extents) in the element frame, see PRIMITIVE_KINDS
             if g.box is not None:
                 m = trimesh.creation.box(extents=np.asarray(g.box.size, float))
+                prim = ("box", 0.5 * np.asarray(g.box.size, float))
             elif g.cylinder is not None:
-                m = trimesh.creation.cylinder(radius=float(g.cylinder.radius), height=float(g.cylinder.length), sections=24)
+                r, length = float(g.cylinder.radius), float(g.cylinder.length)
+                m = trimesh.creation.cylinder(radius=r, height=length, sections=24)
+                prim = ("cylinder", np.array([r, r, 0.5 * length]))
             elif g.sphere is not None:
-                m = trimesh.creation.icosphere(subdivisions=2, radius=float(g.sphere.radius))
+                r = float(g.sphere.radius)
+                m = trimesh.creation.icosphere(subdivisions=2, radius=r)
+                prim = ("sphere", np.array([r, r, r]))
             elif g.mesh is not None:
                 fpath = resolve_mesh_path(g.mesh.filename, tree.path)
                 if not fpath.is_file():
@@ -326,6 +334,8 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
                 continue
             origin = e.origin if e.origin is not None else np.eye(4)
             m.apply_transform(np.asarray(origin, float))
+            if prim is not None:
+                m.metadata["primitive"] = (prim[0], np.asarray(origin, float).copy(), prim[1])
             parts.append(m)
         out.append(trimesh.util.concatenate(parts) if parts else None)
         if parts_out is not None:

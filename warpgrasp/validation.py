@@ -5,13 +5,15 @@ Two protocols (:class:`Protocol`):
 * ``paper`` (DiPGrasp): the hand is placed at the grasp with the fingers opened by ``pregrasp_open``,
   closes to the planned joints plus ``squeeze`` (object weightless meanwhile), lifts ``lift_distance``
   against gravity, holds ``hold_duration``, then feels gravity re-directed at random (seeded per grasp) for
-  ``shake_duration``. Success: at the end of every phase the object is within ``max_translation`` and
-  ``max_rotation`` of its planned pose relative to the hand.
+  ``shake_duration``. Success: once closed, the object is within ``close_max_translation`` and
+  ``close_max_rotation`` of its planned pose relative to the hand, and at the end of the lift, the hold and
+  the shake within ``max_translation`` and ``max_rotation`` of where the closed hand held it.
 * ``six-direction`` (DexGraspBench, used by BODex and Dexonomy): gravity off, the hand fixed; after
   closing, a force of ``force_per_mass`` x mass pulls the object along -x, +x, -y, +y, -z, +z of the
   object frame, each direction in its own world from the same start (as DexGraspBench resets per
-  direction). Success: every direction keeps the object within ``force_max_translation`` and
-  ``force_max_rotation``.
+  direction). Success: the closed grasp passes the same closing check as ``paper``, and every direction
+  keeps the object within ``force_max_translation`` and ``force_max_rotation`` of where the closed hand
+  held it.
 
 Model. One Newton model holds one world per simulated trial (``ModelBuilder.replicate``). The hand comes
 from its URDF through Newton's importer (``<mimic>`` becomes a joint-owned mimic, simulated by MuJoCo as a
@@ -20,8 +22,12 @@ wrist joint whose coordinates and velocities are prescribed every step (a kinema
 exact, with no gain to tune, and contacts see the true wrist velocity). Each world is simulated in the
 hand frame; model gravity is zero and gravity acts on the object as an external force, rotated into the
 hand frame per world (equivalent physics, because the hand's own weight is carried by the prescribed
-wrist). The object is a free body with a mesh shape; MuJoCo collides with the mesh's convex hull, so a
-non-convex object (a mug) is validated as its hull; no convex decomposition is made. No table.
+wrist). The object is a free body. MuJoCo collides a mesh as its convex hull, which fills a bottle's neck or
+a mug's inside and then overlaps a hand that grasps there, so by default the object is first split into
+convex parts by CoACD (``object_collision="coacd"``, through Newton's ``ModelBuilder.approximate_meshes``;
+about a second per YCB object). While the fingers close, a fading spring-damper (``support_frequency``)
+holds the weightless object where the planner left it, as a table would; no table is simulated.
+Finger drives are PD position drives bounded by ``joint_effort``.
 
 Solver: ``newton.solvers.SolverMuJoCo`` with MuJoCo's own contacts. On CUDA the MuJoCo Warp backend runs
 all worlds of a model in one batch; on CPU the C MuJoCo backend (``use_mujoco_cpu=True``) is the default:
@@ -90,6 +96,12 @@ class ValidationConfig:
     """Time over which the finger targets ramp from the pre-grasp to the squeeze configuration [s]. Default 0.5."""
     settle_duration: float = 0.25
     """Time the closed hand settles before the test forces start [s]. Default 0.25."""
+    support_frequency: float = 5.0
+    """Natural frequency of a critically damped spring-damper that holds the weightless object at its start
+    pose while the fingers close, standing in for the support (a table, the other hand) a real object has
+    then; it fades out linearly over ``settle_duration``, before any check, so only the grasp holds the
+    object from then on [Hz]. Without it the first finger to touch pushes the free object away before the
+    others arrive. 0 turns it off. Default 5."""
     lift_distance: float = 0.2
     """Lift of the hand against gravity, protocol ``paper`` [m]. Default 0.2."""
     lift_duration: float = 1.0
@@ -98,20 +110,29 @@ class ValidationConfig:
     """Hold after the lift, protocol ``paper`` [s]. Default 3.0."""
     shake_duration: float = 1.0
     """Time with gravity re-directed at random, protocol ``paper`` [s]. Default 1.0."""
+    close_max_translation: float = 0.02
+    """Largest accepted displacement of the object's centre of mass relative to the hand from its planned
+    pose once the hand has closed (both protocols): the simulated grasp must still be the planned one [m].
+    Default 0.02."""
+    close_max_rotation: float = 15.0
+    """Largest accepted rotation of the object relative to the hand from its planned pose once the hand has
+    closed [deg]. Default 15."""
     max_translation: float = 0.02
-    """Largest accepted displacement of the object's centre of mass relative to the hand, protocol
-    ``paper`` [m]. Default 0.02."""
+    """Largest accepted displacement of the object's centre of mass relative to the hand, from where the
+    closed hand held it, after the lift, the hold and the shake, protocol ``paper`` [m]. Default 0.02."""
     max_rotation: float = 15.0
-    """Largest accepted rotation of the object relative to the hand, protocol ``paper`` [deg]. Default 15."""
+    """Largest accepted rotation of the object relative to the hand, from where the closed hand held it,
+    protocol ``paper`` [deg]. Default 15."""
     force_per_mass: float = 98.1
     """External force per object mass, protocol ``six-direction`` [N/kg]. Default 98.1 = 10 x g, the
     issue's 10 x mass x g; DexGraspBench's code applies ``10 * direction * obj_mass`` (10 N/kg, about 1 g)."""
     force_duration: float = 1.0
     """Time each external force acts, protocol ``six-direction`` [s]. Default 1.0."""
     force_max_translation: float = 0.05
-    """Largest accepted displacement, protocol ``six-direction`` [m]. Default 0.05."""
+    """Largest accepted displacement under each force, from where the closed hand held the object,
+    protocol ``six-direction`` [m]. Default 0.05."""
     force_max_rotation: float = 15.0
-    """Largest accepted rotation, protocol ``six-direction`` [deg]. Default 15."""
+    """Largest accepted rotation under each force, protocol ``six-direction`` [deg]. Default 15."""
     gravity: float = 9.81
     """Gravitational acceleration [m/s^2]. Default 9.81."""
     density: float = 500.0
@@ -124,6 +145,10 @@ class ValidationConfig:
     """PD stiffness of the actuated hand joints [N m/rad or N/m]. Default 50."""
     joint_kd: float = 2.0
     """PD damping of the actuated hand joints [N m s/rad or N s/m]. Default 2."""
+    joint_effort: float | None = 1.0
+    """Most torque (force) each finger drive exerts, P and D together [N m or N]; bounds the squeeze: an
+    unbounded 50 N m/rad drive 0.25 rad past contact presses a finger link with 100+ N and shoves the object.
+    None: unbounded. Default 1 (about 15 N at a 7 cm fingertip)."""
     joint_armature: float = 0.01
     """Armature (reflected rotor inertia) of every moving hand joint [kg m^2 or kg]; keeps the PD
     drives stable at ``dt``. Default 0.01."""
@@ -134,11 +159,23 @@ class ValidationConfig:
     """PD damping of the wrist [N s/m]. Default 0: MuJoCo's position actuator damps the absolute velocity
     (not the error to the prescribed one), so any damping brakes the lifting hand every step; with 500 it
     jolted planned grasps loose at the lift (0/12 held on an apple, against 10/12 without)."""
+    object_collision: str = "coacd"
+    """How MuJoCo sees the object: ``"coacd"``, a union of convex parts from CoACD's convex decomposition
+    (package ``coacd``), or ``"convex_hull"``, the mesh's convex hull (what MuJoCo makes of any mesh). A
+    hull fills concavities (a bottle's neck, a mug's inside) and overlaps hands that grasp there.
+    Default ``"coacd"``."""
+    coacd_threshold: float = 0.03
+    """CoACD concavity threshold (lower: more, tighter parts) [relative to the object's size]. Default
+    0.03 (37 parts, surface at most 2.7 mm outside the YCB mustard bottle; 0.05: 24 parts, 4.6 mm)."""
+    object_hull_vertices: int = 64
+    """Most vertices of each convex hull MuJoCo builds for the object (Newton's default). Default 64."""
     backend: Backend | str = Backend.AUTO
     """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
-    contact_timeconst: float = 0.02
-    """MuJoCo contact time constant (solref[0], damping ratio 1) of hand and object shapes [s]; at least
-    2 x dt. Default 0.02 (MuJoCo's default)."""
+    contact_timeconst: float = 0.004
+    """MuJoCo contact time constant (solref[0], damping ratio 1) of hand and object shapes [s]; raised to
+    2 x dt when smaller (MuJoCo's stability limit). Default 0.004: with MuJoCo's 0.02 the soft contacts let
+    held objects creep out during the 3 s hold (planned Barrett grasps on the YCB mustard bottle: 8/32 held
+    at 0.02, 18/32 at 0.008, 21/32 at 0.004)."""
     iterations: int = 100
     """MuJoCo solver iterations. Default 100."""
     ls_iterations: int = 50
@@ -167,16 +204,19 @@ class ValidationConfig:
     def __post_init__(self):
         object.__setattr__(self, "protocol", Protocol(self.protocol))
         object.__setattr__(self, "backend", Backend(self.backend))
-        positive = ("dt", "close_duration", "lift_duration", "max_translation", "max_rotation", "force_duration",
+        positive = ("dt", "close_duration", "lift_duration", "close_max_translation", "close_max_rotation",
+                    "max_translation", "max_rotation", "force_duration",
                     "force_max_translation", "force_max_rotation", "density", "mu", "joint_ke", "iterations")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"ValidationConfig.{name} must be > 0, got {getattr(self, name)!r}")
         nonneg = ("pregrasp_open", "squeeze", "settle_duration", "lift_distance", "hold_duration", "shake_duration",
-                  "force_per_mass", "gravity", "joint_kd", "joint_armature", "wrist_ke", "wrist_kd", "ls_iterations")
+                  "force_per_mass", "gravity", "support_frequency", "joint_kd", "joint_armature", "wrist_ke", "wrist_kd", "ls_iterations")
         for name in nonneg:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"ValidationConfig.{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.joint_effort is not None and not self.joint_effort > 0:
+            raise ValueError(f"ValidationConfig.joint_effort must be > 0 or None, got {self.joint_effort!r}")
         if self.object_mass is not None and not self.object_mass > 0:
             raise ValueError(f"ValidationConfig.object_mass must be > 0 or None, got {self.object_mass!r}")
         if self.max_worlds is not None and self.max_worlds < 1:
@@ -185,6 +225,13 @@ class ValidationConfig:
             object.__setattr__(self, "squeeze_joints", tuple(str(n) for n in self.squeeze_joints))
         if self.cone not in ("elliptic", "pyramidal"):
             raise ValueError(f"ValidationConfig.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+        if self.object_collision not in ("coacd", "convex_hull"):
+            raise ValueError("ValidationConfig.object_collision must be 'coacd' or 'convex_hull', "
+                             f"got {self.object_collision!r}")
+        if not 0 < self.coacd_threshold <= 1:
+            raise ValueError(f"ValidationConfig.coacd_threshold must be in (0, 1], got {self.coacd_threshold!r}")
+        if self.object_hull_vertices < 4:
+            raise ValueError(f"ValidationConfig.object_hull_vertices must be >= 4, got {self.object_hull_vertices!r}")
 
     def to_dict(self) -> dict:
         """JSON-ready copy of the fields."""

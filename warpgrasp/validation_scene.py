@@ -174,6 +174,8 @@ def build_template(hand, mesh, cfg):
             builder.joint_target_ke[d] = cfg.joint_ke
             builder.joint_target_kd[d] = cfg.joint_kd
             builder.joint_target_mode[d] = int(newton.JointTargetMode.POSITION)
+            if cfg.joint_effort is not None:
+                builder.joint_effort_limit[d] = cfg.joint_effort
             driven.append(1)
         elif leader >= 0:
             leader_name = builder.joint_label[leader].rsplit("/", 1)[-1]
@@ -197,7 +199,7 @@ def build_template(hand, mesh, cfg):
     # contact stiffness: MuJoCo solref (timeconst, dampratio 1) through Newton's ke/kd mapping
     # (timeconst = 2 / kd, dampratio = kd / 2 / sqrt(ke)); MuJoCo's default 0.02 s lets light finger links sink
     # a centimetre into the object under their PD squeeze, and the grip then slips at the lift
-    contact_kd = 2.0 / cfg.contact_timeconst
+    contact_kd = 2.0 / max(cfg.contact_timeconst, 2.0 * cfg.dt)
     contact_ke = (contact_kd / 2.0) ** 2
     for s in range(len(builder.shape_material_mu)):
         builder.shape_material_mu[s] = cfg.mu
@@ -212,12 +214,20 @@ def build_template(hand, mesh, cfg):
     obj_body = builder.add_body(mass=mass, com=com.tolist(), inertia=inertia.tolist(), lock_inertia=True, label="object")
     shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1,
                                                 ke=contact_ke, kd=contact_kd)
-    builder.add_shape_mesh(
+    obj_shape = builder.add_shape_mesh(
         obj_body,
-        mesh=newton.Mesh(np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int32).ravel()),
+        mesh=newton.Mesh(np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int32).ravel(),
+                         maxhullvert=cfg.object_hull_vertices),
         cfg=shape_cfg,
         label="object_mesh",
     )
+    if cfg.object_collision == "coacd":
+        import coacd
+
+        coacd.set_log_level("error")
+        # MuJoCo collides a mesh as its convex hull: decompose a non-convex object into convex parts first
+        builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=True,
+                                   threshold=cfg.coacd_threshold)
     obj_joint = len(builder.joint_type) - 1
     layout = SceneLayout(
         hand_coord_names=names,

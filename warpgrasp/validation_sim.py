@@ -2,7 +2,8 @@
 
 A :class:`WorldBatch` owns the replicated model, the MuJoCo solver, two states and the per-world drive
 tables. :meth:`WorldBatch.simulate` loads new worlds into it (the model and solver are reused from batch
-to batch), runs the shared timeline and reads the object pose relative to the hand at every phase check.
+to batch), runs the shared timeline and reads the object pose relative to the hand at every phase check:
+the first check ("close") against the planned pose, every later one against the pose the closed hand holds.
 On CUDA two steps (state 0 -> 1 -> 0) are captured in one graph and replayed.
 """
 
@@ -23,6 +24,7 @@ class Timeline:
     seg_q: np.ndarray  # (K, 2) float32 finger blend
     seg_lift: np.ndarray  # (K, 2) float32 lift fraction
     seg_force: np.ndarray  # (K,) int32 force column or -1
+    seg_support: np.ndarray  # (K, 2) float32 strength of the object's support (1 = full, 0 = none)
     checks: list  # (step, phase name, max translation [m], max rotation [deg])
 
 
@@ -35,27 +37,28 @@ def make_timeline(cfg) -> Timeline:
     """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.validation.ValidationConfig`).
 
     Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` 0 = the
-    world's test force. Finger blend 0 = pre-grasp, 1 = squeeze.
+    world's test force. Finger blend 0 = pre-grasp, 1 = squeeze. The object's support (``support_frequency``)
+    is on while the fingers close and fades out over the settle segment.
     """
     from .validation import Protocol
 
-    segs = []  # (steps, q0, q1, lift0, lift1, force, check)
-    close = (cfg.max_translation, cfg.max_rotation) if cfg.protocol is Protocol.PAPER else (
-        cfg.force_max_translation, cfg.force_max_rotation)
-    segs.append((_steps(cfg.close_duration, cfg.dt), 0, 1, 0, 0, -1, None))
-    segs.append((_steps(cfg.settle_duration, cfg.dt), 1, 1, 0, 0, -1, ("close", *close)))
+    segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check)
+    close = (cfg.close_max_translation, cfg.close_max_rotation)
+    on = 1.0 if cfg.support_frequency > 0 else 0.0
+    segs.append((_steps(cfg.close_duration, cfg.dt), 0, 1, 0, 0, -1, on, on, None))
+    segs.append((_steps(cfg.settle_duration, cfg.dt), 1, 1, 0, 0, -1, on, 0, ("close", *close)))
     if cfg.protocol is Protocol.PAPER:
         lim = (cfg.max_translation, cfg.max_rotation)
-        segs.append((_steps(cfg.lift_duration, cfg.dt), 1, 1, 0, 1, 0, ("lift", *lim)))
-        segs.append((_steps(cfg.hold_duration, cfg.dt), 1, 1, 1, 1, 0, ("hold", *lim)))
-        segs.append((_steps(cfg.shake_duration, cfg.dt), 1, 1, 1, 1, 1, ("shake", *lim)))
+        segs.append((_steps(cfg.lift_duration, cfg.dt), 1, 1, 0, 1, 0, 0, 0, ("lift", *lim)))
+        segs.append((_steps(cfg.hold_duration, cfg.dt), 1, 1, 1, 1, 0, 0, 0, ("hold", *lim)))
+        segs.append((_steps(cfg.shake_duration, cfg.dt), 1, 1, 1, 1, 1, 0, 0, ("shake", *lim)))
     else:
         lim = (cfg.force_max_translation, cfg.force_max_rotation)
-        segs.append((_steps(cfg.force_duration, cfg.dt), 1, 1, 0, 0, 0, ("force", *lim)))
+        segs.append((_steps(cfg.force_duration, cfg.dt), 1, 1, 0, 0, 0, 0, 0, ("force", *lim)))
     ends = np.cumsum([s[0] for s in segs]).astype(np.int32)
-    checks = [(int(e), *s[6]) for e, s in zip(ends, segs) if s[6] is not None]
+    checks = [(int(e), *s[8]) for e, s in zip(ends, segs) if s[8] is not None]
     return Timeline(ends, np.array([s[1:3] for s in segs], np.float32), np.array([s[3:5] for s in segs], np.float32),
-                     np.array([s[5] for s in segs], np.int32), checks)
+                    np.array([s[5] for s in segs], np.int32), np.array([s[6:8] for s in segs], np.float32), checks)
 
 
 
@@ -122,6 +125,12 @@ class WorldBatch:
         self.seg_q = arr(timeline.seg_q, wp.float32)
         self.seg_lift = arr(timeline.seg_lift, wp.float32)
         self.seg_force = arr(timeline.seg_force, wp.int32)
+        self.seg_support = arr(timeline.seg_support, wp.float32)
+        self.obj_start = wp.zeros(w, dtype=wp.transform, device=device)
+        body0 = layout.obj_body
+        self.obj_inertia = wp.mat33(*self.model.body_inertia.numpy()[body0].ravel().tolist())
+        omega = 2.0 * np.pi * float(cfg.support_frequency)
+        self.support_gains = (omega * omega, 2.0 * omega)  # critically damped, per unit mass / inertia
         self.hand_coord = arr(layout.hand_coord, wp.int32)
         self.hand_driven = arr(layout.hand_driven, wp.int32)
         self.q_pre = wp.zeros((w, c), dtype=wp.float32, device=device)
@@ -157,9 +166,11 @@ class WorldBatch:
         wp.launch(
             drive_worlds_kernel,
             dim=self.world_count,
-            inputs=[self.step, self.seg_end, self.seg_q, self.seg_lift, self.seg_force, self.q_pre, self.q_squeeze,
-                    self.lift, self.force, self.hand_coord, self.hand_driven, lay.wrist_coord, lay.wrist_dof,
-                    self.coords, self.dofs, lay.obj_body, self.bodies, float(self.cfg.dt)],
+            inputs=[self.step, self.seg_end, self.seg_q, self.seg_lift, self.seg_force, self.seg_support, self.q_pre,
+                    self.q_squeeze, self.lift, self.force, self.obj_start, state_in.body_q, state_in.body_qd,
+                    self.hand_coord, self.hand_driven, lay.wrist_coord, lay.wrist_dof, self.coords, self.dofs,
+                    lay.obj_body, self.bodies, wp.vec3(*lay.obj_com.tolist()), float(lay.obj_mass), self.obj_inertia,
+                    float(self.support_gains[0]), float(self.support_gains[1]), float(self.cfg.dt)],
             outputs=[self.control.joint_target_q, self.control.joint_target_qd, state_in.joint_q, state_in.joint_qd,
                      state_in.body_f],
             device=self.device,
@@ -199,8 +210,11 @@ class WorldBatch:
             forces: (W, F, 3) external forces on the object [N], columns as the timeline's ``seg_force``.
 
         Returns:
-            (translation (W, P) [m], rotation (W, P) [deg], final hand coordinates (W, C)).
+            (translation (W, P) [m], rotation (W, P) [deg], final hand coordinates (W, C)); column 0 (close)
+            is measured from the planned object pose, the others from the pose at the end of closing.
         """
+        import newton
+
         lay, w = self.layout, self.world_count
         q = self._q0.copy()
         q[:, lay.hand_coord] = hand_pre
@@ -209,6 +223,7 @@ class WorldBatch:
         state = self.states[0]
         state.joint_q.assign(q.reshape(-1).astype(np.float32))
         state.joint_qd.zero_()
+        newton.eval_fk(self.model, state.joint_q, state.joint_qd, state)  # body poses of the new worlds
         state.body_f.zero_()
         self.states[1].body_f.zero_()
         target = self.control.joint_target_q.numpy().reshape(w, self.coords)
@@ -218,6 +233,7 @@ class WorldBatch:
         self.q_squeeze.assign(np.asarray(hand_sq, np.float32))
         self.lift.assign(np.asarray(lift, np.float32))
         self.force.assign(np.asarray(forces, np.float32).reshape(w, -1, 3))
+        self.obj_start.assign(np.asarray(obj_q, np.float32))
         self.step.zero_()
         self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
 
@@ -240,5 +256,7 @@ class WorldBatch:
             com = r.apply(lay.obj_com) + p
             trans[:, i] = np.where(finite, np.linalg.norm(com - ref_com, axis=1), np.inf)
             rots[:, i] = np.where(finite, np.degrees((ref_r.inv() * r).magnitude()), np.inf)
+            if i == 0:  # the closed grasp is the reference of every later check
+                ref_com, ref_r = com, r
         final_q = self.states[0].joint_q.numpy().reshape(w, self.coords)[:, lay.hand_coord]
         return trans, rots, final_q
