@@ -211,12 +211,17 @@ def test_cli_validate(designed, tmp_path, capsys):
     src = grasps.subset([3]).save(tmp_path / "grasps.npz")  # one invalid grasp: the CLI path without physics
     box.export(tmp_path / "box.obj")
     rc = main(["validate", str(src), "--hand", str(BARRETT), "--object", str(tmp_path / "box.obj"), "--device", "cpu",
-               "--out", str(tmp_path / "out.npz")])
+               "--out", str(tmp_path / "out.npz"), "--set", "dt=0.004", "--set", "object_collision=convex_hull"])
     assert rc == 0
     out = capsys.readouterr().out
     assert "success rate" in out and "grasps simulated per second" in out
     loaded = GraspSet.load(tmp_path / "out.npz")
     assert loaded.extra["sim_success"].tolist() == [False] and loaded.meta["validation"]["protocol"] == "paper"
+    assert loaded.meta["validation"]["config"]["dt"] == 0.004
+    assert loaded.meta["validation"]["config"]["object_collision"] == "convex_hull"
+    with pytest.raises(SystemExit, match="no_such_field"):
+        main(["validate", str(src), "--hand", str(BARRETT), "--object", str(tmp_path / "box.obj"),
+              "--out", str(tmp_path / "o2.npz"), "--set", "no_such_field=1"])
 
 
 def test_config_rejects_bad_values():
@@ -306,17 +311,20 @@ def test_spread_joints_are_not_squeezed():
     assert (np.abs(sq[0, ~spread] - q[0, ~spread]) > 0.1).all()
 
 
-def test_planned_grasps_survive_the_lift():
-    """Planned Barrett grasps on a sphere hold through the full paper protocol (the lift used to fling them:
-    the wrist's PD target stayed at rest and its damping braked the prescribed motion)."""
+@pytest.mark.parametrize("hand_name, starts", [("barrett", 6), ("schunk_svh", 8)])
+def test_planned_grasps_survive_the_lift(hand_name, starts):
+    """Planned grasps of both bundled hands on a sphere hold through the full paper protocol. Barrett: the
+    lift used to fling them (the wrist's PD target stayed at rest and its damping braked the prescribed
+    motion). SVH: the free object used to be pushed off while the fingers closed (no support, unbounded
+    drives, soft contacts; bench/NOTES.md)."""
     from warpgrasp.assets import ASSETS_DIR
     from warpgrasp.hand import Hand
     from warpgrasp.object import ObjectCloud
     from warpgrasp.planner import Planner, PlannerConfig
 
-    hand = Hand.load("barrett")
+    hand = Hand.load(hand_name)
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "sphere.obj", num_points=1024, seed=0)
-    grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=6, seed=0)
+    grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=starts, seed=0)
     assert grasps.num_valid >= 3
     r = Validator(hand, obj, ValidationConfig(), device="cpu").run(grasps)
     assert r.simulated.sum() == grasps.num_valid

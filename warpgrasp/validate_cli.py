@@ -38,8 +38,37 @@ def add_validate_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--mass", type=float, default=None, help="object mass [kg], overrides --density")
     p.add_argument("--seed", type=int, default=0, help="seed of the random gravity directions (default 0)")
     p.add_argument("--max-worlds", type=int, default=None, help="most worlds per Newton model (default: auto)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
+                   help="any other ValidationConfig field, value as JSON, e.g. --set dt=0.004 "
+                        "--set object_collision=convex_hull (repeatable)")
     p.set_defaults(func=run_validate)
     return p
+
+
+def parse_overrides(items) -> dict:
+    """``["dt=0.004", "object_collision=convex_hull"]`` -> ValidationConfig keyword arguments.
+
+    Values are read as JSON (numbers, true/false, null, quoted strings); anything else is kept as a string.
+
+    Raises:
+        SystemExit: an item without ``=`` or a field ValidationConfig does not have.
+    """
+    import dataclasses
+    import json
+
+    from .validation import ValidationConfig
+
+    known = {f.name for f in dataclasses.fields(ValidationConfig)}
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep or key not in known:
+            raise SystemExit(f"--set {item!r}: expected FIELD=VALUE with FIELD one of {sorted(known)}")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
 
 
 def load_hand(name: str):
@@ -59,7 +88,8 @@ def run_validate(args: argparse.Namespace) -> int:
     grasps = GraspSet.load(args.grasps)
     hand = load_hand(args.hand)
     cfg = ValidationConfig(protocol=args.protocol, mu=args.mu, density=args.density, object_mass=args.mass,
-                           seed=args.seed, max_worlds=args.max_worlds, simulate_invalid=args.all)
+                           seed=args.seed, max_worlds=args.max_worlds, simulate_invalid=args.all,
+                           **parse_overrides(args.overrides))
     with wp.ScopedDevice(args.device):
         result = Validator(hand, args.object_path, cfg, device=args.device).run(grasps)
     out = result.apply_to(grasps)
