@@ -21,6 +21,23 @@ def _random_box(rng):
     return T, rng.uniform(0.005, 0.04, 3)
 
 
+def _count_inside(device, odata, frames, halves, kinds, tol):
+    """box_containment_kernel on one pose: object points inside each shape (K,) of one body at the origin."""
+    K = len(frames)
+    hb = kc.HandBoxes()
+    hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
+    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T in frames]), dtype=wp.transform, device=device)
+    hb.box_half = wp.array(np.stack(halves).astype(np.float32), dtype=wp.vec3, device=device)
+    hb.box_kind = wp.array(np.asarray(kinds, np.int32), dtype=int, device=device)
+    hb.pair_a = wp.zeros(0, dtype=int, device=device)
+    hb.pair_b = wp.zeros(0, dtype=int, device=device)
+    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
+    out = wp.zeros((1, K), dtype=int, device=device)
+    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
+              outputs=[out], device=device)
+    return out.numpy()[0]
+
+
 @pytest.mark.parametrize("device", DEVICES)
 def test_box_containment_matches_trimesh(device):
     rng = np.random.default_rng(0)
@@ -28,18 +45,7 @@ def test_box_containment_matches_trimesh(device):
     odata = ObjectData(obj, device, r_max=0.1)
     K, tol = 12, 0.002
     boxes = [_random_box(rng) for _ in range(K)]
-    hb = kc.HandBoxes()
-    hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
-    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in boxes]), dtype=wp.transform, device=device)
-    hb.box_half = wp.array(np.stack([h for _, h in boxes]).astype(np.float32), dtype=wp.vec3, device=device)
-    hb.box_kind = wp.zeros(K, dtype=int, device=device)
-    hb.pair_a = wp.zeros(0, dtype=int, device=device)
-    hb.pair_b = wp.zeros(0, dtype=int, device=device)
-    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
-    out = wp.zeros((1, K), dtype=int, device=device)
-    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
-              outputs=[out], device=device)
-    got = out.numpy()[0]
+    got = _count_inside(device, odata, [T for T, _ in boxes], [h for _, h in boxes], np.zeros(K, np.int32), tol)
     for k, (T, h) in enumerate(boxes):
         shrunk = trimesh.creation.box(extents=2 * (h - tol), transform=T) if (h > tol).all() else None
         ref = int(shrunk.contains(obj.points).sum()) if shrunk is not None else 0
@@ -60,18 +66,7 @@ def test_cylinder_and_sphere_containment_match_trimesh(device):
     for (T, h), kind in zip(boxes, kinds):
         r = max(h[0], 0.01)
         halves.append(np.array([r, r, h[2]]) if kind == 1 else np.array([r, r, r]))
-    hb = kc.HandBoxes()
-    hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
-    hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in boxes]), dtype=wp.transform, device=device)
-    hb.box_half = wp.array(np.stack(halves).astype(np.float32), dtype=wp.vec3, device=device)
-    hb.box_kind = wp.array(kinds, dtype=int, device=device)
-    hb.pair_a = wp.zeros(0, dtype=int, device=device)
-    hb.pair_b = wp.zeros(0, dtype=int, device=device)
-    body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
-    out = wp.zeros((1, K), dtype=int, device=device)
-    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
-              outputs=[out], device=device)
-    got = out.numpy()[0]
+    got = _count_inside(device, odata, [T for T, _ in boxes], halves, kinds, tol)
     in_box = 0
     for k, ((T, _), kind, h) in enumerate(zip(boxes, kinds, halves)):
         if kind == 1:
