@@ -226,7 +226,8 @@ def build_template(hand, mesh, cfg):
 
         coacd.set_log_level("error")
         # MuJoCo collides a mesh as its convex hull: decompose a non-convex object into convex parts first
-        builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=True,
+        # (should CoACD fail on a mesh, Newton warns and falls back to the hull: the run goes on)
+        builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=False,
                                    threshold=cfg.coacd_threshold)
     obj_joint = len(builder.joint_type) - 1
     layout = SceneLayout(
