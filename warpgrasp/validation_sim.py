@@ -40,7 +40,7 @@ def make_timeline(cfg) -> Timeline:
     world's test force. Finger blend 0 = pre-grasp, 1 = squeeze. The object's support (``support_frequency``)
     is on while the fingers close and fades out over the settle segment.
     """
-    from .validation import Protocol
+    from .validation_config import Protocol
 
     segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check)
     close = (cfg.close_max_translation, cfg.close_max_rotation)
@@ -89,7 +89,7 @@ class WorldBatch:
         import newton
         import warp as wp
 
-        from .validation import Backend
+        from .validation_config import Backend
 
         self.layout, self.cfg, self.timeline, self.device = layout, cfg, timeline, device
         self.world_count = int(world_count)
