@@ -21,6 +21,12 @@ def _random_box(rng):
     return T, rng.uniform(0.005, 0.04, 3)
 
 
+def _sphere_cloud(device):
+    """A 5 cm sphere as a 4,000-point cloud and its device data."""
+    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.05), num_points=4000)
+    return obj, ObjectData(obj, device, r_max=0.1)
+
+
 def _count_inside(device, odata, frames, halves, kinds, tol):
     """box_containment_kernel on one pose: object points inside each shape (K,) of one body at the origin."""
     K = len(frames)
@@ -41,8 +47,7 @@ def _count_inside(device, odata, frames, halves, kinds, tol):
 @pytest.mark.parametrize("device", DEVICES)
 def test_box_containment_matches_trimesh(device):
     rng = np.random.default_rng(0)
-    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.05), num_points=4000)
-    odata = ObjectData(obj, device, r_max=0.1)
+    obj, odata = _sphere_cloud(device)
     K, tol = 12, 0.002
     boxes = [_random_box(rng) for _ in range(K)]
     got = _count_inside(device, odata, [T for T, _ in boxes], [h for _, h in boxes], np.zeros(K, np.int32), tol)
@@ -57,8 +62,7 @@ def test_box_containment_matches_trimesh(device):
 def test_cylinder_and_sphere_containment_match_trimesh(device):
     """Kinds 1 and 2 count the object points inside the exact (shrunk) cylinder / sphere, not its box."""
     rng = np.random.default_rng(3)
-    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.05), num_points=4000)
-    odata = ObjectData(obj, device, r_max=0.1)
+    obj, odata = _sphere_cloud(device)
     K, tol = 12, 0.002
     boxes = [_random_box(rng) for _ in range(K)]
     kinds = np.array([1 + k % 2 for k in range(K)], np.int32)

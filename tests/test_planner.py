@@ -106,6 +106,8 @@ def test_bad_arguments(barrett):
         PlannerConfig(decay=0.0)
     with pytest.raises(ValueError, match="PlannerConfig.optimizer"):
         PlannerConfig(optimizer="newton")
+    with pytest.raises(ValueError, match="PlannerConfig.self_collision_tolerance"):
+        PlannerConfig(self_collision_tolerance=-1e-3)
     with pytest.raises(ValueError, match=r"joint_positions must have shape \(G, 4\)"):
         planner.energy(obj, np.zeros((2, 7)), np.zeros((2, 3)))
 

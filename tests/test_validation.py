@@ -231,6 +231,10 @@ def test_config_rejects_bad_values():
         ValidationConfig(protocol="shake-it")
     with pytest.raises(ValueError, match="object_mass"):
         ValidationConfig(object_mass=-1.0)
+    for bad in (dict(joint_effort=0.0), dict(object_collision="sdf"), dict(coacd_threshold=0.0),
+                dict(object_hull_vertices=3), dict(support_frequency=-1.0), dict(close_max_translation=0.0)):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            ValidationConfig(**bad)
 
 
 def test_validator_rejects_unknown_squeeze_joint(designed):

@@ -226,7 +226,8 @@ class Batch:
                       outputs=[self.box_count], device=self.device)
         if len(self.hand.self_pairs):
             wp.launch(kc.self_collision_kernel, (self.B, len(self.hand.self_pairs)),
-                      inputs=[self.hb, self.body_X, cfg.self_collision_tolerance], outputs=[self.self_count], device=self.device)
+                      inputs=[self.hb, self.body_X, cfg.self_collision_tolerance], outputs=[self.self_count],
+                      device=self.device)
         wp.launch(kc.surface_contact_kernel, (self.B, self.P),
                   inputs=[self.hd, self.points, obj.points, obj.normals, self.nn_index, cfg.contact_tolerance,
                           1.5 * obj.spacing, cfg.penetration_tolerance],

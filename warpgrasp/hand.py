@@ -146,7 +146,6 @@ class Hand:
     def _fit_boxes(self):
         tree = self.tree
         # one oriented box per geometry element of each link (a link built from several primitives gets
-        # several tight boxes instead of one loose one)
         # several tight boxes instead of one loose one); URDF boxes, cylinders and spheres keep their exact
         # shape for the containment test (a cylinder's box reaches 0.41 r beyond it at the corners)
         box_link, box_T, box_half, box_kind = [], [], [], []
