@@ -119,7 +119,7 @@ class TorchPlanner:
         self.device = dev = torch.device(device)
         self.batch_size = int(batch_size)
         # start poses are NumPy only; the warp planner is built on the CPU just to reuse start_poses()
-        self._starts = Planner(hand, replace(cfg, device="cpu", max_batch=None))
+        self._starts = Planner(hand, replace(cfg, device="cpu", max_batch=None, rolls=1))
         tree = hand.tree
         f32 = dict(dtype=torch.float32, device=dev)
         X_p = np.asarray(tree.body_X_p, np.float64)
@@ -418,7 +418,9 @@ def warp_starts(hand, obj, num_starts: int, seed: int = 0, config: PlannerConfig
     from warpgrasp.engine import Batch
     from warpgrasp.planner import Planner
 
-    planner = Planner(hand, config)
+    from dataclasses import replace
+
+    planner = Planner(hand, replace(config or PlannerConfig(), rolls=1))  # one start pose per point, as the paper
     odata = planner._object_data(obj)
     idx = obj.farthest_point_sample(int(num_starts), seed=seed)
     wrist, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed)
@@ -434,6 +436,7 @@ def _near_poses(planner, obj, n: int, seed: int = 1):
     rng = np.random.default_rng(seed)
     idx = obj.farthest_point_sample(n, seed=seed)
     pose, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed=seed + 2)
+    pose, q = pose[:: planner.config.rolls].copy(), q[:: planner.config.rolls]  # the first roll of each point
     pose[:, :3] -= 0.6 * hand.d_gripper * obj.normals[idx]
     q = rng.uniform(hand.joint_lower + 0.02, hand.joint_upper - 0.02, q.shape).astype(np.float32)
     return pose, q

@@ -1,15 +1,14 @@
-"""The box-containment collision test (paper Sec. IV-B) and contact/penetration bookkeeping.
+"""The hand's collision shapes (paper Sec. IV-B box test, with exact shapes) and the self-collision test.
 
-Each geometry element of a link is bounded by an oriented box, which holds the element's exact shape when it
-is a URDF box, cylinder or sphere (a mesh element is tested as its box). A grasp collides when an object
-point lies inside such a shape shrunk by a tolerance, when a hand surface point lies deeper than a
-tolerance below the object surface (point-to-plane against its nearest object point), or when two
-non-adjacent link boxes overlap (separating-axis test). None of this is differentiated.
+Each geometry element of a link is bounded by an oriented box, which holds the element's exact shape: a URDF
+box, cylinder or sphere, or a mesh element's convex hull. The containment test against the object (object
+points inside a shape shrunk by a tolerance) lives in ``kernels.contact.shape_gap_kernel``, beside the gaps
+it shares its query with; here two non-adjacent link boxes overlapping (separating-axis test) is a
+self-collision. None of this is differentiated.
 """
 
 import warp as wp
 
-from .fk import HandData
 
 
 @wp.struct
@@ -19,43 +18,11 @@ class HandBoxes:
     box_body: wp.array(dtype=int)  # (K,) body carrying the box
     box_X: wp.array(dtype=wp.transform)  # (K,) box frame in the body frame
     box_half: wp.array(dtype=wp.vec3)  # (K,) half extents [m]
-    box_kind: wp.array(dtype=int)  # (K,) shape inside the box: 0 box, 1 z-axis cylinder, 2 sphere
+    box_kind: wp.array(dtype=int)  # (K,) shape inside the box: 0 box, 1 z-axis cylinder, 2 sphere, 3 hull
+    hull_planes: wp.array(dtype=wp.vec4)  # (M,) convex hull planes (n, d), n . x + d <= 0 inside, box frame
+    hull_start: wp.array(dtype=int)  # (K + 1,) CSR offsets of each shape's planes (none unless a hull)
     pair_a: wp.array(dtype=int)  # (NP,) first box of each tested pair
     pair_b: wp.array(dtype=int)  # (NP,) second box
-
-
-@wp.func
-def inside_shape(kind: int, X_box: wp.transform, half: wp.vec3, x: wp.vec3, tol: float):
-    """True when ``x`` lies inside the shape shrunk by ``tol``: kind 0 the box itself, 1 the cylinder of
-    radius ``half[0]`` and half length ``half[2]`` along the box's z axis, 2 the sphere of radius ``half[0]``."""
-    p = wp.transform_point(wp.transform_inverse(X_box), x)
-    if kind == 1:
-        return wp.sqrt(p[0] * p[0] + p[1] * p[1]) < half[0] - tol and wp.abs(p[2]) < half[2] - tol
-    if kind == 2:
-        return wp.length(p) < half[0] - tol
-    return wp.abs(p[0]) < half[0] - tol and wp.abs(p[1]) < half[1] - tol and wp.abs(p[2]) < half[2] - tol
-
-
-@wp.kernel(enable_backward=False)
-def box_containment_kernel(
-    boxes: HandBoxes,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
-    grid: wp.uint64,
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
-    tol: float,  # box shrink [m]
-    # outputs
-    out_count: wp.array2d(dtype=int),  # (B, K) object points inside each box
-):
-    b, k = wp.tid()
-    X = body_X[b, boxes.box_body[k]] * boxes.box_X[k]
-    half = boxes.box_half[k]
-    query = wp.hash_grid_query(grid, wp.transform_get_translation(X), wp.length(half))
-    index = int(0)
-    count = int(0)
-    while wp.hash_grid_query_next(query, index):
-        if inside_shape(boxes.box_kind[k], X, half, obj_points[index], tol):
-            count += 1
-    out_count[b, k] = count
 
 
 @wp.func
@@ -109,33 +76,3 @@ def self_collision_kernel(
     Xb = body_X[b, boxes.box_body[ib]] * boxes.box_X[ib]
     if boxes_overlap(Xa, boxes.box_half[ia], Xb, boxes.box_half[ib], tol):
         wp.atomic_add(out_count, b, 1)
-
-
-@wp.kernel(enable_backward=False)
-def surface_contact_kernel(
-    hand: HandData,
-    hand_points: wp.array2d(dtype=wp.vec3),  # (B, P)
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
-    nn_index: wp.array2d(dtype=int),  # (B, P)
-    contact_tol: float,  # hand point within this of the surface is in contact [m]
-    lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
-    penetration_tol: float,  # hand point deeper than this below the surface collides [m]
-    # outputs
-    out_link_contact: wp.array2d(dtype=int),  # (B, L) 1 where the link touches the object
-    out_penetrating: wp.array(dtype=int),  # (B,) accumulated number of penetrating hand points
-    out_depth: wp.array(dtype=float),  # (B,) deepest penetration estimate [m] (max over points)
-):
-    b, p = wp.tid()
-    i = nn_index[b, p]
-    if i < 0:
-        return
-    v = hand_points[b, p] - obj_points[i]
-    s = wp.dot(v, obj_normals[i])
-    lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
-    if lateral < lateral_tol and wp.abs(s) < contact_tol:
-        out_link_contact[b, hand.point_link[p]] = 1
-    if s < 0.0 and lateral < 2.0 * lateral_tol + contact_tol:
-        wp.atomic_max(out_depth, b, -s)
-        if -s > penetration_tol:
-            wp.atomic_add(out_penetrating, b, 1)

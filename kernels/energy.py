@@ -5,9 +5,12 @@ palmar weight w_x) matched to object point y (outward normal n_y) and s = (x - y
 
     E_p   = sum_x w_x s^2 / sum_x w_x                       point-to-plane error (palmar points)
     E_n   = sum_x w_x (n . n_y + 1)^2 / sum_x w_x            normal alignment (palmar points)
-    E_b   = sum_x b(s; d_hat) / P                            IPC barrier on the signed distance (all points)
-    ||Gc||^2 = |sum_i n_i|^2 + |sum_i (x_i - c) x n_i|^2   net wrench of unit normal forces at 4 contacts
-                                                            (squared: smooth at 0, so steps converge)
+    E_b   = sum_x b(s; d_hat) / P                            IPC barrier on the signed distance (all points;
+                                                            |x - y| where x is more beside y than below it)
+    ||Gc||   = |sum_i n_i| + |sum_i (x_i - c) x n_i| / r    net wrench of unit normal forces at 4 contacts,
+                                                            torque over the object radius r, each norm
+                                                            smoothed as sqrt(|v|^2 + d^2) - d (the paper's
+                                                            unsquared form; or |f|^2 + |t|^2, squared)
     E_b,q = sum_j b(q_j - lo_j; h_j) + b(hi_j - q_j; h_j)    joint-limit barrier, h_j = frac * (hi_j - lo_j)
 
 Every term accumulates into one slot per start pose, so the kernels are differentiable by ``wp.Tape``.
@@ -32,6 +35,23 @@ class EnergyParams:
     barrier_floor: float  # distance below which the surface barrier continues quadratically [m]
     inv_weight_sum: float  # 1 / sum of palmar weights
     inv_num_points: float  # 1 / P
+    fc_norm: int  # 1: the force-closure residual is ||f|| + ||t|| / r (smoothed), 0: |f|^2 + |t|^2
+    fc_inv_radius: float  # 1 / r, the torque scale of the unsquared residual [1/m]
+    spacing: float  # mean distance between neighbouring object points [m]
+    fc_smooth: float  # smoothing delta of the unsquared norms: sqrt(|v|^2 + delta^2) - delta
+
+
+@wp.func
+def barrier_distance(v: wp.vec3, s: float, spacing: float):
+    """Signed distance the barrier sees for offset ``v`` = x - y from the matched object point and its
+    point-to-plane distance ``s``: ``s``, except behind the plane but farther beside the matched point than
+    below it by more than the cloud's point ``spacing`` (beside an edge or a rim, outside the object): its
+    distance |v|. A point inside lies below its nearest sample, off to the side by at most about the spacing."""
+    if s < 0.0:
+        lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
+        if lateral > spacing - s:
+            return wp.sqrt(wp.dot(v, v) + 1.0e-12)
+    return s
 
 
 @wp.kernel
@@ -54,11 +74,12 @@ def point_energy_kernel(
     x = wp.transform_point(X, hand.point_local[p])
     n = wp.transform_vector(X, hand.normal_local[p])
     ny = obj_normals[i]
-    s = wp.dot(x - obj_points[i], ny)
+    v = x - obj_points[i]
+    s = wp.dot(v, ny)
     w = hand.point_weight[p]
     c = wp.dot(n, ny) + 1.0
     e = w * (params.w_point * s * s + params.w_normal * c * c) * params.inv_weight_sum
-    e += params.w_barrier * ipc_barrier(s, params.d_hat, params.barrier_floor) * params.inv_num_points
+    e += params.w_barrier * ipc_barrier(barrier_distance(v, s, params.spacing), params.d_hat, params.barrier_floor) * params.inv_num_points
     wp.atomic_add(out_energy, b, e)
 
 
@@ -89,7 +110,13 @@ def force_closure_kernel(
             t += wp.cross(x - center, n)
             count += 1
     if count > 0:
-        wp.atomic_add(out_energy, b, params.w_force * (wp.dot(f, f) + wp.dot(t, t)))
+        if params.fc_norm != 0:
+            d = params.fc_smooth
+            t = t * params.fc_inv_radius
+            e = wp.sqrt(wp.dot(f, f) + d * d) + wp.sqrt(wp.dot(t, t) + d * d) - 2.0 * d
+            wp.atomic_add(out_energy, b, params.w_force * e)
+        else:
+            wp.atomic_add(out_energy, b, params.w_force * (wp.dot(f, f) + wp.dot(t, t)))
 
 
 @wp.kernel

@@ -60,6 +60,7 @@ def step_kernel(
     grad_t: wp.array(dtype=wp.vec3),  # (B,)
     grad_w: wp.array(dtype=wp.vec3),  # (B,)
     grad_q: wp.array2d(dtype=float),  # (B, J)
+    joint_free: wp.array(dtype=float),  # (J,) 1 for joints the optimiser moves, 0 for locked ones
     lower: wp.array(dtype=float),  # (J,)
     upper: wp.array(dtype=float),  # (J,)
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
@@ -105,7 +106,7 @@ def step_kernel(
         wrist_quat[b] = wp.normalize(dq * wp.normalize(wrist_quat[b]))
     for j in range(q.shape[1]):
         d = _direction(grad_q[b, j], m, v, b, 6 + j, opt, params.beta1, params.beta2, t)
-        d = wp.clamp(-params.lr_q * scale * d, -params.max_q, params.max_q)
+        d = wp.clamp(-params.lr_q * scale * d, -params.max_q, params.max_q) * joint_free[j]
         q[b, j] = wp.clamp(q[b, j] + d, lower[j], upper[j])
 
 

@@ -65,3 +65,30 @@ def test_demo(tmp_path, capsys):
     assert (outdir / "grasps.npz").is_file() and (outdir / "summary.json").is_file()
     png = (outdir / "grasps.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_hand_command_prints_and_draws_the_set_up(tmp_path, capsys):
+    png = tmp_path / "hand.png"
+    assert main(["hand", "barrett", "--png", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "palm: body" in out and "approach" in out and "bh_j11_joint" in out and "spread" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["hand", str(tmp_path / "missing.urdf")]) == 2
+
+
+def test_show_draws_the_best_grasps_of_a_file(tmp_path, capsys):
+    out = tmp_path / "g.npz"
+    assert main(["plan", "--hand", "barrett", "--object", "sphere.obj", "--out", str(out), *FAST]) == 0
+    g = GraspSet.load(out)
+    assert g.num_valid >= 1 and "eps" in g.extra
+    png = tmp_path / "best.png"
+    capsys.readouterr()
+    assert main(["show", str(out), "--hand", "barrett", "--object", "sphere.obj", "--png", str(png), "--num", "2"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[-1].startswith("picture of") and lines[0].startswith("grasp 0: eps")
+    from warpgrasp.render import read_png
+
+    img = read_png(png)
+    assert img.shape[0] == min(2, g.num_valid) * 240 + (min(2, g.num_valid) - 1) * 2
+    assert ((img[..., 0] > 200) & (img[..., 1] < 60)).any(), "contacts are drawn in red"
+    assert main(["show", str(out), "--hand", "schunk_svh", "--object", "sphere.obj", "--png", str(png)]) == 2

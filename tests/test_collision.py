@@ -1,4 +1,4 @@
-"""The box-containment test, the self-collision SAT and the contact bookkeeping against references."""
+"""The shape-containment test (kernels.contact) and the self-collision SAT against references."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from warpgrasp import transforms as tf
 from warpgrasp.collision_host import boxes_overlap_np
 from warpgrasp.engine import ObjectData
 from warpgrasp.kernels import collision as kc
+from warpgrasp.kernels import contact as kt
 from warpgrasp.object import ObjectCloud
 
 
@@ -28,19 +29,23 @@ def _sphere_cloud(device):
 
 
 def _count_inside(device, odata, frames, halves, kinds, tol):
-    """box_containment_kernel on one pose: object points inside each shape (K,) of one body at the origin."""
+    """shape_gap_kernel on one pose: object points inside each shape (K,) of one body at the origin."""
     K = len(frames)
     hb = kc.HandBoxes()
     hb.box_body = wp.array(np.zeros(K, np.int32), dtype=int, device=device)
     hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T in frames]), dtype=wp.transform, device=device)
     hb.box_half = wp.array(np.stack(halves).astype(np.float32), dtype=wp.vec3, device=device)
     hb.box_kind = wp.array(np.asarray(kinds, np.int32), dtype=int, device=device)
+    hb.hull_planes = wp.zeros(1, dtype=wp.vec4, device=device)
+    hb.hull_start = wp.zeros(K + 1, dtype=int, device=device)
     hb.pair_a = wp.zeros(0, dtype=int, device=device)
     hb.pair_b = wp.zeros(0, dtype=int, device=device)
     body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
     out = wp.zeros((1, K), dtype=int, device=device)
-    wp.launch(kc.box_containment_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, tol],
-              outputs=[out], device=device)
+    wp.launch(kt.shape_gap_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, 0.0, tol,
+                                                     wp.ones(1, dtype=int, device=device)],
+              outputs=[wp.zeros((1, K), dtype=float, device=device), wp.zeros((1, K), dtype=int, device=device), out],
+              device=device)
     return out.numpy()[0]
 
 
@@ -97,6 +102,8 @@ def test_self_collision_sat_matches_numpy_and_sampling(device):
     hb.box_X = wp.array(np.stack([tf.matrix_to_transform7(T) for T, _ in A + Bx]), dtype=wp.transform, device=device)
     hb.box_half = wp.array(np.stack([h for _, h in A + Bx]).astype(np.float32), dtype=wp.vec3, device=device)
     hb.box_kind = wp.zeros(2 * n, dtype=int, device=device)
+    hb.hull_planes = wp.zeros(1, dtype=wp.vec4, device=device)
+    hb.hull_start = wp.zeros(2 * n + 1, dtype=int, device=device)
     hb.pair_a = wp.array(np.arange(n, dtype=np.int32), dtype=int, device=device)
     hb.pair_b = wp.array(np.arange(n, 2 * n, dtype=np.int32), dtype=int, device=device)
     hb.box_body = wp.zeros(2 * n, dtype=int, device=device)
@@ -105,6 +112,7 @@ def test_self_collision_sat_matches_numpy_and_sampling(device):
     for k in range(n):  # one pair per launch so each result is read on its own
         hb_k = kc.HandBoxes()
         hb_k.box_body, hb_k.box_X, hb_k.box_half, hb_k.box_kind = hb.box_body, hb.box_X, hb.box_half, hb.box_kind
+        hb_k.hull_planes, hb_k.hull_start = hb.hull_planes, hb.hull_start
         hb_k.pair_a = wp.array([k], dtype=int, device=device)
         hb_k.pair_b = wp.array([n + k], dtype=int, device=device)
         out = wp.zeros(1, dtype=int, device=device)

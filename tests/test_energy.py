@@ -48,7 +48,12 @@ def _reference_energy(hand, cfg, obj, pose, q, nn, contacts):
     s = np.einsum("bpi,bpi->bp", x - y, ny)
     c = np.einsum("bpi,bpi->bp", n, ny) + 1
     e = (w * (cfg.w_point * s**2 + cfg.w_normal * c**2) * ok).sum(1) / w.sum()
-    e += cfg.w_barrier * (_ipc(s, cfg.d_hat, cfg.barrier_floor * cfg.d_hat) * ok).sum(1) / hand.num_points
+    v = x - y
+    dist = np.sqrt((v * v).sum(-1) + 1e-12)
+    lateral2 = np.maximum((v * v).sum(-1) - s**2, 0.0)
+    spacing = ObjectData(obj, "cpu").spacing
+    d = np.where((s < 0) & (np.sqrt(lateral2) > spacing - s), dist, s)
+    e += cfg.w_barrier * (_ipc(d, cfg.d_hat, cfg.barrier_floor * cfg.d_hat) * ok).sum(1) / hand.num_points
     centre = obj.centroid
     for b in range(len(pose)):
         idx = contacts[b][contacts[b] >= 0]
@@ -66,6 +71,8 @@ def _near_starts(planner, obj, B, rng):
     idx = obj.farthest_point_sample(B, seed=1)
     hand = planner.hand
     pose, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed=3)
+    k = planner.config.rolls
+    pose, q = pose[::k].copy(), q[::k].copy()  # one roll per point
     # move in so that part of the hand lies within d_hat and some points penetrate; random joints
     pose[:, :3] -= 0.8 * hand.d_gripper * obj.normals[idx]
     q = rng.uniform(hand.joint_lower + 0.02, hand.joint_upper - 0.02, q.shape).astype(np.float32)

@@ -270,7 +270,9 @@ def test_bench_scripts_at_ci_size(tmp_path, capsys):
     args = ["--device", "cpu", "--starts", "4", "--max-objects", "1", "--out", str(tmp_path)]
     assert _bench("table1").main(args + ["--no-png"]) == 0
     text = capsys.readouterr().out
-    assert "Ours (B), paper" in text and "warpgrasp barrett [cpu]" in text and "warpgrasp schunk_svh [cpu]" in text
+    assert "Ours (B), paper" in text and "warpgrasp barrett" in text and "warpgrasp schunk_svh" in text
+    rows = json.loads((tmp_path / "table.json").read_text())
+    assert [r["hand"] for r in rows] == ["barrett", "schunk_svh"] and all(0 <= r["valid"] <= 1 for r in rows)
     assert _bench("noise_table").main(args + ["--hands", "barrett", "--sigmas", "0", "0.005"]) == 0
     text = capsys.readouterr().out
     assert "valid proportion (%)" in text and "67.66" in text and "55.98" in text

@@ -35,10 +35,16 @@ def test_round_trip(tmp_path):
 
 def test_best_and_subset():
     gs = _set(8)
-    best = gs.best(2)
-    assert len(best) == min(2, gs.num_valid) and best.valid.all()
-    assert (np.diff(best.energy) >= 0).all()
+    best = gs.best(3)
+    assert len(best) == min(3, gs.num_valid) and best.valid.all()
+    assert (np.diff(best.extra["eps"]) <= 0).all(), "best ranks by quality (epsilon), highest first"
+    assert best.extra["eps"][0] == gs.extra["eps"][gs.valid].max()
     assert len(gs.subset(gs.valid)) == gs.num_valid
+    # ties in epsilon (e.g. all without force closure) fall back to the lowest energy; no eps column: energy
+    gs.extra["eps"][:] = 0.0
+    assert (np.diff(gs.best(3).energy) >= 0).all()
+    del gs.extra["eps"]
+    assert (np.diff(gs.best(3).energy) >= 0).all()
 
 
 def test_errors(tmp_path):

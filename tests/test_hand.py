@@ -41,14 +41,16 @@ def test_derived_annotations(name):
     assert set(np.unique(hand.point_weight[hand.palmar & tips])) == {1.0}
     np.testing.assert_allclose(hand.point_weight[hand.palmar & ~tips], 0.2)
     assert (hand.point_weight[~hand.palmar] == 0).all()
-    # palmar normals face the light
+    # palmar normals of the fingers face at least one of the cavity lights that lit them
     X = hand.body_transforms(np.array([[0, 0, 0, 0, 0, 0, 1.0]]), hand.light_q[None])[0][hand.point_body]
     x = np.einsum("pij,pj->pi", X[:, :3, :3], hand.points) + X[:, :3, 3]
     n = np.einsum("pij,pj->pi", X[:, :3, :3], hand.normals)
-    assert (np.einsum("pi,pi->p", n[hand.palmar], hand.light - x[hand.palmar]) >= 0).all()
+    fingers = hand.palmar & (hand.point_body != hand.palm_body)
+    facing = np.einsum("pi,lpi->lp", n[fingers], hand.lights[:, None, :] - x[fingers][None]) > 0
+    assert facing.any(0).all()
     # approach points from the palm towards the fingers' grasp region; open config inside the limits
     assert np.linalg.norm(hand.approach) == pytest.approx(1.0)
-    assert (hand.light - hand.palm_center) @ hand.approach > 0
+    assert (hand.light - hand.palm_center) @ hand.approach > 0  # the cavity lies in front of the palm
     assert (hand.open_q >= hand.joint_lower).all() and (hand.open_q <= hand.joint_upper).all()
     assert 0.05 < hand.d_gripper < 0.3
     assert set(hand.box_link) == {i for i, m in enumerate(hand.link_meshes) if m is not None}

@@ -140,9 +140,41 @@ def test_out_of_memory_splits_then_reports(barrett, monkeypatch):
 
     monkeypatch.setattr(planner_mod, "Batch", fake)
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=256, seed=0)
-    planner = Planner(barrett, PlannerConfig(device="cpu", outer_iterations=1, max_batch=8))
+    planner = Planner(barrett, PlannerConfig(device="cpu", outer_iterations=1, max_batch=8, rolls=1))
     grasps = planner.plan(obj, num_starts=8, seed=0)
     assert len(grasps) == 8 and grasps.meta["batch_size"] == 2 and calls[:3] == [8, 4, 2]
+    # with several roll hypotheses per start a batch holds whole starts: 8 starts x 2 rolls, halved to 1 start
+    calls.clear()
+    grasps = Planner(barrett, replace(planner.config, rolls=2)).plan(obj, num_starts=8, seed=0)
+    assert len(grasps) == 8 and grasps.meta["batch_size"] == 1 and calls[:4] == [16, 8, 4, 2]
     monkeypatch.setattr(planner_mod, "Batch", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("cannot allocate")))
     with pytest.raises(MemoryError, match="out of memory on cpu: one start of hand barrett needs"):
         planner.plan(obj, num_starts=8, seed=0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("folder", ["barrett", "schunk_svh", "allegro_left", "shadow_left", "dclaw"])
+def test_every_shared_hand_grasps_a_sphere_in_force_closure(folder):
+    """Every public hand, set up automatically: its start poses aim the palm at the object, and within 32
+    starts it returns valid grasps that are in force closure by the exact host metric."""
+    from conftest import SHARED_HANDS
+    from warpgrasp import metrics
+    from warpgrasp.hand import Hand
+
+    if not (SHARED_HANDS / folder).is_dir():
+        pytest.skip(f"{SHARED_HANDS / folder} not present")
+    hand = Hand.load(str(SHARED_HANDS / folder))
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "sphere.obj", num_points=2048, seed=0)
+    planner = Planner(hand, PlannerConfig(device="cpu"))
+    idx = obj.farthest_point_sample(8, seed=0)
+    pose, _ = planner.start_poses(obj.points[idx], obj.normals[idx], seed=0)
+    rot = np.stack([np.asarray(trimesh.transformations.quaternion_matrix(np.roll(p[3:], 1)))[:3, :3] for p in pose])
+    palm = np.einsum("sij,j->si", rot, hand.palm_center) + pose[:, :3]
+    aim = np.einsum("sij,j->si", rot, hand.approach)
+    to_object = np.repeat(obj.points[idx], planner.config.rolls, axis=0) - palm
+    assert (np.einsum("si,si->s", aim, to_object / np.linalg.norm(to_object, axis=1, keepdims=True)) > 0.99).all()
+    grasps = planner.plan(obj, num_starts=32, seed=0)
+    assert grasps.num_valid >= 1, folder
+    valid = grasps.subset(grasps.valid)
+    eps = metrics.epsilon(valid, hand, metrics.ObjectSurface(obj))
+    assert (eps > 0).any() and (eps > 0).mean() >= 0.75, eps

@@ -1,4 +1,4 @@
-"""The ``warpgrasp`` command line: ``plan``, ``demo``, ``eval`` and ``validate``.
+"""The ``warpgrasp`` command line: ``plan``, ``demo``, ``eval``, ``validate``, ``hand`` and ``show``.
 
 Every sub-command prints a one-line summary; bad input exits with status 2 and a one-line ``error:``
 message, and never leaves a partial output file (results are written atomically).
@@ -75,25 +75,20 @@ def cmd_plan(args) -> int:
 
 def cmd_demo(args) -> int:
     """``warpgrasp demo``: bundled Barrett on the bundled can; writes grasps.npz, summary.json, grasps.png."""
-    from .render import render_grid, write_png
-
     outdir = Path(args.out_dir)
     outdir.mkdir(parents=True, exist_ok=True)
     args.hand, args.object = DEMO_HAND, DEMO_OBJECT
     hand, obj, grasps = _plan(args, outdir / "grasps.npz")
-    best = grasps.best(args.show)
-    if len(best) == 0:
+    from .show_cli import render_grasps
+
+    if not grasps.num_valid:
         print("no valid grasp to draw", file=sys.stderr)
         return 1
-    scenes = []
-    for i in range(len(best)):
-        meshes = [m for m in hand.link_meshes_world(best.wrist_pose[i], best.joint_positions[i]) if m is not None]
-        scenes.append(([obj.mesh] + meshes, [(0.75, 0.75, 0.72)] + [(0.25, 0.45, 0.85)] * len(meshes)))
-    png = write_png(outdir / "grasps.png", render_grid(scenes, size=(240, 240)))
+    png, best = render_grasps(grasps, hand, obj, outdir / "grasps.png", args.show, size=240)
     summary = {"grasps": str(outdir / "grasps.npz"), "picture": str(png), "starts": len(grasps),
                "valid": grasps.num_valid, "timings": grasps.meta["timings"]}
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(f"picture of the {len(best)} lowest-energy grasps -> {png}")
+    print(f"picture of the {len(best)} best grasps (highest epsilon, contacts in red) -> {png}")
     return 0
 
 
@@ -127,6 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
         add_eval_parser(sub).set_defaults(func=run_eval)
     except ImportError:  # pragma: no cover - the harness is optional at import
         pass
+    from .show_cli import add_hand_parser, add_show_parser
+
+    add_hand_parser(sub)
+    add_show_parser(sub)
     try:
         from .validate_cli import add_validate_parser, run_validate
 

@@ -1,9 +1,12 @@
 """Planner configuration: every weight, step size and tolerance, with its unit and default.
 
-Defaults follow the DiPGrasp reference implementation (20 outer x 10 inner plain gradient steps, decay 0.99,
-steps t 0.2 / R 0.1 / q 10 (Barrett) or 20 (SVH), weights E_p 2.0, E_n 1e-3, barrier 1e-2 (Barrett) or 2e-2
-(SVH) with d_hat 0.1 m, joint barrier 2.0 over the outer 15 % of each range). Fields left ``None`` take the
-hand's preset from :data:`HAND_PRESETS` (Barrett values for hands without a preset).
+The descent's defaults follow the DiPGrasp reference implementation (10 inner plain gradient steps per
+match, decay 0.99, steps t 0.2 / R 0.1 / q 10 (Barrett) or 20 (SVH), weights E_p 2.0, E_n 1e-3, barrier 1e-2
+(Barrett) or 2e-2 (SVH) with d_hat 0.1 m, joint barrier 2.0 over the outer 15 % of each range), with 8 instead of
+20 outer matches. After the descent come the stages that make grasps hold: several roll hypotheses per start,
+the approach until the hand touches, the closing of every finger onto the object, and the force-closure test
+(measured in ``bench/NOTES.md``). Fields left ``None`` take the hand's preset from :data:`HAND_PRESETS`
+(Barrett values for hands without a preset).
 """
 
 from __future__ import annotations
@@ -38,8 +41,9 @@ class PlannerConfig:
 
     device: str | None = None
     """Warp device ("cpu", "cuda", "cuda:0"); None = Warp's default device."""
-    outer_iterations: int = 20
-    """Nearest-neighbour re-matches (N1 of Algorithm 1)."""
+    outer_iterations: int = 8
+    """Nearest-neighbour re-matches (N1 of Algorithm 1; the paper's 20 measured no better once the approach
+    and closing stages follow the descent, see ``bench/NOTES.md``)."""
     inner_iterations: int = 10
     """Gradient steps per match (N2 of Algorithm 1)."""
     lr_t: float = 0.2
@@ -67,8 +71,12 @@ class PlannerConfig:
     w_normal: float = 1e-3
     """Weight of the normal alignment error E_n."""
     w_force: float = 1e-4
-    """Weight of the squared force-closure residual ||Gc||^2 (a regulariser: larger values keep the
-    re-picked contacts from converging)."""
+    """Weight of the force-closure residual ||Gc||."""
+    force_closure_squared: bool = True
+    """Residual form: squared |f|^2 + |t|^2 (torque in metres), or the paper's unsquared |f| + |t| / r with
+    the torque over the object's radius r, each norm smoothed by ``force_closure_smooth``."""
+    force_closure_smooth: float = 0.05
+    """Smoothing d of the unsquared norms, sqrt(|v|^2 + d^2) - d (unit normals: d is a fraction of one)."""
     w_barrier: float | None = None
     """Weight of the IPC surface barrier E_b; None = hand preset (Barrett 1e-2, SVH 2e-2)."""
     w_joint: float = 2.0
@@ -99,10 +107,37 @@ class PlannerConfig:
     """Link boxes are shrunk by this before the self-collision overlap test [m]."""
     penetration_tolerance: float = 0.0015
     """Hand points deeper than this below the object surface make a grasp collide [m]."""
-    contact_tolerance: float = 0.0045
+    contact_tolerance: float = 0.003
     """A link whose surface comes this close to the object touches it [m]."""
     min_contact_links: int = 2
     """A valid grasp touches the object with at least this many links."""
+    rolls: int = 4
+    """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced; all
+    are optimised and the best is returned (valid first, then the highest epsilon, then the lowest E*)."""
+    approach_iterations: int = 10
+    """Steps of the approach stage after the descent: the wrist moves along its approach axis until the hand
+    touches the object (bracketing search); 0 skips it."""
+    approach_step: float = 0.02
+    """First step of the approach stage [m]."""
+    reopen: bool = True
+    """Open the closing joints to the open hand before the approach stage."""
+    closing_iterations: int = 14
+    """Steps of the closing stage after the descent (auto-grasp: every closing joint advances until a link
+    it moves touches the object, backing off and halving its step when one overshoots); 0 skips it."""
+    closing_step: float = 0.125
+    """First step of each closing joint, as a fraction of its range."""
+    fc_contact_tolerance: float = 0.005
+    """A link is a contact of the force-closure test when one of its samples lies this close to the object
+    (the contact distance of ``warpgrasp.metrics.epsilon``) [m]."""
+    mu: float = 0.5
+    """Friction coefficient of the force-closure test (and of the epsilon saved with every grasp)."""
+    cone_edges: int = 8
+    """Friction-cone edges per contact of the force-closure test."""
+    require_force_closure: bool = True
+    """A valid grasp must be in force closure: its epsilon (device estimate) exceeds ``min_epsilon``."""
+    min_epsilon: float = 0.02
+    """Smallest epsilon that counts as force closure (the device estimate is never below the exact value;
+    this margin drops near-degenerate grasps)."""
     start_pushback: float = 0.02
     """Starts in collision are moved back along the surface normal by this, repeatedly [m]."""
     start_pushback_tries: int = 5
@@ -130,6 +165,15 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig.contact_fraction must be in (0, 1], got {self.contact_fraction}")
         if not 0 <= self.joint_band < 0.5:
             raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
+        if self.rolls < 1:
+            raise ValueError(f"PlannerConfig.rolls must be >= 1, got {self.rolls}")
+        if self.closing_iterations < 0:
+            raise ValueError(f"PlannerConfig.closing_iterations must be >= 0, got {self.closing_iterations}")
+        if not 0 < self.closing_step <= 1:
+            raise ValueError(f"PlannerConfig.closing_step must be in (0, 1], got {self.closing_step}")
+        if not (self.mu >= 0 and self.cone_edges >= 3 and self.min_epsilon >= 0):
+            raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
+                             f"{self.cone_edges}, {self.min_epsilon}")
         if self.check_every < 1:
             raise ValueError(f"PlannerConfig.check_every must be >= 1, got {self.check_every}")
         if self.max_batch is not None and self.max_batch < 1:

@@ -11,7 +11,9 @@ import numpy as np
 import warp as wp
 
 from .kernels import collision as kc
+from .kernels import contact as kt
 from .kernels import energy as ke
+from .kernels import force_closure as kfc
 from .kernels import fk as kf
 from .kernels import neighbors as kn
 from .kernels import optim as ko
@@ -20,6 +22,19 @@ from .kernels import sampling as ks
 __all__ = ["ObjectData", "Batch"]
 
 _OPT_CODES = {"sgd": 0, "momentum": 1, "adam": 2}
+
+
+def _epsilon_starts(count: int = 128, seed: int = 7) -> np.ndarray:
+    """(count, 6) unit start directions of the device epsilon search: the 12 signed axes, then seeded
+    random ones (fixed, so every call sees the same directions)."""
+    rng = np.random.default_rng(seed)
+    extra = rng.normal(size=(count - 12, 6))
+    extra /= np.linalg.norm(extra, axis=1, keepdims=True)
+    return np.concatenate([np.eye(6), -np.eye(6), extra]).astype(np.float32)
+
+
+_EPS_STARTS = _epsilon_starts()
+_EPS_REFINE, _EPS_ITERATIONS = 12, 30  # refined starts, subgradient steps each (see kernels.force_closure)
 
 
 class ObjectData:
@@ -58,6 +73,8 @@ class ObjectData:
         self.field = field
         self.voxel = voxel
         self.center = wp.vec3(*np.asarray(obj.centroid, np.float32))
+        self.r_max = float(max(np.linalg.norm(pts - np.asarray(obj.centroid, np.float32), axis=1).max(), 1e-6))
+        """Largest distance from the centre to a point, the torque scale of epsilon [m]."""
         self.points = wp.array(pts, dtype=wp.vec3, device=self.device)
         self.normals = wp.array(np.ascontiguousarray(obj.normals, np.float32), dtype=wp.vec3, device=self.device)
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
@@ -113,26 +130,53 @@ class Batch:
         self.contacts = wp.full((B, 4), -1, dtype=int, device=d)
         self.active = wp.ones(B, dtype=int, device=d)
         self.all_active = wp.ones(B, dtype=int, device=d)
+        self.live = wp.ones(B, dtype=int, device=d)  # starts not dropped at the start (the closing stage's)
         self.converged = wp.zeros(B, dtype=int, device=d)
         self.energy_prev = wp.full(B, 1.0e30, dtype=float, device=d)
         self.m = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.v = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.step_count = wp.zeros(1, dtype=int, device=d)
-        self.box_count = wp.zeros((B, max(K, 1)), dtype=int, device=d)
+        self.hl = hand.link_data(d)
+        K1 = max(K, 1)
+        self.shape_gap = wp.zeros((B, K1), dtype=float, device=d)
+        self.shape_index = wp.full((B, K1), -1, dtype=int, device=d)
+        self.box_count = wp.zeros((B, K1), dtype=int, device=d)
+        self.point_gap = wp.zeros((B, P), dtype=float, device=d)
+        self.link_gap = wp.zeros((B, L), dtype=float, device=d)
+        self.link_index = wp.full((B, L), -1, dtype=int, device=d)
+        self.sample_gap = wp.zeros((B, L), dtype=float, device=d)
+        self.sample_index = wp.full((B, L), -1, dtype=int, device=d)
         self.self_count = wp.zeros(B, dtype=int, device=d)
-        self.link_contact = wp.zeros((B, L), dtype=int, device=d)
         self.penetrating = wp.zeros(B, dtype=int, device=d)
         self.depth = wp.zeros(B, dtype=float, device=d)
+        self.eps = wp.zeros(B, dtype=float, device=d)
+        self.num_contacts = wp.zeros(B, dtype=int, device=d)
+        self.eps_scratch = wp.zeros((B, len(_EPS_STARTS)), dtype=float, device=d)
+        self.eps_starts = wp.array(_EPS_STARTS, dtype=wp.spatial_vector, device=d)
+        self.close_step = wp.zeros((B, J), dtype=float, device=d)
+        self.close_state = wp.zeros((B, J), dtype=int, device=d)
+        self.q_before = wp.zeros((B, J), dtype=float, device=d)
+        self.approach_step = wp.zeros(B, dtype=float, device=d)
+        self.approach_state = wp.zeros(B, dtype=int, device=d)
+        self.approach_last = wp.zeros(B, dtype=int, device=d)
         lo, hi = hand.joint_lower, hand.joint_upper
         self.lower = wp.array(lo, dtype=float, device=d)
         self.upper = wp.array(hi, dtype=float, device=d)
-        self.band = wp.array((cfg.joint_band * (hi - lo)).astype(np.float32), dtype=float, device=d)
+        locked = np.asarray(getattr(hand, "locked_joint", np.zeros(J, bool)), bool)
+        # locked joints (a wrist above the palm) are neither stepped nor held off their limits by the barrier
+        self.band = wp.array(np.where(locked, 0.0, cfg.joint_band * (hi - lo)).astype(np.float32), dtype=float, device=d)
+        self.joint_free = wp.array((~locked).astype(np.float32), dtype=float, device=d)
+        self.close_step0 = np.where(locked, 0.0, cfg.closing_step * (hi - lo)).astype(np.float32)
         ep = ke.EnergyParams()
         ep.w_point, ep.w_normal, ep.w_barrier = cfg.w_point, cfg.w_normal, cfg.w_barrier
         ep.w_force, ep.w_joint, ep.d_hat = cfg.w_force, cfg.w_joint, cfg.d_hat
         ep.barrier_floor = cfg.barrier_floor * cfg.d_hat
         ep.inv_weight_sum = float(1.0 / max(float(hand.point_weight.sum()), 1e-12))
         ep.inv_num_points = 1.0 / P
+        ep.fc_norm = int(not cfg.force_closure_squared)
+        ep.fc_inv_radius = 1.0  # set per object (ObjectData.r_max) in energy()
+        ep.fc_smooth = cfg.force_closure_smooth
+        ep.spacing = 0.0  # set per object in energy()
         self.energy_params = ep
         sp = ko.StepParams()
         sp.lr_t, sp.lr_r, sp.lr_q, sp.decay = cfg.lr_t, cfg.lr_r, cfg.lr_q, cfg.decay
@@ -150,6 +194,7 @@ class Batch:
         self.wrist_dw.zero_()
         act = np.ones(self.B, np.int32) if active is None else np.asarray(active, np.int32)
         wp.copy(self.active, wp.array(act, dtype=int, device=self.device))
+        wp.copy(self.live, self.active)
         self.converged.zero_()
         self.energy_prev.fill_(1.0e30)
         self.m.zero_()
@@ -158,9 +203,9 @@ class Batch:
 
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Current poses (B, 7) with unit quaternions and joints (B, J), float32."""
-        quat = self.wrist_quat.numpy()
+        quat = self.wrist_quat.numpy().copy()
         quat /= np.linalg.norm(quat, axis=1, keepdims=True)
-        return np.concatenate([self.wrist_pos.numpy(), quat], 1).astype(np.float32), self.q.numpy()
+        return np.concatenate([self.wrist_pos.numpy(), quat], 1).astype(np.float32), self.q.numpy().copy()
 
     # ------------------------------------------------------------------ launches
     def forward_kinematics(self, record: bool = True):
@@ -185,6 +230,8 @@ class Batch:
     def energy(self, obj: ObjectData, active=None):
         """E* per start into ``energy_out`` (B,), for the current matches; differentiable on a tape."""
         active = self.active if active is None else active
+        self.energy_params.fc_inv_radius = 1.0 / obj.r_max
+        self.energy_params.spacing = obj.spacing
         self.energy_out.zero_()
         self.forward_kinematics()
         wp.launch(ke.point_energy_kernel, (self.B, self.P),
@@ -206,36 +253,106 @@ class Batch:
         tape.backward(grads={self.energy_out: self.ones})
         wp.launch(ko.step_kernel, self.B,
                   inputs=[self.step_params, self.step_count, self.energy_out, self.wrist_pos.grad,
-                          self.wrist_dw.grad, self.q.grad, self.lower, self.upper, self.wrist_pos,
+                          self.wrist_dw.grad, self.q.grad, self.joint_free, self.lower, self.upper, self.wrist_pos,
                           self.wrist_quat, self.q, self.m, self.v, self.energy_prev, self.active, self.converged],
                   device=self.device)
         wp.launch(ko.advance_counter_kernel, 1, inputs=[self.step_count], device=self.device)
         tape.zero()
 
-    def collision(self, obj: ObjectData):
-        """Collision and contact bookkeeping of the current state (matches must be fresh)."""
-        cfg = self.cfg
-        self.box_count.zero_()
-        self.self_count.zero_()
-        self.link_contact.zero_()
+    def gaps(self, obj: ObjectData, active=None):
+        """Fresh matches and every link's gap to the object (``link_gap``, ``link_index``) at the current state.
+
+        Also counts, per shape, the object points deeper than ``box_tolerance`` inside it (``box_count``),
+        and per start the hand samples deeper than ``penetration_tolerance`` (``penetrating``, ``depth``).
+        """
+        cfg, d = self.cfg, self.device
+        active = self.all_active if active is None else active
+        self.match(obj, active)
         self.penetrating.zero_()
         self.depth.zero_()
+        lateral = 1.5 * obj.spacing
+        wp.launch(kt.point_gap_kernel, (self.B, self.P),
+                  inputs=[self.points, obj.points, obj.normals, self.nn_index, lateral, cfg.penetration_tolerance, active],
+                  outputs=[self.point_gap, self.penetrating, self.depth], device=d)
         if self.K:
-            wp.launch(kc.box_containment_kernel, (self.B, self.K),
-                      inputs=[self.hb, self.body_X, obj.grid.id, obj.points, cfg.box_tolerance],
-                      outputs=[self.box_count], device=self.device)
+            wp.launch(kt.shape_gap_kernel, (self.B, self.K),
+                      inputs=[self.hb, self.body_X, obj.grid.id, obj.points, cfg.contact_tolerance, cfg.box_tolerance,
+                              active],
+                      outputs=[self.shape_gap, self.shape_index, self.box_count], device=d)
+        wp.launch(kt.link_gap_kernel, (self.B, self.L),
+                  inputs=[self.hl, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
+                  outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
+
+    def approach(self, obj: ObjectData, iterations: int, step: float, open_q: np.ndarray | None = None):
+        """Open the closing joints to ``open_q`` (when given), then move every wrist along its approach axis
+        until the hand touches the object (``kernels.contact.approach_step_kernel``), starting with ``step`` [m]."""
+        cfg, d, hand = self.cfg, self.device, self.hand
+        if open_q is not None:
+            q = self.q.numpy()
+            closes = hand.joint_role == 0
+            q[:, closes] = np.asarray(open_q, np.float32)[closes]
+            wp.copy(self.q, wp.array(q, dtype=float, device=d))
+        self.approach_step.fill_(float(step))
+        self.approach_state.zero_()
+        self.approach_last.zero_()
+        a = np.asarray(hand.approach, np.float32)
+        for _ in range(iterations):
+            self.gaps(obj, self.live)
+            wp.launch(kt.approach_step_kernel, self.B,
+                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, self.live],
+                      outputs=[self.wrist_pos, self.wrist_quat, self.approach_step, self.approach_state,
+                               self.approach_last], device=d)
+
+    def close(self, obj: ObjectData, iterations: int):
+        """The closing stage: ``iterations`` auto-grasp steps (``kernels.contact.closing_step_kernel``), then
+        closing joints none of whose links touch go back to where they started."""
+        cfg, d = self.cfg, self.device
+        wp.copy(self.q_before, self.q)
+        wp.copy(self.close_step, wp.array(np.tile(self.close_step0, (self.B, 1)), dtype=float, device=d))
+        self.close_state.zero_()
+        for _ in range(iterations):
+            self.gaps(obj, self.live)
+            wp.launch(kt.closing_step_kernel, (self.B, self.J),
+                      inputs=[self.hl, self.link_gap, self.lower, self.upper, cfg.contact_tolerance,
+                              cfg.penetration_tolerance, self.live],
+                      outputs=[self.q, self.close_step, self.close_state], device=d)
+        self.gaps(obj, self.live)
+        wp.launch(kt.closing_restore_kernel, (self.B, self.J),
+                  inputs=[self.hl, self.link_gap, cfg.contact_tolerance, self.q_before, self.live],
+                  outputs=[self.q], device=d)
+
+    def settled(self, approached: bool, closed: bool) -> np.ndarray:
+        """(B,) bool: the approach stage touched (when it ran) and no closing joint is still moving (when
+        the closing stage ran): the grasp is a fixed point of those stages."""
+        ok = np.ones(self.B, bool)
+        if approached:
+            ok &= self.approach_state.numpy() == 1
+        if closed:
+            closes = self.hand.joint_role == 0
+            ok &= ~(self.close_state.numpy()[:, closes] == 0).any(1)
+        return ok
+
+    def collision(self, obj: ObjectData, epsilon: bool = True):
+        """Collision, contact and (with ``epsilon``) force-closure bookkeeping of the current state (all starts)."""
+        cfg, d = self.cfg, self.device
+        self.gaps(obj)
+        self.self_count.zero_()
         if len(self.hand.self_pairs):
             wp.launch(kc.self_collision_kernel, (self.B, len(self.hand.self_pairs)),
-                      inputs=[self.hb, self.body_X, cfg.self_collision_tolerance], outputs=[self.self_count],
-                      device=self.device)
-        wp.launch(kc.surface_contact_kernel, (self.B, self.P),
-                  inputs=[self.hd, self.points, obj.points, obj.normals, self.nn_index, cfg.contact_tolerance,
-                          1.5 * obj.spacing, cfg.penetration_tolerance],
-                  outputs=[self.link_contact, self.penetrating, self.depth], device=self.device)
+                      inputs=[self.hb, self.body_X, cfg.self_collision_tolerance], outputs=[self.self_count], device=d)
+        if epsilon:
+            wp.launch(kfc.epsilon_kernel, self.B,
+                      inputs=[self.sample_gap, self.sample_index, obj.points, obj.normals, obj.center, 1.0 / obj.r_max,
+                              cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance, self.eps_starts, _EPS_REFINE,
+                              _EPS_ITERATIONS, 0.3, 0.9, 30.0, 3000.0, self.all_active],
+                      outputs=[self.eps, self.num_contacts, self.eps_scratch], device=d)
+        gap = self.link_gap.numpy().copy()  # copies: on the CPU .numpy() aliases buffers the next chunk reuses
         return {
             "box_points": self.box_count.numpy()[:, : self.K].sum(1),
-            "self_pairs": self.self_count.numpy(),
-            "contact_links": self.link_contact.numpy().sum(1),
-            "penetrating_points": self.penetrating.numpy(),
-            "depth": self.depth.numpy(),
+            "self_pairs": self.self_count.numpy().copy(),
+            "contact_links": (gap <= cfg.contact_tolerance).sum(1),
+            "penetrating_points": self.penetrating.numpy().copy(),
+            "depth": self.depth.numpy().copy(),
+            "eps": self.eps.numpy().copy(),
+            "link_gap": gap,
         }

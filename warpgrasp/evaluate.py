@@ -4,14 +4,16 @@ For each object file the harness plans ``starts`` grasps (paper Sec. V-B), measu
 :mod:`warpgrasp.metrics` (epsilon, BSM energy E*, penetration) against the clean object, and writes, in the folder
 of ``report.json``:
 
-* ``<object file stem>.npz``: the :class:`~warpgrasp.grasps.GraspSet` fields plus per-grasp columns ``eps``, ``bsm``
-  and ``penetration`` [m], (G,) float32, NaN for invalid grasps; ``meta["eval"]`` records the settings and timings.
+* ``<object file stem>.npz``: the :class:`~warpgrasp.grasps.GraspSet` fields plus per-grasp columns ``eps`` (exact,
+  qhull), ``bsm`` and ``penetration`` [m], (G,) float32, NaN for invalid (or, with ``metric_sample``, unmeasured)
+  grasps, and ``eps_planner``, the planner's own device estimate; ``meta["eval"]`` records the settings and timings.
   An object whose ``.npz`` exists and is complete for the same settings is not planned again (resume), unless
   ``overwrite``.
 * ``<object file stem>.png``: the start locations over the object, valid green, invalid black (paper Fig. 5 style).
 * ``report.json`` (rewritten atomically after every object): per object, per category (``objects.json`` beside the
   files, else ``uncategorized``) and overall: ``starts``, ``valid``, ``valid_fraction``, ``eps_mean`` (over valid
   grasps, zeros included), ``eps_mean_force_closure``, ``eps_force_closure_fraction``, ``penetration_mm_mean``,
+  ``penetration_mm_median``, ``penetration_mm_p95``,
   ``bsm_mean``, ``seconds`` (planning wall time), ``metric_seconds``, ``ms_per_valid_grasp``. Category and overall
   rows pool all grasps (sums of counts and times, means over all valid grasps), as a dataset would.
 
@@ -55,7 +57,8 @@ PAPER_NOISE = {
 
 OBJECT_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".dae", ".npy", ".npz")
 _COLUMNS = ("eps", "bsm", "penetration")
-_MATCH_KEYS = ("hand", "urdf_sha256", "starts", "seed", "noise_std", "num_points", "mu", "cone_edges", "contact_tol")
+_MATCH_KEYS = ("hand", "urdf_sha256", "starts", "seed", "noise_std", "num_points", "mu", "cone_edges", "contact_tol",
+               "metric_sample", "planner")
 
 Validate = Callable[[GraspSet, object, object], GraspSet]
 """Physics hook: (valid grasps, hand, clean object) -> the same grasps with a ``sim_success`` (G,) bool column."""
@@ -79,6 +82,9 @@ class EvalConfig:
     """Friction cone edges of the epsilon metric."""
     contact_tol: float = 0.005
     """Hand-object distance that counts as contact for epsilon [m]."""
+    metric_sample: int | None = None
+    """Measure epsilon, penetration and BSM on at most this many valid grasps per object (a seeded random
+    subset; the others get NaN); None measures all. Physics validation still simulates every valid grasp."""
     render: bool = True
     """Write a PNG of the start locations per object."""
     overwrite: bool = False
@@ -141,7 +147,8 @@ def summarize(starts: int, eps, pen, bsm, seconds: float, metric_seconds: float 
 
     Args:
         starts: start poses planned.
-        eps, pen, bsm: per valid grasp (V,) epsilon, penetration [m] and E*.
+        eps, pen, bsm: per valid grasp (V,) epsilon, penetration [m] and E*; NaN for valid grasps left
+            unmeasured (``EvalConfig.metric_sample``), which count as valid but not in the means.
         seconds: planning wall time [s].
         metric_seconds: measuring wall time [s].
         sim: (V,) bool physics success of the valid grasps, or None.
@@ -151,16 +158,22 @@ def summarize(starts: int, eps, pen, bsm, seconds: float, metric_seconds: float 
     """
     eps, pen = np.asarray(eps, np.float64), np.asarray(pen, np.float64)
     valid = len(eps)
+    measured = np.isfinite(eps)  # valid grasps measured (all, unless EvalConfig.metric_sample subsamples)
+    eps, pen = eps[measured], pen[measured]
+    m = len(eps)
     fc = eps[eps > 0]
     row = {
         "starts": int(starts),
         "valid": valid,
         "valid_fraction": valid / starts if starts else 0.0,
+        "measured": m,
         "eps_mean": _mean(eps),
         "eps_mean_force_closure": _mean(fc),
-        "eps_force_closure_fraction": len(fc) / valid if valid else None,
-        "penetration_mm_mean": None if not valid else 1e3 * float(pen.mean()),
-        "penetration_mm_max": None if not valid else 1e3 * float(pen.max()),
+        "eps_force_closure_fraction": len(fc) / m if m else None,
+        "penetration_mm_mean": None if not m else 1e3 * float(pen.mean()),
+        "penetration_mm_median": None if not m else 1e3 * float(np.median(pen)),
+        "penetration_mm_p95": None if not m else 1e3 * float(np.percentile(pen, 95)),
+        "penetration_mm_max": None if not m else 1e3 * float(pen.max()),
         "bsm_mean": _mean(np.asarray(bsm, np.float64)[np.isfinite(bsm)]),
         "seconds": float(seconds),
         "metric_seconds": float(metric_seconds),
@@ -195,10 +208,17 @@ def _pool(records: list[dict]) -> dict:
 
 
 # ------------------------------------------------------------------------------------------- one object
-def _settings(hand, config: EvalConfig) -> dict:
+def _settings(hand, config: EvalConfig, planner=None) -> dict:
     return {"hand": hand.name, "urdf_sha256": getattr(hand, "urdf_sha256", None), "starts": config.starts,
             "seed": config.seed, "noise_std": config.noise_std, "num_points": config.num_points, "mu": config.mu,
-            "cone_edges": config.cone_edges, "contact_tol": config.contact_tol}
+            "cone_edges": config.cone_edges, "contact_tol": config.contact_tol, "metric_sample": config.metric_sample,
+            "planner": _planner_settings(planner)}
+
+
+def _planner_settings(planner) -> dict | None:
+    """The planner's config as plain JSON (None for a planner without one, e.g. a test double)."""
+    cfg = getattr(planner, "config", None)
+    return json.loads(json.dumps(cfg.to_dict(), default=str)) if hasattr(cfg, "to_dict") else None
 
 
 def _complete(path: Path, settings: dict) -> GraspSet | None:
@@ -257,16 +277,22 @@ def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: 
 
     tic = time.perf_counter()
     valid = grasps.subset(grasps.valid)
+    pick = np.flatnonzero(grasps.valid)
+    if config.metric_sample is not None and len(pick) > config.metric_sample:
+        pick = np.sort(np.random.default_rng(config.seed).choice(pick, config.metric_sample, replace=False))
+    measured = grasps.subset(pick)
     surf = metrics.ObjectSurface(obj, seed=config.seed)
     cols = {k: np.full(len(grasps), np.nan, np.float32) for k in _COLUMNS}
-    if len(valid):
-        cols["eps"][grasps.valid] = metrics.epsilon(valid, hand, surf, config.mu, config.cone_edges, config.contact_tol)
-        cols["penetration"][grasps.valid] = metrics.penetration(valid, hand, surf).depth
-        cols["bsm"][grasps.valid] = metrics.bsm(valid, hand, obj, planner=planner)
+    if len(measured):
+        cols["eps"][pick] = metrics.epsilon(measured, hand, surf, config.mu, config.cone_edges, config.contact_tol)
+        cols["penetration"][pick] = metrics.penetration(measured, hand, surf).depth
+        cols["bsm"][pick] = metrics.bsm(measured, hand, obj, planner=planner)
+    if "eps" in grasps.extra:  # the planner's own (device) epsilon, kept beside the exact one
+        grasps.extra["eps_planner"] = grasps.extra["eps"]
     grasps.extra.update(cols)
     if validate is not None and len(valid):
         _add_sim_columns(grasps, validate(valid, hand, obj))
-    grasps.meta["eval"] = dict(_settings(hand, config), complete=True, seconds=seconds, plan_wall_s=wall,
+    grasps.meta["eval"] = dict(_settings(hand, config, planner), complete=True, seconds=seconds, plan_wall_s=wall,
                                metric_seconds=time.perf_counter() - tic, category=_category(path),
                                object=str(path), device=str(device) if device is not None else None)
     grasps.save(out_dir / f"{path.stem}.npz")
@@ -327,7 +353,7 @@ def evaluate(hand, objects, out, config: EvalConfig | None = None, planner=None,
     if not files:
         raise ValueError(f"no object files ({', '.join(OBJECT_SUFFIXES)}) found in {list(map(str, objects))}")
     planner = planner if planner is not None else _make_planner(hand, device)
-    settings = _settings(hand, config)
+    settings = _settings(hand, config, planner)
     done: dict[str, tuple[Path, GraspSet]] = {}
     for i, path in enumerate(files, 1):
         npz = out.parent / f"{path.stem}.npz"

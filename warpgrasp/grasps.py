@@ -13,11 +13,13 @@ key                 shape, dtype    meaning
 ``joint_names``     (J,) str        actuated joints of the hand, in URDF order
 ``joint_positions`` (G, J) float32  joint values [rad or m]
 ``energy``          (G,) float32    final barrier-augmented surface-matching energy E*
-``valid``           (G,) bool       converged and passed the collision test
+``valid``           (G,) bool       converged, collision free, touching, in force closure
 ``start_point``     (G, 3) float32  object surface point the start pose was aimed at [m]
 ``meta``            () str          JSON: hand name and URDF sha256, object source, number of starts,
                                     seed, device, config, timings
-(extra columns)     (G, ...)        any further per-grasp arrays, e.g. ``eps``, ``bsm``, ``sim_success``
+``eps``             (G,) float32    Ferrari-Canny epsilon of the planned contacts (device estimate, an
+                                    upper bound within a few % of the exact value), 0 without closure
+(extra columns)     (G, ...)        any further per-grasp arrays, e.g. ``bsm``, ``sim_success``
 =================== =============== ====================================================================
 """
 
@@ -72,7 +74,7 @@ class GraspSet:
         joint_names: actuated joint names, URDF order, length J.
         joint_positions: (G, J) float32 joint values [rad or m].
         energy: (G,) float32 final E*.
-        valid: (G,) bool, converged and collision free.
+        valid: (G,) bool, converged, collision free, touching and in force closure.
         start_point: (G, 3) float32 surface point each start was aimed at [m].
         meta: JSON-serialisable metadata.
         extra: further per-grasp columns (first dimension G), saved beside the core fields.
@@ -127,10 +129,16 @@ class GraspSet:
         )
 
     def best(self, k: int) -> GraspSet:
-        """The ``k`` valid grasps of lowest energy (fewer when fewer are valid)."""
+        """The ``k`` best valid grasps (fewer when fewer are valid): highest ``eps`` (force-closure quality)
+        first, ties and sets without an ``eps`` column by lowest energy."""
         idx = np.flatnonzero(self.valid)
-        idx = idx[np.argsort(self.energy[idx], kind="stable")][:k]
-        return self.subset(idx)
+        eps = self.extra.get("eps")
+        if eps is not None:
+            eps = np.nan_to_num(np.asarray(eps, np.float64)[idx], nan=-1.0)
+            order = np.lexsort((self.energy[idx], -eps))
+        else:
+            order = np.argsort(self.energy[idx], kind="stable")
+        return self.subset(idx[order][:k])
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write the set to one ``.npz`` (format in the module docstring), atomically."""

@@ -62,34 +62,35 @@ class Planner:
             idx = farthest_point_sample(obj, odata, int(num_starts), mask=mask, seed=seed)
         else:
             idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
-        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)
+        K = cfg.rolls
+        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)  # (S K, 7), (S K, J)
+        normals = np.repeat(obj.normals[idx], K, axis=0)
         t_sample = time.perf_counter() - t0
 
-        chunk, batch = self._allocate(self.batch_size(len(idx)))
-        out = {k: [] for k in ("wrist", "q", "energy", "valid", "converged", "dropped", "contacts", "depth", "box", "self")}
+        chunk, batch = self._allocate(K * self.batch_size(len(idx)), multiple=K)  # hypotheses per batch
+        parts = []
         t_opt = t_col = 0.0
-        for s in range(0, len(idx), chunk):
-            e = min(s + chunk, len(idx))
+        for s in range(0, len(wrist), chunk):
+            e = min(s + chunk, len(wrist))
             if batch is None or batch.B != e - s:
                 batch = Batch(self.hand, cfg, e - s, self.device)
-            n = obj.normals[idx[s:e]]
             ta = time.perf_counter()
-            dropped = self._resolve_start_collisions(batch, odata, wrist[s:e], q[s:e], n)
-            self._optimise(batch, odata, lambda f, s=s, e=e: self.progress and self.progress(s + f * (e - s), len(idx)))
+            report = lambda f, s=s, e=e: self.progress and self.progress((s + f * (e - s)) / K, len(idx))  # noqa: E731
+            dropped = self._resolve_start_collisions(batch, odata, wrist[s:e], q[s:e], normals[s:e])
+            self._optimise(batch, odata, report)
+            if cfg.approach_iterations:
+                batch.approach(odata, cfg.approach_iterations, cfg.approach_step, self._open_q() if cfg.reopen else None)
+            if cfg.closing_iterations:
+                batch.close(odata, cfg.closing_iterations)
             wp.synchronize_device(self.device)
             tb = time.perf_counter()
-            res = self._finalise(batch, odata)
+            parts.append(self._finalise(batch, odata, dropped))
             wp.synchronize_device(self.device)
             t_opt += tb - ta
             t_col += time.perf_counter() - tb
-            converged = batch.converged.numpy().astype(bool) & ~dropped
-            valid = converged & res["collision_free"] & (res["contact_links"] >= cfg.min_contact_links)
-            w_, q_ = batch.get_state()
-            for k, v in (("wrist", w_), ("q", q_), ("energy", res["energy"]), ("valid", valid),
-                         ("converged", converged), ("dropped", dropped), ("contacts", res["contact_links"]),
-                         ("depth", res["depth"]), ("box", res["box_points"]), ("self", res["self_pairs"])):
-                out[k].append(v)
-        cat = {k: np.concatenate(v) for k, v in out.items()}
+        cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        pick = _best_hypotheses(cat["valid"], cat["eps"], cat["energy"], K)  # (S,) one row per start
+        cat = {k: v[pick] for k, v in cat.items()}
         total = time.perf_counter() - t0
         meta = {
             "hand": self.hand.name,
@@ -100,16 +101,17 @@ class Planner:
             "num_starts": int(len(idx)),
             "seed": int(seed),
             "device": str(self.device),
-            "batch_size": int(chunk),
+            "batch_size": int(chunk // K),
             "config": self.config.to_dict(),
             "timings": {"sampling_s": t_sample, "optimisation_s": t_opt, "collision_s": t_col, "total_s": total},
             "valid": int(cat["valid"].sum()),
         }
         return GraspSet(
             cat["wrist"], self.hand.joint_names, cat["q"], cat["energy"], cat["valid"], obj.points[idx], meta,
-            extra={"converged": cat["converged"], "start_dropped": cat["dropped"],
+            extra={"eps": cat["eps"].astype(np.float32), "converged": cat["converged"], "start_dropped": cat["dropped"],
                    "contact_links": cat["contacts"].astype(np.int32), "penetration_estimate": cat["depth"],
-                   "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32)},
+                   "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32),
+                   "roll_hypothesis": (pick % K).astype(np.int32)},
         )
 
     def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
@@ -147,48 +149,55 @@ class Planner:
         """Start poses aiming the palm at ``points`` (S, 3) along ``-normals`` from ``d_gripper``.
 
         Returns:
-            wrist poses (S, 7) float32 and open joints (S, J) float32; the roll about the approach axis is
-            uniform random (seeded).
+            wrist poses (S K, 7) float32 and open joints (S K, J) float32, K = ``config.rolls`` consecutive
+            hypotheses per point: rolls about the approach axis evenly spaced from a uniform random one (seeded).
         """
         hand = self.hand
         d = self.config.d_gripper if self.config.d_gripper is not None else hand.d_gripper
         rng = np.random.default_rng(seed)
-        n = np.asarray(normals, np.float64)
-        R0 = tf.rotation_between(hand.approach, -n)  # (S, 3, 3)
-        roll = rng.uniform(-np.pi, np.pi, len(n))
+        K = self.config.rolls
+        roll = (rng.uniform(-np.pi, np.pi, len(normals))[:, None] + 2.0 * np.pi * np.arange(K) / K).reshape(-1)
+        n = np.repeat(np.asarray(normals, np.float64), K, axis=0)
+        points = np.repeat(np.asarray(points, np.float64), K, axis=0)
+        R0 = tf.rotation_between(hand.approach, -n)  # (S K, 3, 3)
         Rr = tf.quat_to_matrix(tf.quat_from_axis_angle(-n, roll))
         R = Rr @ R0
         t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
         pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
-        # the open hand, kept outside this config's joint-barrier band (Hand.open_q uses the default band)
+        return pose, np.tile(self._open_q(), (len(n), 1))
+
+    def _open_q(self) -> np.ndarray:
+        """(J,) the open hand, kept outside this config's joint-barrier band (Hand.open_q uses the default)."""
+        hand = self.hand
         lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
-        band = self.config.joint_band * (hi - lo)
-        q = np.clip(hand.open_q, lo + band, hi - band)
-        return pose, np.tile(q, (len(n), 1)).astype(np.float32)
+        band = np.where(hand.locked_joint, 0.0, self.config.joint_band * (hi - lo))
+        return np.clip(hand.open_q, lo + band, hi - band).astype(np.float32)
 
     def batch_size(self, num_starts: int) -> int:
-        """Starts per batch: ``max_batch`` if set, else what fits half the device's free memory."""
+        """Starts per batch (each ``config.rolls`` hypotheses): ``max_batch`` if set, else what fits half the
+        device's free memory."""
         if self.config.max_batch is not None:
             return min(num_starts, self.config.max_batch)
-        per = _BYTES_PER_START + _BYTES_PER_START_POINT * self.hand.num_points
+        per = self.config.rolls * (_BYTES_PER_START + _BYTES_PER_START_POINT * self.hand.num_points)
         free = _free_memory(self.device)
         fit = max(1, int(0.5 * free // per))
         return min(num_starts, fit)
 
     # ------------------------------------------------------------------ internals
-    def _allocate(self, chunk: int) -> tuple[int, Batch]:
-        """A batch of ``chunk`` starts, halving ``chunk`` while the device runs out of memory."""
+    def _allocate(self, chunk: int, multiple: int = 1) -> tuple[int, Batch]:
+        """A batch of ``chunk`` hypotheses (a multiple of ``multiple``), halving ``chunk`` while the device
+        runs out of memory."""
         while True:
             try:
                 return chunk, Batch(self.hand, self.config, chunk, self.device)
             except (RuntimeError, MemoryError) as exc:
                 if "alloc" not in str(exc).lower() and not isinstance(exc, MemoryError):
                     raise
-                if chunk == 1:
+                if chunk <= multiple:
                     per = _BYTES_PER_START + _BYTES_PER_START_POINT * self.hand.num_points
                     raise MemoryError(f"out of memory on {self.device}: one start of hand {self.hand.name} needs "
-                                      f"about {per / 2**20:.1f} MB of buffers") from None
-                chunk = max(1, chunk // 2)
+                                      f"about {multiple * per / 2**20:.1f} MB of buffers") from None
+                chunk = max(multiple, chunk // 2 // multiple * multiple)
 
     def _object_data(self, obj) -> ObjectData:
         key = id(obj)
@@ -202,8 +211,7 @@ class Planner:
         cfg = self.config
         for _ in range(cfg.start_pushback_tries + 1):
             batch.set_state(wrist, q)
-            batch.match(odata, batch.all_active)
-            res = batch.collision(odata)
+            res = batch.collision(odata, epsilon=False)
             bad = (res["box_points"] > 0) | (res["penetrating_points"] > 0) | (res["self_pairs"] > 0)
             if not bad.any() or cfg.start_pushback <= 0:
                 break
@@ -239,13 +247,32 @@ class Planner:
             if done:
                 break
 
-    def _finalise(self, batch: Batch, odata: ObjectData) -> dict:
-        batch.match(odata, batch.all_active)
+    def _finalise(self, batch: Batch, odata: ObjectData, dropped: np.ndarray) -> dict:
+        """Per hypothesis of the batch: the final state, its diagnostics and the validity test."""
+        cfg = self.config
+        res = batch.collision(odata)  # fresh matches of every start, then contacts and force closure
         energy = batch.energy(odata, batch.all_active).numpy().copy()
-        res = batch.collision(odata)
-        res["energy"] = energy
-        res["collision_free"] = (res["box_points"] == 0) & (res["penetrating_points"] == 0) & (res["self_pairs"] == 0)
-        return res
+        collision_free = (res["box_points"] == 0) & (res["penetrating_points"] == 0) & (res["self_pairs"] == 0)
+        converged = batch.converged.numpy().astype(bool)
+        if cfg.approach_iterations or cfg.closing_iterations:  # or the stages after the descent settled
+            converged |= batch.settled(cfg.approach_iterations > 0, cfg.closing_iterations > 0)
+        converged &= ~dropped
+        valid = converged & collision_free & (res["contact_links"] >= cfg.min_contact_links)
+        if cfg.require_force_closure:
+            valid &= res["eps"] > cfg.min_epsilon
+        wrist, q = batch.get_state()
+        return {"wrist": wrist, "q": q, "energy": energy, "valid": valid, "converged": converged, "dropped": dropped,
+                "collision_free": collision_free, "contacts": res["contact_links"], "depth": res["depth"], "box": res["box_points"],
+                "self": res["self_pairs"], "eps": res["eps"]}
+
+
+def _best_hypotheses(valid: np.ndarray, eps: np.ndarray, energy: np.ndarray, k: int) -> np.ndarray:
+    """Index (S,) of the best of each start's ``k`` consecutive hypotheses: valid first, then the highest
+    epsilon, then the lowest energy."""
+    s = len(valid) // k
+    key = np.stack([valid.reshape(s, k), eps.reshape(s, k), -energy.reshape(s, k)])
+    order = np.lexsort((key[2], key[1], key[0]), axis=-1)  # ascending; the last is the best
+    return np.arange(s) * k + order[:, -1]
 
 
 def _free_memory(device) -> int:

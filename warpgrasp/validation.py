@@ -176,8 +176,9 @@ class Validator:
     def targets(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pre-grasp and squeeze configurations of planned joint values.
 
-        Each joint closes in the direction ``sign(q - open_q)`` (joints within 1e-3 of ``open_q``, and joints
-        not in ``squeeze_joints`` when that is given, else the hand's spread joints, stay);
+        Each joint closes along ``hand.closing_sign`` when the hand derives joint roles (its spread and locked
+        joints stay), else in the direction ``sign(q - open_q)`` (joints within 1e-3 of ``open_q`` stay);
+        joints not in ``squeeze_joints``, when that is given, stay too;
         the pre-grasp opens it by ``pregrasp_open`` but not past ``open_q``, the squeeze target closes it
         ``squeeze`` further, clipped to the joint limits.
 
@@ -190,6 +191,10 @@ class Validator:
         q = np.asarray(q, np.float32)
         delta = q - self.open_q
         direction = np.where(np.abs(delta) > 1e-3, np.sign(delta), 0.0)
+        role = getattr(self.hand, "joint_role", None)
+        if role is not None:  # a warpgrasp.Hand: its closing joints close along their derived sign
+            direction = np.where(np.asarray(role) == 0, np.asarray(self.hand.closing_sign, np.float32), 0.0)
+            direction = np.broadcast_to(direction, q.shape)
         if self.config.squeeze_joints is not None:
             direction = direction * np.isin(self.hand.joint_names, list(self.config.squeeze_joints))
         elif getattr(self.hand, "spread_joint", None) is not None:

@@ -20,13 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .urdf import KinematicTree, load_link_meshes, parse_urdf
-from . import transforms as tf
+from ..urdf import KinematicTree, load_link_meshes, parse_urdf
+from .. import transforms as tf
+from . import setup
 
 __all__ = ["Hand", "HandConfig", "BUNDLED_HANDS"]
 
-PRIMITIVE_KINDS = {"box": 0, "cylinder": 1, "sphere": 2}
-"""Shape codes of ``Hand.box_kind`` (the collision kernels' ``inside_shape``)."""
+PRIMITIVE_KINDS = {"box": 0, "cylinder": 1, "sphere": 2, "hull": 3}
+"""Shape codes of ``Hand.box_kind`` (``kernels.contact.shape_gap_kernel``)."""
 BUNDLED_HANDS = {"barrett": "barrett/barrett.urdf", "schunk_svh": "schunk_svh/schunk_svh.urdf"}
 """Names accepted by :meth:`Hand.load` and the URDF each opens under ``assets/hands``."""
 
@@ -39,6 +40,8 @@ class HandConfig:
     """Surface samples over the whole hand, spread by area [count]."""
     min_points_per_link: int = 8
     """Fewest samples on any link with geometry [count]."""
+    arm_point_share: float = 0.1
+    """Sampling density of links above the palm (a forearm, a wrist) relative to the hand's own links."""
     tip_weight: float = 1.0
     """Palmar weight of points on fingertip (leaf) links."""
     link_weight: float = 0.2
@@ -47,10 +50,27 @@ class HandConfig:
     """Which URDF geometry to sample: "collision" (visual as fallback) or "visual"."""
     d_gripper: float | None = None
     """Standoff of the palm centre from the surface at the start [m]; None derives it from the hand size."""
-    light_closure: float = 0.6
+    open_beyond_zero: float = 0.3
+    """How far the open hand's closing joints go past the URDF zero towards their opening limit, as a
+    fraction of that stretch (``warpgrasp.hand.setup.open_closed``)."""
+    light_closure: float = 0.35
     """Where the palmar-map light is computed: fraction of the way from the open to the closed hand."""
     seed: int = 0
     """Seed of the surface sampling."""
+    # overrides of the automatic set-up (warpgrasp.hand.setup), for a user who knows the hand better
+    palm_link: str | None = None
+    """URDF link whose body is the palm; None: the deepest body above every fingertip."""
+    tip_links: tuple | None = None
+    """URDF links that are fingertips; None: moving leaf links with geometry."""
+    approach: tuple | None = None
+    """Approach direction (3,) in the root frame (need not be unit); None: derived from the palm surface."""
+    closing: dict | None = None
+    """Joint name -> +1 or -1: joints that close the hand and the sign that closes them."""
+    spread_joints: tuple | None = None
+    """Joints that turn fingers sideways: kept at their neutral value when opening and closing."""
+    joint_values: dict | None = None
+    """Joint name -> value [rad or m]: joints locked at that value (joints above the palm are locked at
+    their URDF zero, clipped into the limits, unless named here)."""
 
     def __post_init__(self):
         if self.num_points < 16:
@@ -59,6 +79,11 @@ class HandConfig:
             raise ValueError(f"HandConfig.geometry must be 'collision' or 'visual', got {self.geometry!r}")
         if self.d_gripper is not None and not self.d_gripper > 0:
             raise ValueError(f"HandConfig.d_gripper must be positive [m], got {self.d_gripper}")
+        if self.approach is not None and (np.shape(self.approach) != (3,) or not np.linalg.norm(self.approach) > 0):
+            raise ValueError(f"HandConfig.approach must be a non-zero 3-vector, got {self.approach!r}")
+        for name, s in (self.closing or {}).items():
+            if s not in (1, -1):
+                raise ValueError(f"HandConfig.closing[{name!r}] must be +1 or -1, got {s!r}")
 
 
 class Hand:
@@ -73,8 +98,8 @@ class Hand:
         palmar: (P,) bool palmar-side samples; point_weight: (P,) float32 palmar weight (0 dorsal).
         box_link, box_body: (K,) int32; box_T: (K, 4, 4) box frame in the body frame; box_half: (K, 3) [m].
         box_kind: (K,) int32 shape inside each box for the containment test (``PRIMITIVE_KINDS``: 0 the box
-            itself, for box elements and meshes' oriented boxes; 1 a z-axis cylinder of radius
-            ``box_half[0]``; 2 a sphere).
+            itself; 1 a z-axis cylinder of radius ``box_half[0]``; 2 a sphere; 3 a mesh element's convex hull,
+            planes ``hull_planes[hull_start[k]:hull_start[k + 1]]`` (n, d) with n . x + d <= 0 inside, box frame).
         self_pairs: (NP, 2) int32 box pairs tested for self-collision.
         palm_link: index of the palm link; palm_center: (3,) and approach: (3,) unit, in the root frame.
         light: (3,) light position used for the palmar map, root frame [m].
@@ -96,6 +121,7 @@ class Hand:
         self.link_meshes = load_link_meshes(tree, config.geometry, self.link_parts)
         if all(m is None for m in self.link_meshes):
             raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
+        self._find_palm()
         self._sample_surface()
         self._fit_boxes()
         self._annotate()
@@ -109,21 +135,43 @@ class Hand:
 
     @classmethod
     def load(cls, name: str, config: HandConfig | None = None) -> Hand:
-        """Open a bundled hand ("barrett" or "schunk_svh"), or a URDF path."""
+        """Open a bundled hand ("barrett" or "schunk_svh"), a URDF path, or a folder holding one URDF."""
         if name in BUNDLED_HANDS:
-            from .assets import ASSETS_DIR
+            from ..assets import ASSETS_DIR
 
             return cls.from_urdf(ASSETS_DIR / "hands" / BUNDLED_HANDS[name], config, name=name)
         if name.endswith(".urdf") or Path(name).is_file():
             return cls.from_urdf(name, config)
-        raise ValueError(f"unknown hand {name!r}: use one of {sorted(BUNDLED_HANDS)} or a path to a .urdf file")
+        if Path(name).is_dir():
+            urdfs = sorted(Path(name).glob("*.urdf"))
+            if len(urdfs) != 1:
+                raise ValueError(f"hand folder {name} must hold exactly one .urdf, found {[u.name for u in urdfs]}")
+            return cls.from_urdf(urdfs[0], config, name=Path(name).resolve().name)
+        raise ValueError(f"unknown hand {name!r}: use one of {sorted(BUNDLED_HANDS)}, a .urdf file or a folder "
+                         f"holding one")
+
+    def _find_palm(self):
+        """Fingertip bodies and the palm body from which links carry geometry (HandConfig overrides)."""
+        tree, cfg = self.tree, self.config
+        geometry_body = tree.link_body[[i for i, m in enumerate(self.link_meshes) if m is not None]]
+        tips = setup.fingertip_bodies(tree, geometry_body)
+        if cfg.tip_links is not None:
+            tips = np.unique(tree.link_body[self.link_index(cfg.tip_links)])
+        if not len(tips):
+            raise ValueError(f"hand {self.name}: no fingertip links found (no moving leaf link with geometry)")
+        palm = setup.palm_body(tree, tips, geometry_body)
+        if cfg.palm_link is not None:
+            palm = int(tree.link_body[self.link_index([cfg.palm_link])[0]])
+        self.tip_bodies, self.palm_body = tips, palm
 
     def _sample_surface(self):
         import trimesh
 
         tree, cfg = self.tree, self.config
         rng = np.random.default_rng(cfg.seed)
+        in_hand = setup.descendants(tree, [self.palm_body])[tree.link_body]  # (L,) links of palm and fingers
         areas = np.array([m.area if m is not None else 0.0 for m in self.link_meshes])
+        areas = areas * np.where(in_hand, 1.0, cfg.arm_point_share)
         has = np.flatnonzero(areas > 0)
         counts = np.zeros(len(areas), int)
         counts[has] = np.maximum(cfg.min_points_per_link, np.round(cfg.num_points * areas[has] / areas.sum()))
@@ -148,15 +196,18 @@ class Hand:
         # one oriented box per geometry element of each link (a link built from several primitives gets
         # several tight boxes instead of one loose one); URDF boxes, cylinders and spheres keep their exact
         # shape for the containment test (a cylinder's box reaches 0.41 r beyond it at the corners)
-        box_link, box_T, box_half, box_kind = [], [], [], []
+        box_link, box_T, box_half, box_kind, planes = [], [], [], [], []
         for li, parts in enumerate(self.link_parts):
             for m in parts:
                 prim = m.metadata.get("primitive")
                 if prim is not None:
                     kind, T, half = prim
-                else:
+                else:  # a mesh element: its convex hull (what MuJoCo collides), inside its oriented box
                     obb = m.bounding_box_oriented
-                    kind, T, half = "box", np.asarray(obb.primitive.transform), 0.5 * np.asarray(obb.primitive.extents)
+                    kind, T, half = "hull", np.asarray(obb.primitive.transform), 0.5 * np.asarray(obb.primitive.extents)
+                    planes.append(_hull_planes(np.asarray(m.vertices) @ T[:3, :3] - T[:3, 3] @ T[:3, :3]))
+                if kind != "hull":
+                    planes.append(np.zeros((0, 4)))
                 box_link.append(li)
                 box_T.append(tree.T_body_link[li] @ T)
                 box_half.append(half)
@@ -166,127 +217,84 @@ class Hand:
         self.box_body = tree.link_body[self.box_link].astype(np.int32)
         self.box_T = np.stack(box_T)
         self.box_half = np.stack(box_half).astype(np.float32)
+        self.hull_planes = np.concatenate(planes).astype(np.float32).reshape(-1, 4)
+        self.hull_start = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int32)
 
     def _annotate(self):
+        """Derive everything the planner needs (``warpgrasp.hand.setup``, in its order); HandConfig overrides."""
         tree, cfg = self.tree, self.config
         lo, hi = tree.joint_lower.astype(np.float64), tree.joint_upper.astype(np.float64)
-        has_child = np.zeros(tree.num_bodies, bool)
-        has_child[tree.body_parent[tree.body_parent >= 0]] = True
-        self.leaf_body = ~has_child
-        self.leaf_body[0] = False
-        tips = self.leaf_body[self.point_body]
-        if not tips.any():
-            raise ValueError(f"hand {self.name}: no fingertip links found (no moving leaf link with geometry)")
-        tip_bodies = np.unique(self.point_body[tips])
+        tips, palm = self.tip_bodies, self.palm_body
+        self.leaf_body = np.zeros(tree.num_bodies, bool)
+        self.leaf_body[tips] = True
+        on_tip = self.leaf_body[self.point_body]
+        self.in_hand = setup.descendants(tree, [palm])[self.point_body]
 
-        def tip_centres(q):
-            x = self.surface_points(_identity_pose(1), q[None])[0][0]
-            return np.stack([x[self.point_body == b].mean(0) for b in tip_bodies])
+        locked = setup.wrist_joints(tree, palm)
+        lock_value = np.clip(0.0, lo, hi)
+        for name, value in (cfg.joint_values or {}).items():
+            j = self.joint_index([name])[0]
+            locked[j], lock_value[j] = True, float(np.clip(value, lo[j], hi[j]))
+        self.locked_joint = locked
+        neutral = np.where(locked, lock_value, np.clip(0.0, lo, hi))
 
-        # spread-like joints turn fingers about the rough approach axis (mid-range fingertips minus palm
-        # region); they stay at their URDF zero. The others close towards the mid-range grasp centre.
-        q_mid = 0.5 * (lo + hi)
-        centre = tip_centres(q_mid).mean(0)
-        rough = centre - self.points[tree.link_body[self.point_link] == 0].mean(0)
-        rough /= max(np.linalg.norm(rough), 1e-9)
-        body_X = self.body_transforms(_identity_pose(1), q_mid[None])[0]
-        self.spread_joint = np.zeros(len(lo), bool)
-        for j in range(len(lo)):
-            bodies = np.flatnonzero(tree.body_dof == j)
-            b = bodies[np.argmax(np.abs(tree.body_mult[bodies]))]
-            axis = body_X[b, :3, :3] @ tree.body_axis[b]
-            self.spread_joint[j] = tree.body_type[b] == 1 and abs(axis @ rough) > 0.7
-        base = np.where(self.spread_joint, np.clip(0.0, lo, hi), q_mid)
-        closed, opened = base.copy(), base.copy()
-        for j in np.flatnonzero(~self.spread_joint):
-            mine = np.isin(tip_bodies, self._descendants(np.flatnonzero(tree.body_dof == j)))
-            if not mine.any():
-                continue
-            dist = []
-            for val in (lo[j], hi[j]):
-                qq = base.copy()
-                qq[j] = val
-                dist.append(np.linalg.norm(tip_centres(qq)[mine] - centre, axis=1).mean())
-            closed[j], opened[j] = (lo[j], hi[j]) if dist[0] <= dist[1] else (hi[j], lo[j])
-
-        # palmar map (paper Sec. IV-D): visibility from a light at the mean fingertip of a partly closed hand
-        self.light_q = (opened + cfg.light_closure * (closed - opened)).astype(np.float32)
-        self.light = tip_centres(self.light_q.astype(np.float64)).mean(0)
-        x = self.surface_points(_identity_pose(1), self.light_q[None])[0][0]
-        self.palmar = self._visible_from(self.light, x)
-        # a palmar sample faces the light: orient its normal so (meshes with inconsistent winding are common)
-        X = self.body_transforms(_identity_pose(1), self.light_q[None])[0][self.point_body]
-        n_world = np.einsum("pij,pj->pi", X[:, :3, :3], self.normals)
-        flip = self.palmar & (np.einsum("pi,pi->p", n_world, self.light - x) < 0)
-        self.normals[flip] *= -1.0
-        self.point_weight = np.where(self.palmar, np.where(tips, cfg.tip_weight, cfg.link_weight), 0.0).astype(np.float32)
-        if not (self.point_weight > 0).any():
-            raise ValueError(f"hand {self.name}: no surface point is visible from the fingertips (palmar map empty)")
-
-        # palm: the link fixed to the root that shows the most palmar surface
-        root_links = np.flatnonzero((tree.link_body == 0) & np.array([m is not None for m in self.link_meshes]))
-        if len(root_links) == 0:
-            raise ValueError(f"hand {self.name}: the root link carries no geometry (no palm to place)")
-        score = [np.sum(self.palmar & (self.point_link == li)) for li in root_links]
-        self.palm_link = int(root_links[int(np.argmax(score))])
-        palm_pts = self.point_link == self.palm_link
-        self.palm_center = self.points[palm_pts].mean(0).astype(np.float64)
-        palm_palmar = palm_pts & self.palmar
-        a = self.normals[palm_palmar].astype(np.float64).sum(0) if palm_palmar.sum() >= 3 else self.light - self.palm_center
-        self.approach = a / np.linalg.norm(a)
-
-        # open configuration: spread-like joints at their URDF zero, the others at their opening limit,
-        # all inside the joint-limit barrier band
+        centre, approach = setup.palm_frame(self, neutral, palm, tips, locked, seed=cfg.seed)
+        if cfg.approach is not None:
+            approach = np.asarray(cfg.approach, np.float64) / np.linalg.norm(cfg.approach)
+        roles = setup.joint_roles(self, neutral, tips, centre, approach, locked)
+        for name, s in (cfg.closing or {}).items():
+            j = self.joint_index([name])[0]
+            roles.role[j], roles.sign[j] = setup.ROLE_CLOSE, 1.0 if s > 0 else -1.0
+        for name in cfg.spread_joints or ():
+            roles.role[self.joint_index([name])[0]] = setup.ROLE_SPREAD
+        self.joint_role, self.closing_sign, self.joint_closure = roles.role, roles.sign.astype(np.float32), roles.closure
+        self.spread_joint = roles.role == setup.ROLE_SPREAD
         self.band_fraction = 0.15
-        open_q = opened.copy()
-        band = self.band_fraction * (hi - lo)
-        self.open_q = np.clip(open_q, lo + band, hi - band).astype(np.float32)
-        self.closed_q = closed.astype(np.float32)
+        opened, closed = setup.open_closed(lo, hi, roles, lock_value, band=0.0, beyond_zero=cfg.open_beyond_zero)
+        self.open_q, self.closed_q = opened.astype(np.float32), closed.astype(np.float32)
 
-        if cfg.d_gripper is not None:
-            self.d_gripper = float(cfg.d_gripper)
-        else:  # 0.8 x the farthest fingertip from the palm centre in the open hand
-            pts = self.surface_points(_identity_pose(1), self.open_q[None])[0][0][tips]
-            self.d_gripper = float(0.8 * np.max(np.linalg.norm(pts - self.palm_center, axis=1)))
+        # palmar map from the cavity of the half-closed hand (paper Sec. IV-D)
+        self.light_q = (opened + cfg.light_closure * (closed - opened)).astype(np.float32)
+        lights = setup.cavity_lights(self, self.light_q, self.in_hand, seed=cfg.seed)
+        if not len(lights):  # no cavity: one light in front of the palm
+            reach = np.linalg.norm(setup._points_at(self, self.light_q)[0][on_tip] - centre, axis=1).max()
+            lights = (centre + 0.5 * reach * approach)[None]
+        self.lights = lights
+        self.light = lights.mean(0)
+        self.palmar, flip = setup.palmar_map(self, self.light_q, lights, self.in_hand)
+        self.normals[flip] *= -1.0
+        self.point_weight = setup.point_weights(self.palmar, on_tip, cfg.tip_weight, cfg.link_weight)
+        if not (self.point_weight > 0).any():
+            raise ValueError(f"hand {self.name}: no surface point is visible from the grasp cavity (palmar map empty)")
+
+        # palm centre and approach, again from the palm's palmar samples when it has enough of them
+        palm_palmar = self.palmar & (self.point_body == palm)
+        if palm_palmar.sum() >= 3 and cfg.approach is None:
+            x, n = setup._points_at(self, neutral)
+            a = setup.dominant_normal(n[palm_palmar], np.ones(int(palm_palmar.sum())))
+            face = n[palm_palmar] @ a > setup._FACE_COS
+            if a @ approach > 0.5 and face.sum() >= 3:
+                centre, approach = x[palm_palmar][face].mean(0), a
+        self.palm_center, self.approach = centre.astype(np.float64), approach.astype(np.float64)
+        # the palm's palmar surface is its face towards the approach (lit flanks of a puck-shaped palm are not)
+        self.palmar = np.where(self.point_body == palm, setup.palm_surface(self, self.open_q, palm, self.approach),
+                               self.palmar)
+        self.point_weight = setup.point_weights(self.palmar, on_tip, cfg.tip_weight, cfg.link_weight)
+        palm_links = np.flatnonzero(tree.link_body == palm)
+        score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li) for li in palm_links]
+        self.palm_link = int(palm_links[int(np.argmax(score))]) if len(palm_links) else 0
+        self.d_gripper = float(cfg.d_gripper) if cfg.d_gripper is not None else setup.standoff(self, self.open_q, centre, on_tip)
         self.self_pairs = self._self_collision_pairs()
 
-    def _descendants(self, bodies) -> np.ndarray:
-        out = set(int(b) for b in bodies)
-        changed = True
-        while changed:
-            changed = False
-            for k in range(self.tree.num_bodies):
-                if k not in out and self.tree.body_parent[k] in out:
-                    out.add(k)
-                    changed = True
-        return np.array(sorted(out))
-
-    def _visible_from(self, light, x) -> np.ndarray:
-        import trimesh
-        import warp as wp
-
-        from .kernels.raycast import visible_from_kernel
-
-        T = self.link_transforms(_identity_pose(1), self.light_q[None])[0]
-        parts = [m.copy().apply_transform(T[i]) for i, m in enumerate(self.link_meshes) if m is not None]
-        merged = trimesh.util.concatenate(parts)
-        dev = wp.get_device()  # Warp's default device (the GPU build ships no CPU compiler)
-        mesh = wp.Mesh(
-            points=wp.array(merged.vertices.astype(np.float32), dtype=wp.vec3, device=dev),
-            indices=wp.array(merged.faces.astype(np.int32).ravel(), dtype=int, device=dev),
-        )
-        out = wp.zeros(len(x), dtype=int, device=dev)
-        wp.launch(
-            visible_from_kernel,
-            len(x),
-            inputs=[mesh.id, wp.vec3(*light.astype(np.float32)), wp.array(x, dtype=wp.vec3, device=dev), 1.0e-3],
-            outputs=[out],
-            device=dev,
-        )
-        return out.numpy().astype(bool)
+    def link_index(self, names) -> np.ndarray:
+        """Indices of the URDF links ``names``; unknown names raise ValueError."""
+        unknown = [n for n in names if n not in self.link_names]
+        if unknown:
+            raise ValueError(f"hand {self.name} has no link(s) {unknown}; links are {self.link_names}")
+        return np.array([self.link_names.index(n) for n in names], np.int32)
 
     def _self_collision_pairs(self) -> np.ndarray:
-        from .collision_host import boxes_overlap_np
+        from ..collision_host import boxes_overlap_np
 
         tree = self.tree
         k = len(self.box_link)
@@ -368,8 +376,8 @@ class Hand:
         """The hand's read-only arrays on ``device`` as (HandData, HandBoxes) structs, cached per device."""
         import warp as wp
 
-        from .kernels.collision import HandBoxes
-        from .kernels.fk import HandData
+        from ..kernels.collision import HandBoxes
+        from ..kernels.fk import HandData
 
         device = wp.get_device(device)
         key = str(device)
@@ -394,11 +402,55 @@ class Hand:
         hb.box_X = wp.array(tf.matrix_to_transform7(self.box_T), dtype=wp.transform, device=device)
         hb.box_half = wp.array(self.box_half, dtype=wp.vec3, device=device)
         hb.box_kind = wp.array(self.box_kind, dtype=int, device=device)
+        hb.hull_planes = wp.array(self.hull_planes if len(self.hull_planes) else np.zeros((1, 4), np.float32),
+                                  dtype=wp.vec4, device=device)
+        hb.hull_start = wp.array(self.hull_start, dtype=int, device=device)
         pairs = self.self_pairs if len(self.self_pairs) else np.zeros((0, 2), np.int32)
         hb.pair_a = wp.array(pairs[:, 0].copy(), dtype=int, device=device)
         hb.pair_b = wp.array(pairs[:, 1].copy(), dtype=int, device=device)
         self._device_cache[key] = (hd, hb)
         return hd, hb
+
+    def link_data(self, device=None):
+        """The hand's per-link layout and joint roles on ``device`` as a ``HandLinks`` struct, cached."""
+        import warp as wp
+
+        from ..kernels.contact import HandLinks
+
+        device = wp.get_device(device)
+        key = ("links", str(device))
+        if key in self._device_cache:
+            return self._device_cache[key]
+        L = len(self.link_names)
+        hl = HandLinks()
+        hl.link_point_start = wp.array(np.searchsorted(self.point_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
+        hl.link_shape_start = wp.array(np.searchsorted(self.box_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
+        hl.joint_links = wp.array(self.joint_links.astype(np.int32), dtype=int, device=device)
+        hl.closes = wp.array((self.joint_role == setup.ROLE_CLOSE).astype(np.int32), dtype=int, device=device)
+        hl.sign = wp.array(self.closing_sign.astype(np.float32), dtype=float, device=device)
+        self._device_cache[key] = hl
+        return hl
+
+    @property
+    def joint_links(self) -> np.ndarray:
+        """(J, L) bool: the links each actuated joint moves (links of the bodies it drives and below)."""
+        tree = self.tree
+        out = np.zeros((len(self.joint_names), len(self.link_names)), bool)
+        for j in range(len(self.joint_names)):
+            out[j] = setup.descendants(tree, np.flatnonzero(tree.body_dof == j))[tree.link_body]
+        return out
+
+    def describe(self) -> str:
+        """What the automatic set-up derived, as text (:func:`warpgrasp.hand.describe.describe`)."""
+        from .describe import describe
+
+        return describe(self)
+
+    def render(self, path, size: int = 260, device=None):
+        """Picture of the derived set-up written to ``path`` (:func:`warpgrasp.hand.describe.render`)."""
+        from .describe import render
+
+        return render(self, path, size=size, device=device)
 
     @property
     def num_points(self) -> int:
@@ -414,6 +466,28 @@ def _identity_pose(g: int) -> np.ndarray:
     pose = np.zeros((g, 7))
     pose[:, 6] = 1.0
     return pose
+
+
+def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
+    """Face planes (F, 4) of the convex hull of ``vertices`` (N, 3): unit normal n and offset d with
+    n . x + d <= 0 inside; coplanar facets merged, at most ``max_planes`` (the largest faces; dropping a
+    face only enlarges the polytope, so the test stays conservative)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        hull = ConvexHull(np.asarray(vertices, np.float64))
+    except QhullError:
+        return np.zeros((0, 4))
+    eq = hull.equations / np.linalg.norm(hull.equations[:, :3], axis=1, keepdims=True)
+    tri = hull.points[hull.simplices]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    key = np.round(eq / np.array([1e-3, 1e-3, 1e-3, 1e-4]))
+    _, group = np.unique(key, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    total = np.bincount(group, weights=area)
+    first = np.array([np.flatnonzero(group == g)[0] for g in range(len(total))])
+    keep = np.argsort(-total)[:max_planes]
+    return eq[first[keep]]
 
 
 def _farthest_points(x: np.ndarray, k: int) -> np.ndarray:

@@ -1,0 +1,282 @@
+"""Hand-object gaps per link, the closing stage (auto-grasp) and the contacts the force-closure test uses.
+
+A link's *gap* is the smallest signed distance between it and the object [m], negative when they overlap,
+from two sides that catch different misses:
+
+* hand samples: the point-to-plane distance of each sample to its nearest object point, trusted only
+  while the sample lies above that point (its offset along the surface below ``lateral_tol``);
+* object points: the signed distance of each object point near a link shape to that shape (exact for URDF
+  boxes, cylinders and spheres; a mesh element's convex hull, as MuJoCo collides it), so a box edge pressed
+  between two hand samples is still seen.
+
+Per link the smaller wins, with the object point it was measured against. The contacts of the
+force-closure test are those of the samples alone (a link's sample nearest the surface and the object point
+nearest it, whose normal is the contact normal), the convention of ``warpgrasp.metrics``. Links are contiguous in the hand's sample and shape arrays (``link_point_start``
+and ``link_shape_start`` are CSR offsets). None of this is differentiated.
+"""
+
+import warp as wp
+
+from .collision import HandBoxes
+
+NO_GAP = wp.constant(1.0e6)  # gap of a link with nothing near it [m]
+
+@wp.struct
+class HandLinks:
+    """Per-link layout of a hand's samples and shapes, and which links each joint moves (read-only)."""
+
+    link_point_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's samples
+    link_shape_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's shapes
+    joint_links: wp.array2d(dtype=int)  # (J, L) 1 where the link moves with the joint (descendant bodies)
+    closes: wp.array(dtype=int)  # (J,) 1 for joints that close the hand
+    sign: wp.array(dtype=float)  # (J,) +1 / -1: the direction that closes each joint
+
+
+CLOSE_MOVING = wp.constant(0)
+CLOSE_TOUCHING = wp.constant(1)
+CLOSE_LIMIT = wp.constant(2)
+
+
+@wp.func
+def shape_signed_distance(kind: int, X_shape: wp.transform, half: wp.vec3, x: wp.vec3):
+    """Signed distance [m] from ``x`` to a shape (kind 0 box, 1 z-axis cylinder of radius ``half[0]`` and
+    half length ``half[2]``, 2 sphere of radius ``half[0]``), negative inside."""
+    p = wp.transform_point(wp.transform_inverse(X_shape), x)
+    if kind == 2:
+        return wp.length(p) - half[0]
+    if kind == 1:
+        dr = wp.sqrt(p[0] * p[0] + p[1] * p[1]) - half[0]
+        dz = wp.abs(p[2]) - half[2]
+        outside = wp.sqrt(wp.max(dr, 0.0) * wp.max(dr, 0.0) + wp.max(dz, 0.0) * wp.max(dz, 0.0))
+        return outside + wp.min(wp.max(dr, dz), 0.0)
+    q = wp.vec3(wp.abs(p[0]) - half[0], wp.abs(p[1]) - half[1], wp.abs(p[2]) - half[2])
+    outside = wp.length(wp.vec3(wp.max(q[0], 0.0), wp.max(q[1], 0.0), wp.max(q[2], 0.0)))
+    return outside + wp.min(wp.max(q[0], wp.max(q[1], q[2])), 0.0)
+
+
+@wp.func
+def hull_signed_distance(boxes: HandBoxes, k: int, p: wp.vec3):
+    """Signed distance [m] of ``p`` (shape frame) to the convex hull of shape ``k``: the largest plane
+    offset, exact inside and wherever a face is nearest, a lower bound near edges and corners outside."""
+    d = float(-1.0e30)
+    for i in range(boxes.hull_start[k], boxes.hull_start[k + 1]):
+        h = boxes.hull_planes[i]
+        d = wp.max(d, h[0] * p[0] + h[1] * p[1] + h[2] * p[2] + h[3])
+    return d
+
+
+@wp.kernel(enable_backward=False)
+def shape_gap_kernel(
+    boxes: HandBoxes,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    grid: wp.uint64,
+    obj_points: wp.array(dtype=wp.vec3),  # (N,)
+    reach: float,  # object points farther than this outside a shape are ignored [m]
+    inside_tol: float,  # object points deeper than this inside a shape count as a collision [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_gap: wp.array2d(dtype=float),  # (B, K) smallest signed distance of an object point to the shape
+    out_index: wp.array2d(dtype=int),  # (B, K) that object point, -1 when none is within ``reach``
+    out_inside: wp.array2d(dtype=int),  # (B, K) object points deeper than ``inside_tol`` inside the shape
+):
+    b, k = wp.tid()
+    if active[b] == 0:
+        return
+    X = body_X[b, boxes.box_body[k]] * boxes.box_X[k]
+    half = boxes.box_half[k]
+    kind = boxes.box_kind[k]
+    X_inv = wp.transform_inverse(X)
+    query = wp.hash_grid_query(grid, wp.transform_get_translation(X), wp.length(half) + reach)
+    index = int(0)
+    best = float(NO_GAP)
+    best_i = int(-1)
+    count = int(0)
+    while wp.hash_grid_query_next(query, index):
+        d = float(0.0)
+        if kind == 3:
+            d = hull_signed_distance(boxes, k, wp.transform_point(X_inv, obj_points[index]))
+        else:
+            d = shape_signed_distance(kind, X, half, obj_points[index])
+        if d < best:
+            best = d
+            best_i = index
+        if d < -inside_tol:
+            count += 1
+    if best > reach:
+        best = NO_GAP
+        best_i = -1
+    out_gap[b, k] = best
+    out_index[b, k] = best_i
+    out_inside[b, k] = count
+
+
+@wp.kernel(enable_backward=False)
+def point_gap_kernel(
+    hand_points: wp.array2d(dtype=wp.vec3),  # (B, P)
+    obj_points: wp.array(dtype=wp.vec3),  # (N,)
+    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
+    nn_index: wp.array2d(dtype=int),  # (B, P)
+    lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
+    penetration_tol: float,  # samples deeper than this below the surface make a collision [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_gap: wp.array2d(dtype=float),  # (B, P) signed distance of the sample to the surface, NO_GAP if untrusted
+    out_penetrating: wp.array(dtype=int),  # (B,) accumulated number of samples deeper than penetration_tol
+    out_depth: wp.array(dtype=float),  # (B,) deepest sample below the surface [m] (atomic max)
+):
+    b, p = wp.tid()
+    if active[b] == 0:
+        return
+    i = nn_index[b, p]
+    out_gap[b, p] = NO_GAP
+    if i < 0:
+        return
+    v = hand_points[b, p] - obj_points[i]
+    s = wp.dot(v, obj_normals[i])
+    lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
+    if lateral < lateral_tol or (s < 0.0 and lateral < 2.0 * lateral_tol):
+        out_gap[b, p] = s  # below the surface a sample is trusted farther off to the side (a collision)
+    if s < 0.0 and lateral < 2.0 * lateral_tol:
+        wp.atomic_max(out_depth, b, -s)
+        if -s > penetration_tol:
+            wp.atomic_add(out_penetrating, b, 1)
+
+
+@wp.kernel(enable_backward=False)
+def link_gap_kernel(
+    links: HandLinks,
+    point_gap: wp.array2d(dtype=float),  # (B, P)
+    nn_index: wp.array2d(dtype=int),  # (B, P)
+    shape_gap: wp.array2d(dtype=float),  # (B, K)
+    shape_index: wp.array2d(dtype=int),  # (B, K)
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_gap: wp.array2d(dtype=float),  # (B, L) the link's gap [m], NO_GAP when nothing is near
+    out_index: wp.array2d(dtype=int),  # (B, L) object point it was measured against, -1 if none
+    out_sample_gap: wp.array2d(dtype=float),  # (B, L) the gap from the link's samples alone [m]
+    out_sample_index: wp.array2d(dtype=int),  # (B, L) the object point nearest that sample, -1 if none
+):
+    b, l = wp.tid()
+    if active[b] == 0:
+        return
+    best = float(NO_GAP)
+    best_i = int(-1)
+    for p in range(links.link_point_start[l], links.link_point_start[l + 1]):
+        g = point_gap[b, p]
+        if g < best:
+            best = g
+            best_i = nn_index[b, p]
+    out_sample_gap[b, l] = best
+    out_sample_index[b, l] = best_i
+    for k in range(links.link_shape_start[l], links.link_shape_start[l + 1]):
+        g = shape_gap[b, k]
+        if g < best:
+            best = g
+            best_i = shape_index[b, k]
+    out_gap[b, l] = best
+    out_index[b, l] = best_i
+
+
+@wp.func
+def _joint_gap(links: HandLinks, link_gap: wp.array2d(dtype=float), b: int, j: int):
+    """Smallest gap of the links joint ``j`` moves."""
+    g = float(NO_GAP)
+    for l in range(link_gap.shape[1]):
+        if links.joint_links[j, l] != 0:
+            g = wp.min(g, link_gap[b, l])
+    return g
+
+
+@wp.kernel(enable_backward=False)
+def closing_step_kernel(
+    links: HandLinks,
+    link_gap: wp.array2d(dtype=float),  # (B, L)
+    lower: wp.array(dtype=float),  # (J,)
+    upper: wp.array(dtype=float),  # (J,)
+    contact_tol: float,  # a link this close to the object touches it [m]
+    penetration_tol: float,  # a link this deep in the object overshot [m]
+    active: wp.array(dtype=int),  # (B,)
+    # state, updated in place
+    q: wp.array2d(dtype=float),  # (B, J)
+    step: wp.array2d(dtype=float),  # (B, J) current step of each joint [rad or m], halved on overshoot
+    state: wp.array2d(dtype=int),  # (B, J) CLOSE_MOVING, CLOSE_TOUCHING or CLOSE_LIMIT
+):
+    """One step of the auto-grasp: every moving joint whose links are all clear of the object advances by
+    its step; a joint whose links touch stops; one whose links overshot into the object backs off by half
+    its last step and halves it. Proximal joints stop when any link below them touches, distal ones go on,
+    so fingers wrap."""
+    b, j = wp.tid()
+    if active[b] == 0 or links.closes[j] == 0 or state[b, j] != CLOSE_MOVING:
+        return
+    g = _joint_gap(links, link_gap, b, j)
+    s = step[b, j]
+    v = q[b, j]
+    if g < -penetration_tol:
+        s = 0.5 * s
+        v = v - links.sign[j] * s
+        step[b, j] = s
+    elif g <= contact_tol:
+        state[b, j] = CLOSE_TOUCHING
+        return
+    else:
+        v = v + links.sign[j] * s
+    if v >= upper[j] or v <= lower[j]:
+        state[b, j] = CLOSE_LIMIT
+    q[b, j] = wp.clamp(v, lower[j], upper[j])
+
+
+@wp.kernel(enable_backward=False)
+def closing_restore_kernel(
+    links: HandLinks,
+    link_gap: wp.array2d(dtype=float),  # (B, L)
+    contact_tol: float,  # [m]
+    q_before: wp.array2d(dtype=float),  # (B, J) joints before the closing stage
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    q: wp.array2d(dtype=float),  # (B, J) closing joints none of whose links touch go back to q_before
+):
+    b, j = wp.tid()
+    if active[b] == 0 or links.closes[j] == 0:
+        return
+    if _joint_gap(links, link_gap, b, j) > contact_tol:
+        q[b, j] = q_before[b, j]
+
+
+@wp.kernel(enable_backward=False)
+def approach_step_kernel(
+    link_gap: wp.array2d(dtype=float),  # (B, L)
+    approach: wp.vec3,  # approach direction in the hand's root frame (unit)
+    contact_tol: float,  # the hand touches when its nearest link is this close [m]
+    penetration_tol: float,  # and overshot when a link is this deep [m]
+    active: wp.array(dtype=int),  # (B,)
+    # state, updated in place
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
+    step: wp.array(dtype=float),  # (B,) current step along the approach [m], > 0
+    state: wp.array(dtype=int),  # (B,) CLOSE_MOVING until the hand touches (CLOSE_TOUCHING)
+    last: wp.array(dtype=int),  # (B,) last move: +1 forward, -1 back, 0 none yet
+):
+    """One step of the approach: the wrist moves along its approach axis until its nearest link touches the
+    object. An overlap moves it back; each reversal of direction halves the step (a bracketing search), so
+    a hand that starts overlapping backs out by whole steps first."""
+    b = wp.tid()
+    if active[b] == 0 or state[b] != CLOSE_MOVING:
+        return
+    g = float(NO_GAP)
+    for l in range(link_gap.shape[1]):
+        g = wp.min(g, link_gap[b, l])
+    s = step[b]
+    d = wp.quat_rotate(wp.normalize(wrist_quat[b]), approach)
+    if g < -penetration_tol:
+        if last[b] == 1:
+            s = 0.5 * s
+        wrist_pos[b] = wrist_pos[b] - d * s
+        last[b] = -1
+    elif g <= contact_tol:
+        state[b] = CLOSE_TOUCHING
+    else:
+        if last[b] == -1:
+            s = 0.5 * s
+        wrist_pos[b] = wrist_pos[b] + d * s
+        last[b] = 1
+    step[b] = s

@@ -1,0 +1,193 @@
+"""Ferrari-Canny epsilon of every grasp of a batch on the device, from the contacts of ``kernels.contact``.
+
+The convention is that of ``warpgrasp.metrics`` (GraspIt!'s): contact i at object point p_i with inward
+normal n_i spans the friction-cone edges f_ik = (n_i + mu (cos a_k t1_i + sin a_k t2_i)) / sqrt(1 + mu^2),
+with wrenches w_ik = (f_ik, (p_i - c) x f_ik / r_max); the grasp wrench space is their convex hull and
+epsilon is the radius of the largest origin-centred ball inside it. With h(u) = max_ik u . w_ik the support
+function of the hull, epsilon = max(0, min over unit u of h(u)): the hull holds the origin strictly inside
+exactly when h is positive in every direction, and a direction with h(u) <= 0 separates the origin from it.
+
+The minimum over the 5-sphere is found by a multi-start local search: h is evaluated on fixed start
+directions (the 12 signed axes and quasi-random ones), and projected subgradient steps (the subgradient of a
+max is its maximising wrench) refine the best few. The result is h at a real direction, so it never lies
+below the exact epsilon; the tests check it against the qhull reference of ``warpgrasp.metrics``.
+"""
+
+import warp as wp
+
+@wp.func
+def _tangent(n: wp.vec3):
+    """First tangent of the basis ``warpgrasp.metrics._tangent_basis`` uses: helper = the axis of the
+    smallest |component| of n, t1 = normalize(helper x n)."""
+    ax = wp.abs(n[0])
+    ay = wp.abs(n[1])
+    az = wp.abs(n[2])
+    helper = wp.vec3(1.0, 0.0, 0.0)
+    if ay < ax and ay <= az:
+        helper = wp.vec3(0.0, 1.0, 0.0)
+    elif az < ax and az < ay:
+        helper = wp.vec3(0.0, 0.0, 1.0)
+    return wp.normalize(wp.cross(helper, n))
+
+
+@wp.func
+def _support(
+    uf: wp.vec3,
+    ut: wp.vec3,
+    b: int,
+    link_gap: wp.array2d(dtype=float),
+    link_index: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    contact_tol: float,
+):
+    """h(u) for u = (uf, ut) and the maximising wrench (wf, wt)."""
+    best = float(-1.0e30)
+    wf = wp.vec3(0.0)
+    wt = wp.vec3(0.0)
+    scale = 1.0 / wp.sqrt(1.0 + mu * mu)
+    for l in range(link_gap.shape[1]):
+        i = link_index[b, l]
+        if link_gap[b, l] > contact_tol or i < 0:
+            continue
+        n = -obj_normals[i]
+        r = (obj_points[i] - center) * inv_rmax
+        t1 = _tangent(n)
+        t2 = wp.cross(n, t1)
+        a = uf + wp.cross(ut, r)  # u . (f, r x f) = f . (uf + ut x r)
+        for k in range(edges):
+            angle = 6.283185307179586 * float(k) / float(edges)
+            f = (n + mu * (wp.cos(angle) * t1 + wp.sin(angle) * t2)) * scale
+            v = wp.dot(f, a)
+            if v > best:
+                best = v
+                wf = f
+                wt = wp.cross(r, f)
+    return best, wf, wt
+
+
+@wp.func
+def _soft_support(
+    uf: wp.vec3,
+    ut: wp.vec3,
+    beta: float,
+    b: int,
+    link_gap: wp.array2d(dtype=float),
+    link_index: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    contact_tol: float,
+    hmax: float,
+):
+    """Gradient (gf, gt) of the log-sum-exp smoothing of h at inverse temperature ``beta``, with ``hmax`` =
+    h(u) subtracted inside the exponentials for stability: the softmax-weighted mean of the wrenches."""
+    gf = wp.vec3(0.0)
+    gt = wp.vec3(0.0)
+    total = float(0.0)
+    scale = 1.0 / wp.sqrt(1.0 + mu * mu)
+    for l in range(link_gap.shape[1]):
+        i = link_index[b, l]
+        if link_gap[b, l] > contact_tol or i < 0:
+            continue
+        n = -obj_normals[i]
+        r = (obj_points[i] - center) * inv_rmax
+        t1 = _tangent(n)
+        t2 = wp.cross(n, t1)
+        a = uf + wp.cross(ut, r)
+        for k in range(edges):
+            angle = 6.283185307179586 * float(k) / float(edges)
+            f = (n + mu * (wp.cos(angle) * t1 + wp.sin(angle) * t2)) * scale
+            e = wp.exp(beta * (wp.dot(f, a) - hmax))
+            total += e
+            gf += e * f
+            gt += e * wp.cross(r, f)
+    return gf / total, gt / total
+
+
+@wp.kernel(enable_backward=False)
+def epsilon_kernel(
+    link_gap: wp.array2d(dtype=float),  # (B, L) gap of each link [m] (kernels.contact)
+    link_index: wp.array2d(dtype=int),  # (B, L) object point of each link's contact, -1 if none
+    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
+    obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
+    center: wp.vec3,  # torque origin c, the object's centre [m]
+    inv_rmax: float,  # 1 / r_max, the largest distance from c to the object [1/m]
+    mu: float,  # friction coefficient
+    edges: int,  # friction-cone edges per contact
+    contact_tol: float,  # links with a gap at most this are contacts [m]
+    starts: wp.array(dtype=wp.spatial_vector),  # (D,) unit start directions (force, torque)
+    refine: int,  # how many of the lowest start directions are refined
+    iterations: int,  # subgradient steps per refined start
+    step0: float,  # first subgradient step [rad on the 5-sphere]
+    decay: float,  # factor the step shrinks by after every step
+    beta0: float,  # inverse temperature of the smoothed max at the first step [1 / wrench units]
+    beta1: float,  # ... and at the last
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_eps: wp.array(dtype=float),  # (B,) epsilon (0 without force closure)
+    out_contacts: wp.array(dtype=int),  # (B,) contacts counted
+    scratch: wp.array2d(dtype=float),  # (B, D) h at each start direction
+):
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    count = int(0)
+    for l in range(link_gap.shape[1]):
+        if link_gap[b, l] <= contact_tol and link_index[b, l] >= 0:
+            count += 1
+    out_contacts[b] = count
+    if count < 3:  # two point contacts never resist the torque about the line through them
+        out_eps[b] = 0.0
+        return
+    # h at every start direction; the ``refine`` lowest are refined
+    best = float(1.0e30)
+    for d in range(starts.shape[0]):
+        u = starts[d]
+        h, wf, wt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), b, link_gap, link_index,
+                             obj_points, obj_normals, center, inv_rmax, mu, edges, contact_tol)
+        scratch[b, d] = h
+        best = wp.min(best, h)
+    for _s in range(refine):
+        pick = int(0)
+        low = float(1.0e30)
+        for d in range(starts.shape[0]):
+            if scratch[b, d] < low:
+                low = scratch[b, d]
+                pick = d
+        scratch[b, pick] = 1.0e30
+        u = starts[pick]
+        uf = wp.vec3(u[0], u[1], u[2])
+        ut = wp.vec3(u[3], u[4], u[5])
+        eta = step0
+        for _it in range(iterations):
+            h, wf, wt = _support(uf, ut, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax, mu,
+                                 edges, contact_tol)
+            best = wp.min(best, h)
+            beta = beta0 * wp.pow(beta1 / beta0, float(_it) / float(iterations))
+            wf, wt = _soft_support(uf, ut, beta, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax,
+                                   mu, edges, contact_tol, h)
+            # step along the smoothed gradient projected onto the sphere's tangent space, then renormalise
+            dot = wp.dot(wf, uf) + wp.dot(wt, ut)
+            gf = wf - dot * uf
+            gt = wt - dot * ut
+            gn = wp.sqrt(wp.dot(gf, gf) + wp.dot(gt, gt))
+            if gn < 1.0e-12:
+                break
+            uf = uf - (eta / gn) * gf
+            ut = ut - (eta / gn) * gt
+            un = wp.sqrt(wp.dot(uf, uf) + wp.dot(ut, ut))
+            uf = uf / un
+            ut = ut / un
+            eta = eta * decay
+        h, wf, wt = _support(uf, ut, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax, mu,
+                             edges, contact_tol)
+        best = wp.min(best, h)
+    out_eps[b] = wp.max(best, 0.0)

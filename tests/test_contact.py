@@ -1,0 +1,214 @@
+"""Gaps, the approach and closing stages (kernels.contact) and the device epsilon (kernels.force_closure)
+against NumPy / trimesh / qhull references."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+import warp as wp
+
+from conftest import DEVICES
+from warpgrasp import metrics
+from warpgrasp import transforms as tf
+from warpgrasp.engine import Batch, ObjectData, _epsilon_starts
+from warpgrasp.hand.model import _hull_planes
+from warpgrasp.kernels import contact as kt
+from warpgrasp.kernels import force_closure as kfc
+from warpgrasp.object import ObjectCloud
+from warpgrasp.planner import Planner, PlannerConfig
+
+
+@wp.kernel
+def _sd_kernel(kind: int, X: wp.transform, half: wp.vec3, x: wp.array(dtype=wp.vec3), out: wp.array(dtype=float)):
+    i = wp.tid()
+    out[i] = kt.shape_signed_distance(kind, X, half, x[i])
+
+
+def _sd_reference(kind, T, half, x):
+    p = (x - T[:3, 3]) @ T[:3, :3]
+    if kind == 2:
+        return np.linalg.norm(p, axis=1) - half[0]
+    if kind == 1:
+        dr, dz = np.hypot(p[:, 0], p[:, 1]) - half[0], np.abs(p[:, 2]) - half[2]
+        return np.hypot(np.maximum(dr, 0), np.maximum(dz, 0)) + np.minimum(np.maximum(dr, dz), 0)
+    q = np.abs(p) - half
+    return np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(1), 0)
+
+
+@pytest.mark.parametrize("device", DEVICES)
+@pytest.mark.parametrize("kind", [0, 1, 2])
+def test_shape_signed_distance(device, kind):
+    rng = np.random.default_rng(kind)
+    q = rng.normal(size=4)
+    T = tf.pose_to_matrix(np.concatenate([rng.uniform(-0.02, 0.02, 3), q / np.linalg.norm(q)]))
+    half = np.array([0.02, 0.02, 0.04]) if kind == 1 else (np.full(3, 0.03) if kind == 2 else np.array([0.01, 0.02, 0.03]))
+    x = rng.uniform(-0.06, 0.06, (4000, 3))
+    out = wp.zeros(len(x), dtype=float, device=device)
+    wp.launch(_sd_kernel, len(x), inputs=[kind, wp.transform(*tf.matrix_to_transform7(T)), wp.vec3(*half),
+                                          wp.array(x.astype(np.float32), dtype=wp.vec3, device=device)],
+              outputs=[out], device=device)
+    ref = _sd_reference(kind, T, half, x)
+    np.testing.assert_allclose(out.numpy(), ref, atol=2e-6)
+    assert (ref < 0).sum() > 30 and (ref > 0).sum() > 30
+    # an independent check of the reference itself: trimesh's exact signed distance of the shape mesh
+    mesh = (trimesh.creation.box(extents=2 * half) if kind == 0 else trimesh.creation.cylinder(
+        radius=half[0], height=2 * half[2], sections=256) if kind == 1 else trimesh.creation.icosphere(5, half[0]))
+    mesh.apply_transform(T)
+    sd = -trimesh.proximity.signed_distance(mesh, x[:300])  # trimesh: positive inside
+    np.testing.assert_allclose(ref[:300], sd, atol=2e-4)
+
+
+def test_hull_planes_match_the_hull():
+    """A mesh element's planes: inside points are inside every plane, and the largest offset is the exact
+    signed distance inside (the depth below the nearest face)."""
+    rng = np.random.default_rng(0)
+    mesh = trimesh.convex.convex_hull(rng.normal(size=(60, 3)) * [0.02, 0.01, 0.03])
+    planes = _hull_planes(mesh.vertices)
+    assert len(planes) <= 48 and np.allclose(np.linalg.norm(planes[:, :3], axis=1), 1)
+    x = rng.uniform(-0.05, 0.05, (3000, 3))
+    d = (x @ planes[:, :3].T + planes[:, 3]).max(1)
+    inside = mesh.contains(x)
+    assert (d[inside] <= 1e-9).all() and inside.sum() > 50
+    if len(mesh.faces) // 2 <= 48:  # no face dropped: outside points are outside some plane
+        assert (d[~inside] > -1e-9).all()
+    depth = trimesh.proximity.signed_distance(mesh, x[inside][:200])
+    np.testing.assert_allclose(-d[inside][:200], depth, atol=1e-6)
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=4, radius=0.04), num_points=3000, seed=0)
+    return obj
+
+
+def _near_sphere(planner, obj, n, push=0.6):
+    idx = obj.farthest_point_sample(n, seed=2)
+    pose, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed=0)
+    hand = planner.hand
+    pose = pose[:: planner.config.rolls].copy()
+    pose[:, :3] -= push * hand.d_gripper * obj.normals[idx]
+    return pose, q[: len(pose)]
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_link_gaps_match_a_brute_force_reference(barrett, sphere, device):
+    """Each link's gap is the smaller of its samples' (trusted) point-to-plane distances and the shapes'
+    distances to the object points near them, recomputed here in NumPy."""
+    planner = Planner(barrett, PlannerConfig(device=device, rolls=1))
+    pose, q = _near_sphere(planner, sphere, 8, push=0.85)
+    q = np.random.default_rng(1).uniform(barrett.joint_lower, 0.6 * barrett.joint_upper, q.shape).astype(np.float32)
+    odata = ObjectData(sphere, device)
+    batch = Batch(barrett, planner.config, len(pose), device)
+    batch.set_state(pose, q)
+    batch.gaps(odata)
+    got = batch.link_gap.numpy()
+    cfg = planner.config
+    x, _ = barrett.surface_points(pose, q, dtype=np.float64)
+    frames = barrett.box_poses(pose, q)
+    pts, nrm = sphere.points.astype(np.float64), sphere.normals.astype(np.float64)
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(pts)
+    lateral_tol = 1.5 * odata.spacing
+    for b in range(len(pose)):
+        _, nn = tree.query(x[b])
+        v = x[b] - pts[nn]
+        s = np.einsum("ij,ij->i", v, nrm[nn])
+        lat = np.sqrt(np.maximum((v * v).sum(1) - s * s, 0))
+        sample = np.where((lat < lateral_tol) | ((s < 0) & (lat < 2 * lateral_tol)), s, 1e6)
+        for link in range(len(barrett.link_names)):
+            ref = sample[barrett.point_link == link].min() if (barrett.point_link == link).any() else 1e6
+            for k in np.flatnonzero(barrett.box_link == link):
+                d = _sd_reference(int(barrett.box_kind[k]), frames[b, k], barrett.box_half[k], pts)
+                near = np.linalg.norm(pts - frames[b, k][:3, 3], axis=1) <= np.linalg.norm(barrett.box_half[k]) + cfg.contact_tolerance
+                if near.any() and d[near].min() <= cfg.contact_tolerance:
+                    ref = min(ref, d[near].min())
+            if ref < 0.008:  # matches are exact within nn_exact_radius (1 cm)
+                assert got[b, link] == pytest.approx(ref, abs=2e-4), (b, link)
+    assert (got < cfg.contact_tolerance).sum() >= 3, "nothing near the sphere: the test proves nothing"
+
+
+def test_approach_then_close_touches_without_penetrating(barrett, sphere):
+    """From poses pulled back from a sphere, the approach stage stops at first contact and the closing stage
+    brings fingers onto the sphere; neither leaves a link deeper than the penetration tolerance."""
+    cfg = PlannerConfig(device="cpu", rolls=1)
+    planner = Planner(barrett, cfg)
+    pose, q = _near_sphere(planner, sphere, 8, push=0.3)
+    odata = ObjectData(sphere, "cpu")
+    batch = Batch(barrett, planner.config, len(pose), "cpu")
+    batch.set_state(pose, q)
+    batch.gaps(odata)
+    assert (batch.link_gap.numpy().min(1) > cfg.contact_tolerance).all(), "the hands must start clear"
+    batch.approach(odata, 16, 0.01, planner._open_q())
+    assert (batch.approach_state.numpy() == 1).all()
+    batch.gaps(odata)
+    g = batch.link_gap.numpy().min(1)
+    assert (g <= cfg.contact_tolerance).all() and (g >= -cfg.penetration_tolerance).all()
+    before = (batch.link_gap.numpy() <= cfg.contact_tolerance).sum(1)
+    batch.close(odata, 24)
+    batch.gaps(odata)
+    gap = batch.link_gap.numpy()
+    assert (gap.min(1) >= -cfg.penetration_tolerance).all()
+    touching = (gap <= cfg.contact_tolerance).sum(1)
+    assert (touching >= before).all() and (touching >= 3).mean() >= 0.75, touching
+    state = batch.close_state.numpy()[:, barrett.joint_role == 0]
+    assert (state != 0).all(), "a closing joint was still moving after 24 steps"
+
+
+def _contact_sets(rng, B, L, N=2000):
+    pts = rng.normal(size=(N, 3))
+    pts = 0.05 * pts / np.linalg.norm(pts, axis=1, keepdims=True)
+    gap = np.full((B, L), 1e6, np.float32)
+    idx = -np.ones((B, L), np.int32)
+    for b in range(B):
+        c = int(rng.integers(2, L + 1))
+        if b % 2:  # half the sets clustered on one side, mostly without force closure
+            centre = pts[rng.integers(N)]
+            pick = np.argsort(np.linalg.norm(pts - centre, axis=1))[rng.choice(300, c, replace=False)]
+        else:
+            pick = rng.choice(N, c, replace=False)
+        gap[b, :c], idx[b, :c] = 0.0, pick
+    return pts, gap, idx
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_device_epsilon_matches_qhull(device):
+    """The device search agrees with the exact (qhull) Ferrari-Canny epsilon on force closure, never reports
+    less than the exact value, and lands within a few per cent of it for most grasps."""
+    rng = np.random.default_rng(0)
+    B, L = 300, 7
+    pts, gap, idx = _contact_sets(rng, B, L)
+    starts = _epsilon_starts()
+    out, count = wp.zeros(B, dtype=float, device=device), wp.zeros(B, dtype=int, device=device)
+    wp.launch(kfc.epsilon_kernel, B, inputs=[
+        wp.array(gap, dtype=float, device=device), wp.array(idx, dtype=int, device=device),
+        wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
+        wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
+        0.5, 8, 1e-3, wp.array(starts, dtype=wp.spatial_vector, device=device), 12, 30, 0.3, 0.9, 30.0, 3000.0,
+        wp.ones(B, dtype=int, device=device)],
+        outputs=[out, count, wp.zeros((B, len(starts)), dtype=float, device=device)], device=device)
+    eps = out.numpy()
+    ref = np.array([metrics.epsilon_from_contacts(pts[idx[b][idx[b] >= 0]], -pts[idx[b][idx[b] >= 0]] / 0.05,
+                                                   np.zeros(3), 0.05, 0.5, 8) for b in range(B)])
+    np.testing.assert_array_equal(count.numpy(), (idx >= 0).sum(1))
+    fc = ref > 1e-9
+    assert 0.15 < fc.mean() < 0.85, "the sets must mix grasps with and without force closure"
+    assert ((eps > 1e-3) == fc).mean() >= 0.98
+    assert (eps >= ref - 1e-4).all(), "the search must never go below the exact epsilon"
+    ratio = eps[fc] / ref[fc]
+    assert np.median(ratio) < 1.1 and np.percentile(ratio, 90) < 1.5, np.percentile(ratio, [50, 90])
+
+
+def test_planned_grasps_are_in_force_closure(barrett, sphere):
+    """On a sphere every valid grasp is in force closure by the exact host metric too, touching with at
+    least three links, and penetrates the true mesh by at most 2 mm."""
+    grasps = Planner(barrett, PlannerConfig(device="cpu")).plan(sphere, num_starts=12, seed=0)
+    assert grasps.num_valid >= 6
+    valid = grasps.subset(grasps.valid)
+    surf = metrics.ObjectSurface(sphere)
+    eps = metrics.epsilon(valid, barrett, surf)
+    assert (eps > 0).mean() >= 0.9, eps
+    assert (valid.extra["eps"] > PlannerConfig().min_epsilon).all()
+    assert (metrics.find_contacts(valid, barrett, surf).mask.sum(1) >= 3).all()
+    assert metrics.penetration(valid, barrett, surf).depth.max() <= 0.002
