@@ -147,7 +147,17 @@ def main(argv=None) -> int:
                    help="object surface samples (default 10000, or 2x the start count when larger)")
     p.add_argument("--out", default=None, help="JSON details (default $OUT/plan_speed.json or bench-out/)")
     p.add_argument("--no-record", action="store_true", help="do not append to bench/RESULTS.md")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
+                   help="PlannerConfig field override, value as JSON (repeatable), e.g. --set rolls=1")
+    p.add_argument("--no-profile", action="store_true", help="skip the per-kernel GPU profile")
     args = p.parse_args(argv)
+    overrides = {}
+    for item in args.overrides:
+        key, _, value = item.partition("=")
+        try:
+            overrides[key] = json.loads(value)
+        except ValueError:
+            overrides[key] = value
     if args.quick:
         args.starts, args.repeats, args.objects, args.torch_max_starts = [8], 1, args.objects[:1], 8
         args.object_points = 1024
@@ -166,7 +176,7 @@ def main(argv=None) -> int:
     rows, details = [], {"device": card, "date": dt.date.today().isoformat(), "runs": []}
     for hname in args.hands:
         hand = Hand.load(hname)
-        cfg = PlannerConfig(device=args.device)
+        cfg = PlannerConfig(device=args.device, **overrides)
         if args.quick:
             cfg = replace(cfg, outer_iterations=3)
         planner = Planner(hand, cfg)
@@ -183,10 +193,10 @@ def main(argv=None) -> int:
                 print(json.dumps(rec), flush=True)
                 rows.append(rec)
 
-    if wp.get_device(args.device).is_cuda and not args.quick:
+    if wp.get_device(args.device).is_cuda and not args.quick and not args.no_profile:
         prof_n = 2000 if 2000 in args.starts else max(args.starts)
         for hname in args.hands:
-            prof = kernel_profile(Planner(Hand.load(hname), PlannerConfig(device=args.device)),
+            prof = kernel_profile(Planner(Hand.load(hname), PlannerConfig(device=args.device, **overrides)),
                                   ObjectCloud.from_file(ASSETS_DIR / "objects" / args.objects[0],
                                                        num_points=max(args.object_points or 10000, 2 * prof_n), seed=0), prof_n)
             details.setdefault("kernel_profile", {})[hname] = prof
@@ -216,7 +226,8 @@ def main(argv=None) -> int:
     table = "\n".join(lines)
     if not args.no_record and not args.quick:
         with open(HERE / "RESULTS.md", "a") as f:
-            f.write(f"\n## plan_speed {details['date']} on {card}\n\n```\n{table}\n```\n")
+            f.write(f"\n## plan_speed {details['date']} on {card}{' (' + ' '.join(args.overrides) + ')' if args.overrides else ''}"
+                    f"\n\n```\n{table}\n```\n")
     print(table)
     return 0
 

@@ -146,10 +146,13 @@ def test_approach_then_close_touches_without_penetrating(barrett, sphere):
     g = batch.link_gap.numpy().min(1)
     assert (g <= cfg.contact_tolerance).all() and (g >= -cfg.penetration_tolerance).all()
     before = (batch.link_gap.numpy() <= cfg.contact_tolerance).sum(1)
+    depth_before = batch.depth.numpy().copy()
     batch.close(odata, 24)
     batch.gaps(odata)
     gap = batch.link_gap.numpy()
     assert (gap.min(1) >= -cfg.penetration_tolerance).all()
+    # closing never deepens a penetration beyond the tolerance
+    assert (batch.depth.numpy() <= np.maximum(depth_before, cfg.penetration_tolerance) + 1e-6).all()
     touching = (gap <= cfg.contact_tolerance).sum(1)
     assert (touching >= before).all() and (touching >= 3).mean() >= 0.75, touching
     state = batch.close_state.numpy()[:, barrett.joint_role == 0]
@@ -200,15 +203,33 @@ def test_device_epsilon_matches_qhull(device):
     assert np.median(ratio) < 1.1 and np.percentile(ratio, 90) < 1.5, np.percentile(ratio, [50, 90])
 
 
-def test_planned_grasps_are_in_force_closure(barrett, sphere):
-    """On a sphere every valid grasp is in force closure by the exact host metric too, touching with at
-    least three links, and penetrates the true mesh by at most 2 mm."""
-    grasps = Planner(barrett, PlannerConfig(device="cpu")).plan(sphere, num_starts=12, seed=0)
-    assert grasps.num_valid >= 6
+def _fingers(hand) -> list:
+    """(L,) bool per finger: the links on the chain from the palm to each fingertip."""
+    tree, out = hand.tree, []
+    for tip in hand.tip_bodies:
+        chain, b = [], int(tip)
+        while b not in (hand.palm_body, 0):
+            chain.append(b)
+            b = int(tree.body_parent[b])
+        out.append(np.isin(tree.link_body, chain))
+    return out
+
+
+@pytest.mark.parametrize("name", ["sphere", "box"])
+def test_planned_grasps_close_every_finger_onto_the_object(barrett, sphere, name):
+    """Designed objects: every valid grasp touches with every finger (the closing stage), penetrates the true
+    mesh by at most 2 mm, and on the sphere is in force closure by the exact host metric too. (On the box the
+    two metrics disagree on some grasps whose contacts sit on an edge, where the contact normal is ambiguous.)"""
+    from warpgrasp.assets import ASSETS_DIR
+
+    obj = sphere if name == "sphere" else ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=4096)
+    grasps = Planner(barrett, PlannerConfig(device="cpu")).plan(obj, num_starts=16, seed=0)
+    assert grasps.num_valid >= 4
     valid = grasps.subset(grasps.valid)
-    surf = metrics.ObjectSurface(sphere)
-    eps = metrics.epsilon(valid, barrett, surf)
-    assert (eps > 0).mean() >= 0.9, eps
+    surf = metrics.ObjectSurface(obj)
+    touching = metrics.find_contacts(valid, barrett, surf).mask
+    assert all(all((touching[i] & f).any() for f in _fingers(barrett)) for i in range(len(valid)))
     assert (valid.extra["eps"] > PlannerConfig().min_epsilon).all()
-    assert (metrics.find_contacts(valid, barrett, surf).mask.sum(1) >= 3).all()
     assert metrics.penetration(valid, barrett, surf).depth.max() <= 0.002
+    eps = metrics.epsilon(valid, barrett, surf)
+    assert (eps > 0).mean() >= (0.9 if name == "sphere" else 0.5), eps

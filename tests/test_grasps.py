@@ -31,6 +31,13 @@ def test_round_trip(tmp_path):
         assert f["joint_names"].dtype.kind == "U" and f["valid"].dtype == bool
         assert json.loads(str(f["meta"]))["hand"] == "x"
     assert not list(tmp_path.glob("*.tmp*")), "temporary file left behind"
+    # normal permissions (a colleague can read a dataset), not mkstemp's 0600
+    import os
+    import stat
+
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
 
 
 def test_best_and_subset():

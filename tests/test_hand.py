@@ -154,3 +154,23 @@ def test_a_hand_the_project_has_never_seen(tmp_path):
     hand = Hand.from_urdf(_write(tmp_path, body))
     assert hand.joint_names == ["jl", "jr"]
     assert hand.palmar.any() and hand.d_gripper > 0
+
+
+def test_mesh_paths_outside_the_hand_folder_are_refused(tmp_path):
+    """A mesh path that climbs out of the hand's folder is refused unless that folder is named as a root."""
+    import trimesh
+
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    trimesh.creation.box(extents=(0.02, 0.02, 0.02)).export(outside / "link.stl")
+    hand_dir = tmp_path / "hand"
+    hand_dir.mkdir()
+    body = ('<link name="palm"><collision><geometry><mesh filename="../elsewhere/link.stl"/></geometry></collision></link>\n'
+            + LINK.format(n="f") + _joint("j", "palm", "f"))
+    path = _write(hand_dir, body)
+    with pytest.raises(ValueError, match="outside the hand's folder"):
+        Hand.from_urdf(path)
+    from warpgrasp.hand import HandConfig
+
+    hand = Hand.from_urdf(path, HandConfig(mesh_roots=(str(outside),)))
+    assert hand.link_meshes[hand.link_names.index("palm")] is not None

@@ -100,12 +100,12 @@ class PlannerConfig:
     nn_exact_radius: float = 0.01
     """Hand points within this of the object get their exact nearest neighbour; farther ones the voxel seed
     (off by at most a voxel diagonal), which keeps the hash-grid queries small on dense clouds [m]."""
-    box_tolerance: float = 0.004
-    """Link shapes (URDF boxes, cylinders, spheres; oriented boxes of mesh elements) are shrunk by this
-    before counting object points inside them [m]."""
+    box_tolerance: float = 0.0015
+    """Link shapes (URDF boxes, cylinders, spheres; convex hulls of mesh elements) are shrunk by this before
+    counting object points inside them [m]."""
     self_collision_tolerance: float = 0.004
     """Link boxes are shrunk by this before the self-collision overlap test [m]."""
-    penetration_tolerance: float = 0.0015
+    penetration_tolerance: float = 0.001
     """Hand points deeper than this below the object surface make a grasp collide [m]."""
     contact_tolerance: float = 0.003
     """A link whose surface comes this close to the object touches it [m]."""

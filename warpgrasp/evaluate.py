@@ -292,6 +292,8 @@ def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: 
     grasps.extra.update(cols)
     if validate is not None and len(valid):
         _add_sim_columns(grasps, validate(valid, hand, obj))
+    elif validate is not None:  # nothing to simulate: no success, so pooled rates still count these starts
+        grasps.extra["sim_success"] = np.zeros(len(grasps), bool)
     grasps.meta["eval"] = dict(_settings(hand, config, planner), complete=True, seconds=seconds, plan_wall_s=wall,
                                metric_seconds=time.perf_counter() - tic, category=_category(path),
                                object=str(path), device=str(device) if device is not None else None)

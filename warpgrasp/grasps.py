@@ -38,10 +38,17 @@ __all__ = ["GraspSet", "atomic_save_npz", "atomic_write"]
 _CORE = ("wrist_pose", "joint_names", "joint_positions", "energy", "valid", "start_point", "meta")
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike, write, suffix: str = ".tmp") -> Path:
     """Create ``path`` by calling ``write(tmp_path)`` on a temporary file beside it, then renaming it.
 
-    A crash or an exception mid-write never leaves a partial file at ``path`` (nor the temporary file).
+    A crash or an exception mid-write never leaves a partial file at ``path`` (nor the temporary file). The
+    file gets the permissions a plain ``open(path, "w")`` would give it (0666 less the umask).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -49,6 +56,7 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = ".tmp") -> Path:
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600 files; outputs get the permissions open() would
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

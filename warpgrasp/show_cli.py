@@ -69,7 +69,7 @@ def render_grasps(grasps, hand, obj, path, num: int = 4, contact_tol: float = 0.
     con = metrics.find_contacts(best, hand, surf, contact_tol)
     target = obj.mesh if obj.mesh is not None else _markers(obj.points[:: max(1, len(obj.points) // 4096)],
                                                             0.012 * obj.radius)
-    marker = 0.06 * obj.radius
+    marker = 0.1 * obj.radius
     scenes = []
     for i in range(len(best)):
         links = [m for m in hand.link_meshes_world(best.wrist_pose[i], best.joint_positions[i]) if m is not None]

@@ -278,7 +278,8 @@ def resolve_mesh_path(filename: str, urdf_path: Path) -> Path:
     return p if p.is_absolute() else urdf_path.parent / p
 
 
-def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: list | None = None) -> list:
+def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: list | None = None,
+                     mesh_roots=()) -> list:
     """Geometry of every link as one ``trimesh.Trimesh`` in the link frame (None for links without any).
 
     When ``parts_out`` is a list, it receives per link the list of its geometry elements (one mesh per
@@ -289,9 +290,12 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
     Args:
         tree: the parsed hand.
         prefer: "collision" (visual geometry as fallback) or "visual" (collision as fallback).
+        mesh_roots: folders besides the URDF's own (and a ``package://`` path's package folder) that mesh
+            files may be read from; a mesh path resolving anywhere else is refused.
 
     Raises:
-        ValueError: a mesh file is missing or cannot be loaded (the message names link and file).
+        ValueError: a mesh file is missing, outside the allowed folders, or cannot be loaded (the message
+            names link and file).
     """
     import trimesh
 
@@ -320,6 +324,16 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
                 fpath = resolve_mesh_path(g.mesh.filename, tree.path)
                 if not fpath.is_file():
                     raise ValueError(f"link {link.name!r}: mesh file not found: {g.mesh.filename} (looked at {fpath})")
+                allowed = [tree.path.parent, *map(Path, mesh_roots)]
+                if g.mesh.filename.startswith("package://"):  # the ROS package folder the path names
+                    pkg = g.mesh.filename[len("package://"):].partition("/")[0]
+                    allowed += [p for p in (tree.path.parent, *tree.path.parents) if p.name == pkg]
+                    allowed += [p / pkg for p in (tree.path.parent, *tree.path.parents) if (p / pkg).is_dir()]
+                real = fpath.resolve()
+                if not any(real.is_relative_to(Path(a).resolve()) for a in allowed):
+                    raise ValueError(f"link {link.name!r}: mesh path {g.mesh.filename} resolves to {real}, outside the "
+                                     f"hand's folder {tree.path.parent}; name its folder in HandConfig(mesh_roots=...) "
+                                     f"to allow it")
                 try:
                     m = trimesh.load(str(fpath), force="mesh")
                 except Exception as exc:

@@ -137,6 +137,25 @@ def _backward_disabled():
         wp.config.enable_backward = old
 
 
+def serial_closing_joints(hand) -> np.ndarray:
+    """(J,) float: for each actuated joint, how many closing joints move the fingertips it moves (the most
+    over those fingertips); 1 where the hand derives no joint roles (``warpgrasp.Hand`` does)."""
+    J = len(hand.joint_names)
+    role, links = getattr(hand, "joint_role", None), getattr(hand, "joint_links", None)
+    tips = getattr(hand, "tip_bodies", None)
+    if role is None or links is None or tips is None:
+        return np.ones(J, np.float32)
+    tip_links = np.isin(hand.tree.link_body, tips)  # (L,) links of the fingertip bodies
+    moves_tip = np.asarray(links, bool) & tip_links  # (J, L)
+    closing = np.asarray(role) == 0
+    out = np.ones(J, np.float32)
+    for j in range(J):
+        mine = np.flatnonzero(moves_tip[j])
+        if len(mine):
+            out[j] = max(1, int((moves_tip[:, mine] & closing[:, None]).sum(0).max()))
+    return out
+
+
 class Validator:
     """Simulates grasps of one hand on one object; see the module docstring for the protocols.
 
@@ -168,6 +187,7 @@ class Validator:
         unknown = set(self.config.squeeze_joints or ()) - set(hand.joint_names)
         if unknown:
             raise ValueError(f"ValidationConfig.squeeze_joints not joints of hand {hand.name!r}: {sorted(unknown)}")
+        self.serial = serial_closing_joints(hand)
         self.timeline = make_timeline(self.config)
         self._sim = None
         self._layout = self._builder = self._world_cap = None
@@ -180,7 +200,9 @@ class Validator:
         joints stay), else in the direction ``sign(q - open_q)`` (joints within 1e-3 of ``open_q`` stay);
         joints not in ``squeeze_joints``, when that is given, stay too;
         the pre-grasp opens it by ``pregrasp_open`` but not past ``open_q``, the squeeze target closes it
-        ``squeeze`` further, clipped to the joint limits.
+        ``squeeze`` further, clipped to the joint limits. Both margins are per finger: a finger that n closing
+        joints move in series (the Allegro's three flexions, the Barrett's one with its mimic distal) gets
+        1/n of them at each joint (:func:`serial_closing_joints`), so its fingertip travels about as far.
 
         Args:
             q: (G, J) planned values in ``hand.joint_names`` order [rad or m].
@@ -199,8 +221,9 @@ class Validator:
             direction = direction * np.isin(self.hand.joint_names, list(self.config.squeeze_joints))
         elif getattr(self.hand, "spread_joint", None) is not None:
             direction = direction * ~np.asarray(self.hand.spread_joint, bool)
-        q_pre = q - direction * np.minimum(self.config.pregrasp_open, np.abs(delta))
-        q_sq = np.clip(q + direction * self.config.squeeze, self.lower, self.upper)
+        share = self.serial  # a finger closed by n joints in series gets 1/n of the margin at each
+        q_pre = q - direction * np.minimum(self.config.pregrasp_open / share, np.abs(delta))
+        q_sq = np.clip(q + direction * self.config.squeeze / share, self.lower, self.upper)
         return q_pre.astype(np.float32), q_sq.astype(np.float32)
 
     def _columns(self, grasps: GraspSet) -> np.ndarray:

@@ -48,6 +48,9 @@ class HandConfig:
     """Palmar weight of palmar points on every other link."""
     geometry: str = "collision"
     """Which URDF geometry to sample: "collision" (visual as fallback) or "visual"."""
+    mesh_roots: tuple = ()
+    """Folders besides the URDF's own (and a ``package://`` path's package folder) that its mesh files may be
+    read from; a mesh path resolving elsewhere (``../../etc/...``) is refused."""
     d_gripper: float | None = None
     """Standoff of the palm centre from the surface at the start [m]; None derives it from the hand size."""
     open_beyond_zero: float = 0.3
@@ -118,7 +121,7 @@ class Hand:
         self.joint_upper = tree.joint_upper.astype(np.float32)
         self.link_names = list(tree.link_names)
         self.link_parts = []
-        self.link_meshes = load_link_meshes(tree, config.geometry, self.link_parts)
+        self.link_meshes = load_link_meshes(tree, config.geometry, self.link_parts, config.mesh_roots)
         if all(m is None for m in self.link_meshes):
             raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
         self._find_palm()
@@ -146,7 +149,7 @@ class Hand:
             urdfs = sorted(Path(name).glob("*.urdf"))
             if len(urdfs) != 1:
                 raise ValueError(f"hand folder {name} must hold exactly one .urdf, found {[u.name for u in urdfs]}")
-            return cls.from_urdf(urdfs[0], config, name=Path(name).resolve().name)
+            return cls.from_urdf(urdfs[0], config)
         raise ValueError(f"unknown hand {name!r}: use one of {sorted(BUNDLED_HANDS)}, a .urdf file or a folder "
                          f"holding one")
 
