@@ -31,9 +31,18 @@ def _tangent(n: wp.vec3):
 
 
 @wp.func
+def _edge(n: wp.vec3, t1: wp.vec3, t2: wp.vec3, k: int, edges: int, mu: float):
+    """Unit force edge k of the friction cone about the inward normal ``n`` (GraspIt!'s normalisation)."""
+    angle = 6.283185307179586 * float(k) / float(edges)
+    return (n + mu * (wp.cos(angle) * t1 + wp.sin(angle) * t2)) / wp.sqrt(1.0 + mu * mu)
+
+
+@wp.func
 def _support(
     uf: wp.vec3,
     ut: wp.vec3,
+    beta: float,
+    hmax: float,
     b: int,
     link_gap: wp.array2d(dtype=float),
     link_index: wp.array2d(dtype=int),
@@ -45,11 +54,15 @@ def _support(
     edges: int,
     contact_tol: float,
 ):
-    """h(u) for u = (uf, ut) and the maximising wrench (wf, wt)."""
+    """h(u) for u = (uf, ut) with its maximising wrench (wf, wt), and the gradient (gf, gt) of h's log-sum-exp
+    smoothing at inverse temperature ``beta`` (the softmax-weighted mean of the wrenches; ``hmax``, a value
+    of h near u, is subtracted inside the exponentials for stability; ``beta`` 0 skips it)."""
     best = float(-1.0e30)
     wf = wp.vec3(0.0)
     wt = wp.vec3(0.0)
-    scale = 1.0 / wp.sqrt(1.0 + mu * mu)
+    gf = wp.vec3(0.0)
+    gt = wp.vec3(0.0)
+    total = float(0.0)
     for l in range(link_gap.shape[1]):
         i = link_index[b, l]
         if link_gap[b, l] > contact_tol or i < 0:
@@ -60,56 +73,21 @@ def _support(
         t2 = wp.cross(n, t1)
         a = uf + wp.cross(ut, r)  # u . (f, r x f) = f . (uf + ut x r)
         for k in range(edges):
-            angle = 6.283185307179586 * float(k) / float(edges)
-            f = (n + mu * (wp.cos(angle) * t1 + wp.sin(angle) * t2)) * scale
+            f = _edge(n, t1, t2, k, edges, mu)
             v = wp.dot(f, a)
             if v > best:
                 best = v
                 wf = f
                 wt = wp.cross(r, f)
-    return best, wf, wt
-
-
-@wp.func
-def _soft_support(
-    uf: wp.vec3,
-    ut: wp.vec3,
-    beta: float,
-    b: int,
-    link_gap: wp.array2d(dtype=float),
-    link_index: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    contact_tol: float,
-    hmax: float,
-):
-    """Gradient (gf, gt) of the log-sum-exp smoothing of h at inverse temperature ``beta``, with ``hmax`` =
-    h(u) subtracted inside the exponentials for stability: the softmax-weighted mean of the wrenches."""
-    gf = wp.vec3(0.0)
-    gt = wp.vec3(0.0)
-    total = float(0.0)
-    scale = 1.0 / wp.sqrt(1.0 + mu * mu)
-    for l in range(link_gap.shape[1]):
-        i = link_index[b, l]
-        if link_gap[b, l] > contact_tol or i < 0:
-            continue
-        n = -obj_normals[i]
-        r = (obj_points[i] - center) * inv_rmax
-        t1 = _tangent(n)
-        t2 = wp.cross(n, t1)
-        a = uf + wp.cross(ut, r)
-        for k in range(edges):
-            angle = 6.283185307179586 * float(k) / float(edges)
-            f = (n + mu * (wp.cos(angle) * t1 + wp.sin(angle) * t2)) * scale
-            e = wp.exp(beta * (wp.dot(f, a) - hmax))
-            total += e
-            gf += e * f
-            gt += e * wp.cross(r, f)
-    return gf / total, gt / total
+            if beta > 0.0:
+                e = wp.exp(beta * (v - hmax))
+                total += e
+                gf += e * f
+                gt += e * wp.cross(r, f)
+    if total > 0.0:
+        gf = gf / total
+        gt = gt / total
+    return best, wf, wt, gf, gt
 
 
 @wp.kernel(enable_backward=False)
@@ -151,8 +129,8 @@ def epsilon_kernel(
     best = float(1.0e30)
     for d in range(starts.shape[0]):
         u = starts[d]
-        h, wf, wt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), b, link_gap, link_index,
-                             obj_points, obj_normals, center, inv_rmax, mu, edges, contact_tol)
+        h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, link_gap,
+                                     link_index, obj_points, obj_normals, center, inv_rmax, mu, edges, contact_tol)
         scratch[b, d] = h
         best = wp.min(best, h)
     for _s in range(refine):
@@ -168,12 +146,14 @@ def epsilon_kernel(
         ut = wp.vec3(u[3], u[4], u[5])
         eta = step0
         for _it in range(iterations):
-            h, wf, wt = _support(uf, ut, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax, mu,
-                                 edges, contact_tol)
+            h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, link_gap, link_index, obj_points, obj_normals, center,
+                                         inv_rmax, mu, edges, contact_tol)
             best = wp.min(best, h)
             beta = beta0 * wp.pow(beta1 / beta0, float(_it) / float(iterations))
-            wf, wt = _soft_support(uf, ut, beta, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax,
-                                   mu, edges, contact_tol, h)
+            h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, link_gap, link_index, obj_points, obj_normals, center,
+                                         inv_rmax, mu, edges, contact_tol)
+            wf = gf  # the smoothed gradient: exponents are <= 0 about h, the max
+            wt = gt
             # step along the smoothed gradient projected onto the sphere's tangent space, then renormalise
             dot = wp.dot(wf, uf) + wp.dot(wt, ut)
             gf = wf - dot * uf
@@ -187,7 +167,7 @@ def epsilon_kernel(
             uf = uf / un
             ut = ut / un
             eta = eta * decay
-        h, wf, wt = _support(uf, ut, b, link_gap, link_index, obj_points, obj_normals, center, inv_rmax, mu,
-                             edges, contact_tol)
+        h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, link_gap, link_index, obj_points, obj_normals, center,
+                                     inv_rmax, mu, edges, contact_tol)
         best = wp.min(best, h)
     out_eps[b] = wp.max(best, 0.0)
