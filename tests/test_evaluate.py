@@ -114,6 +114,19 @@ def test_report_and_npz_columns(objects, tmp_path):
     assert g.meta["eval"]["complete"] and g.meta["eval"]["starts"] == 8
 
 
+def test_metric_sample_measures_a_subset(objects, tmp_path):
+    """With metric_sample, only that many valid grasps per object are measured (the rest NaN); they still
+    count as valid, and the means are over the measured ones."""
+    report = _run(objects, tmp_path / "report.json", metric_sample=2)
+    g = GraspSet.load(tmp_path / "ball.npz")
+    measured = np.isfinite(g.extra["eps"])
+    assert measured.sum() == 2 and (measured <= g.valid).all() and g.valid.sum() == 4
+    row = report["objects"]["ball"]
+    assert row["valid"] == 4 and row["measured"] == 2 and row["eps_force_closure_fraction"] == 1.0
+    with pytest.raises(ValueError, match="EvalConfig.metric_sample must be None or >= 1"):
+        ev.EvalConfig(metric_sample=0)
+
+
 def test_resume_skips_complete_objects(objects, tmp_path):
     out = tmp_path / "report.json"
     first = _run(objects, out)

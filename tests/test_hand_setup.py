@@ -136,6 +136,38 @@ def test_overrides(tmp_path):
         Hand.from_urdf(path, HandConfig(num_points=300, palm_link="nope"))
 
 
+def test_bad_set_up_input(tmp_path):
+    """Each new way to get the set-up wrong names the problem."""
+    with pytest.raises(ValueError, match="HandConfig.approach must be a non-zero 3-vector"):
+        HandConfig(approach=(0, 0, 0))
+    with pytest.raises(ValueError, match="HandConfig.approach must be a non-zero 3-vector"):
+        HandConfig(approach=(1, 0))
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="must hold exactly one .urdf, found"):
+        Hand.load(str(empty))
+    two = tmp_path / "two"
+    two.mkdir()
+    for n in ("a.urdf", "b.urdf"):
+        (two / n).write_text("<robot name='x'/>")
+    with pytest.raises(ValueError, match=r"found \['a.urdf', 'b.urdf'\]"):
+        Hand.load(str(two))
+
+
+def test_serial_closing_joints(tmp_path):
+    """The validator's per-finger squeeze share: two closing joints move each fingertip of the arm hand."""
+    from warpgrasp.validation import serial_closing_joints
+
+    hand = _arm_hand(tmp_path)
+    share = dict(zip(hand.joint_names, serial_closing_joints(hand)))
+    assert all(share[n] == 2 for n in ("f0_1", "f0_2", "f1_1", "f1_2"))
+
+    class Duck:  # a hand without derived roles gets the whole margin at every joint
+        joint_names = ["a", "b"]
+
+    np.testing.assert_array_equal(serial_closing_joints(Duck()), [1.0, 1.0])
+
+
 def test_flat_faces_and_dominant_normal():
     rng = np.random.default_rng(0)
     top = np.tile([0, 0, 1.0], (60, 1)) + 0.05 * rng.normal(size=(60, 3))

@@ -108,6 +108,15 @@ def test_bad_arguments(barrett):
         PlannerConfig(optimizer="newton")
     with pytest.raises(ValueError, match="PlannerConfig.self_collision_tolerance"):
         PlannerConfig(self_collision_tolerance=-1e-3)
+    with pytest.raises(ValueError, match="PlannerConfig.rolls must be >= 1"):
+        PlannerConfig(rolls=0)
+    with pytest.raises(ValueError, match="PlannerConfig.closing_iterations must be >= 0"):
+        PlannerConfig(closing_iterations=-1)
+    with pytest.raises(ValueError, match=r"PlannerConfig.closing_step must be in \(0, 1\]"):
+        PlannerConfig(closing_step=0.0)
+    for bad in (dict(mu=-0.1), dict(cone_edges=2), dict(min_epsilon=-1.0)):
+        with pytest.raises(ValueError, match="PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0"):
+            PlannerConfig(**bad)
     with pytest.raises(ValueError, match=r"joint_positions must have shape \(G, 4\)"):
         planner.energy(obj, np.zeros((2, 7)), np.zeros((2, 3)))
 

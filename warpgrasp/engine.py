@@ -18,6 +18,7 @@ from .kernels import fk as kf
 from .kernels import neighbors as kn
 from .kernels import optim as ko
 from .kernels import sampling as ks
+from .hand.setup import ROLE_CLOSE
 
 __all__ = ["ObjectData", "Batch"]
 
@@ -166,7 +167,7 @@ class Batch:
         # locked joints (a wrist above the palm) are neither stepped nor held off their limits by the barrier
         self.band = wp.array(np.where(locked, 0.0, cfg.joint_band * (hi - lo)).astype(np.float32), dtype=float, device=d)
         self.joint_free = wp.array((~locked).astype(np.float32), dtype=float, device=d)
-        self.close_step0 = np.where(locked, 0.0, cfg.closing_step * (hi - lo)).astype(np.float32)
+        self.close_step0 = (cfg.closing_step * (hi - lo)).astype(np.float32)  # only closing joints step
         ep = ke.EnergyParams()
         ep.w_point, ep.w_normal, ep.w_barrier = cfg.w_point, cfg.w_normal, cfg.w_barrier
         ep.w_force, ep.w_joint, ep.d_hat = cfg.w_force, cfg.w_joint, cfg.d_hat
@@ -289,7 +290,7 @@ class Batch:
         cfg, d, hand = self.cfg, self.device, self.hand
         if open_q is not None:
             q = self.q.numpy()
-            closes = hand.joint_role == 0
+            closes = hand.joint_role == ROLE_CLOSE
             q[:, closes] = np.asarray(open_q, np.float32)[closes]
             wp.copy(self.q, wp.array(q, dtype=float, device=d))
         self.approach_step.fill_(float(step))
@@ -328,7 +329,7 @@ class Batch:
         if approached:
             ok &= self.approach_state.numpy() == 1
         if closed:
-            closes = self.hand.joint_role == 0
+            closes = self.hand.joint_role == ROLE_CLOSE
             ok &= ~(self.close_state.numpy()[:, closes] == 0).any(1)
         return ok
 

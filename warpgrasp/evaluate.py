@@ -97,6 +97,8 @@ class EvalConfig:
             raise ValueError(f"EvalConfig.noise_std must be >= 0 [m], got {self.noise_std}")
         if not (math.isfinite(self.contact_tol) and self.contact_tol >= 0):
             raise ValueError(f"EvalConfig.contact_tol must be >= 0 [m], got {self.contact_tol}")
+        if self.metric_sample is not None and self.metric_sample < 1:
+            raise ValueError(f"EvalConfig.metric_sample must be None or >= 1, got {self.metric_sample}")
 
 
 # ------------------------------------------------------------------------------------------- objects

@@ -167,7 +167,8 @@ class Planner:
         return pose, np.tile(self._open_q(), (len(n), 1))
 
     def _open_q(self) -> np.ndarray:
-        """(J,) the open hand, kept outside this config's joint-barrier band (Hand.open_q uses the default)."""
+        """(J,) float32 the open hand (``Hand.open_q``) moved inside this config's joint-barrier band (locked
+        joints excepted), where starts and the approach stage begin [rad or m]."""
         hand = self.hand
         lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
         band = np.where(hand.locked_joint, 0.0, self.config.joint_band * (hi - lo))

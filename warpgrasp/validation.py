@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .grasps import GraspSet
+from .hand.setup import ROLE_CLOSE
 from .validation_config import Backend, Protocol, ValidationConfig
 from .validation_scene import build_template, collision_mesh
 from .validation_sim import make_timeline
@@ -147,7 +148,7 @@ def serial_closing_joints(hand) -> np.ndarray:
         return np.ones(J, np.float32)
     tip_links = np.isin(hand.tree.link_body, tips)  # (L,) links of the fingertip bodies
     moves_tip = np.asarray(links, bool) & tip_links  # (J, L)
-    closing = np.asarray(role) == 0
+    closing = np.asarray(role) == ROLE_CLOSE
     out = np.ones(J, np.float32)
     for j in range(J):
         mine = np.flatnonzero(moves_tip[j])
@@ -215,7 +216,7 @@ class Validator:
         direction = np.where(np.abs(delta) > 1e-3, np.sign(delta), 0.0)
         role = getattr(self.hand, "joint_role", None)
         if role is not None:  # a warpgrasp.Hand: its closing joints close along their derived sign
-            direction = np.where(np.asarray(role) == 0, np.asarray(self.hand.closing_sign, np.float32), 0.0)
+            direction = np.where(np.asarray(role) == ROLE_CLOSE, np.asarray(self.hand.closing_sign, np.float32), 0.0)
             direction = np.broadcast_to(direction, q.shape)
         if self.config.squeeze_joints is not None:
             direction = direction * np.isin(self.hand.joint_names, list(self.config.squeeze_joints))

@@ -1,12 +1,16 @@
 """A robot hand for grasp planning: kinematics, surface samples, palmar weights and link boxes.
 
 ``Hand.from_urdf`` works for any URDF hand with mesh (DAE/STL/OBJ) or primitive geometry; ``Hand.load``
-opens a bundled one. Everything the planner needs is derived automatically (paper Sec. IV-D):
+opens a bundled one. Everything the planner needs is derived automatically, each step a function of
+:mod:`warpgrasp.hand.setup` (paper Sec. IV-D, extended):
 
-* surface samples with outward normals on every link (collision geometry, visual as fallback);
-* the palmar-side map by visibility from a point light at the mean fingertip position;
-* per-point weights (fingertip/leaf links higher), one oriented bounding box per link;
-* the palm centre, approach direction, open configuration and standoff distance d_gripper.
+* surface samples with outward normals on every link (collision geometry, visual as fallback; links above
+  the palm sampled sparsely);
+* fingertips, the palm and the locked joints above it, the palm centre and approach direction;
+* each joint's role (closing, spread, locked) and closing sign, the open and closed configurations;
+* the palmar-side map by visibility from lights filling the grasp cavity, per-point weights (fingertips
+  higher), one collision shape per geometry element (URDF primitives exactly, meshes as convex hulls);
+* the standoff distance d_gripper.
 
 Conventions are those of ``warpgrasp.kernels.math``: wrist pose = pose of the root link, (x, y, z, w)
 quaternions, metres and radians.
@@ -104,9 +108,15 @@ class Hand:
             itself; 1 a z-axis cylinder of radius ``box_half[0]``; 2 a sphere; 3 a mesh element's convex hull,
             planes ``hull_planes[hull_start[k]:hull_start[k + 1]]`` (n, d) with n . x + d <= 0 inside, box frame).
         self_pairs: (NP, 2) int32 box pairs tested for self-collision.
-        palm_link: index of the palm link; palm_center: (3,) and approach: (3,) unit, in the root frame.
-        light: (3,) light position used for the palmar map, root frame [m].
-        open_q: (J,) float32 open (start) configuration; light_q: (J,) configuration of the palmar map.
+        hull_planes: (M, 4) float32 convex-hull planes of the mesh shapes; hull_start: (K + 1,) int32 offsets.
+        tip_bodies: (F,) fingertip bodies; palm_body: the palm's body; leaf_body: (NB,) bool fingertip bodies.
+        in_hand: (P,) bool samples of the palm and the fingers (not of an arm above the palm).
+        palm_link: index of the palm link; palm_center: (3,) [m] and approach: (3,) unit, in the root frame.
+        joint_role: (J,) int32 ``setup.ROLE_*``; closing_sign: (J,) float32 +1 / -1, the direction that closes
+            each joint; joint_closure: (J,) float64 its closure score; spread_joint, locked_joint: (J,) bool.
+        lights: (NL, 3) palmar-map lights and light: (3,) their mean, root frame [m].
+        open_q, closed_q: (J,) float32 open (start, before the planner's barrier band) and closed
+            configurations; light_q: (J,) float32 configuration of the palmar map [rad or m].
         d_gripper: standoff of the palm centre from the surface at the start [m].
     """
 
@@ -239,7 +249,7 @@ class Hand:
             j = self.joint_index([name])[0]
             locked[j], lock_value[j] = True, float(np.clip(value, lo[j], hi[j]))
         self.locked_joint = locked
-        neutral = np.where(locked, lock_value, np.clip(0.0, lo, hi))
+        neutral = lock_value  # the URDF zero clipped into the limits, locked joints at their values
 
         centre, approach = setup.palm_frame(self, neutral, palm, tips, locked, seed=cfg.seed)
         if cfg.approach is not None:
@@ -252,7 +262,6 @@ class Hand:
             roles.role[self.joint_index([name])[0]] = setup.ROLE_SPREAD
         self.joint_role, self.closing_sign, self.joint_closure = roles.role, roles.sign.astype(np.float32), roles.closure
         self.spread_joint = roles.role == setup.ROLE_SPREAD
-        self.band_fraction = 0.15
         opened, closed = setup.open_closed(lo, hi, roles, lock_value, band=0.0, beyond_zero=cfg.open_beyond_zero)
         self.open_q, self.closed_q = opened.astype(np.float32), closed.astype(np.float32)
 
@@ -266,9 +275,6 @@ class Hand:
         self.light = lights.mean(0)
         self.palmar, flip = setup.palmar_map(self, self.light_q, lights, self.in_hand)
         self.normals[flip] *= -1.0
-        self.point_weight = setup.point_weights(self.palmar, on_tip, cfg.tip_weight, cfg.link_weight)
-        if not (self.point_weight > 0).any():
-            raise ValueError(f"hand {self.name}: no surface point is visible from the grasp cavity (palmar map empty)")
 
         # palm centre and approach, again from the palm's palmar samples when it has enough of them
         palm_palmar = self.palmar & (self.point_body == palm)
@@ -283,6 +289,8 @@ class Hand:
         self.palmar = np.where(self.point_body == palm, setup.palm_surface(self, self.open_q, palm, self.approach),
                                self.palmar)
         self.point_weight = setup.point_weights(self.palmar, on_tip, cfg.tip_weight, cfg.link_weight)
+        if not (self.point_weight > 0).any():
+            raise ValueError(f"hand {self.name}: no surface point is visible from the grasp cavity (palmar map empty)")
         palm_links = np.flatnonzero(tree.link_body == palm)
         score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li) for li in palm_links]
         self.palm_link = int(palm_links[int(np.argmax(score))]) if len(palm_links) else 0

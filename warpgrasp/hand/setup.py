@@ -157,7 +157,8 @@ def _visibility(mesh, lights: np.ndarray, x: np.ndarray, n: np.ndarray, min_cos:
 
 def palm_frame(hand, q_ref: np.ndarray, palm: int, tips: np.ndarray, locked: np.ndarray,
                seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """Palm centre (3,) and unit approach (3,) in the root frame.
+    """Palm centre (3,) [m] and unit approach (3,) in the root frame; ``q_ref`` (J,) is the URDF zero clipped
+    into the limits with locked joints (``locked`` (J,) bool) at their values, ``tips`` (F,) the fingertips.
 
     The fingertips' workspace (tip centroids over random configurations in :func:`closing_half`, locked
     joints fixed) lights the palm body's surface, occluded by the palm alone; the approach is the dominant
@@ -170,30 +171,30 @@ def palm_frame(hand, q_ref: np.ndarray, palm: int, tips: np.ndarray, locked: np.
     tree = hand.tree
     rng = np.random.default_rng(seed)
     lo, hi = tree.joint_lower.astype(np.float64), tree.joint_upper.astype(np.float64)
-    qs = rng.uniform(*closing_half(lo, hi), (_WORKSPACE_SAMPLES, len(lo)))
+    half_lo, half_hi = closing_half(lo, hi)
+    qs = rng.uniform(half_lo, half_hi, (_WORKSPACE_SAMPLES, len(lo)))
     qs[:, locked] = q_ref[locked]
     X = hand.body_transforms(np.tile(_identity_pose(), (len(qs), 1)), qs)
     lights = _tip_centres(hand, X, tips).reshape(-1, 3)
     x, n = _points_at(hand, q_ref)
     on_palm = hand.point_body == palm
-    palm_links = set(np.flatnonzero(tree.link_body == palm).tolist())
-    mesh = _merged_mesh(hand, q_ref, palm_links)
-    if not on_palm.any() or mesh is None:
-        centroid = x[descendants(tree, [palm])[hand.point_body]].mean(0)
+
+    def towards_workspace(points):  # fallback: from the points' centroid to the workspace's
+        centroid = points.mean(0)
         a = lights.mean(0) - centroid
         return centroid, a / max(np.linalg.norm(a), 1e-12)
+
+    mesh = _merged_mesh(hand, q_ref, set(np.flatnonzero(tree.link_body == palm).tolist()))
+    if not on_palm.any() or mesh is None:
+        return towards_workspace(x[descendants(tree, [palm])[hand.point_body]])
     facing, _ = _visibility(mesh, lights, x[on_palm], n[on_palm])
     if facing.max() == 0:
-        centroid = x[on_palm].mean(0)
-        a = lights.mean(0) - centroid
-        return centroid, a / max(np.linalg.norm(a), 1e-12)
+        return towards_workspace(x[on_palm])
     # the palm face the fingertips move towards: weigh lit samples by how well they face the tips' mean
-    # displacement from the URDF zero to the likely closing limits (fingers curl towards the palm's front)
-    zero = np.where(locked, q_ref, np.clip(0.0, lo, hi))
-    a_, b_ = closing_half(lo, hi)
-    shut = np.where(b_ < hi, lo, np.where(a_ > lo, hi, zero))
+    # displacement from the URDF zero (q_ref) to the likely closing limits (fingers curl towards the palm's front)
+    shut = np.where(half_hi < hi, lo, np.where(half_lo > lo, hi, q_ref))
     shut[locked] = q_ref[locked]
-    move = (_tip_centres(hand, _body_frames(hand, shut), tips) - _tip_centres(hand, _body_frames(hand, zero), tips)).mean(0)
+    move = (_tip_centres(hand, _body_frames(hand, shut), tips) - _tip_centres(hand, _body_frames(hand, q_ref), tips)).mean(0)
     faces = flat_faces(n[on_palm], facing.astype(np.float64))
     big = [f for f in faces if f[1] >= 0.3 * faces[0][1]]  # comparable lit area only: the move breaks ties
     d = move / np.linalg.norm(move) if np.linalg.norm(move) > 1e-6 else np.zeros(3)
