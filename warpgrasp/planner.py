@@ -184,6 +184,22 @@ class Planner:
         fit = max(1, int(0.5 * free // per))
         return min(num_starts, fit)
 
+    def refine(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, steps: int | None = None,
+               closing: bool = True) -> GraspSet:
+        """Refine given grasps (G, 7) / (G, J) by the descent, approach, closing and validity test of ``plan``,
+        one hypothesis per grasp; see ``warpgrasp.refine.refine``."""
+        from .refine import refine
+
+        return refine(self, obj, wrist_pose, joint_positions, steps=steps, closing=closing)
+
+    def refine_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array, steps: int = 10,
+                      **kwargs):
+        """``steps`` plain gradient steps of E* on Warp arrays (B,) vec3 / (B,) quat / (B, J), differentiable
+        on a ``wp.Tape``; returns ``RefinedArrays``. See ``warpgrasp.refine.refine_arrays``."""
+        from .refine import refine_arrays
+
+        return refine_arrays(self, obj, wrist_pos, wrist_quat, joint_q, steps=steps, **kwargs)
+
     # ------------------------------------------------------------------ internals
     def _allocate(self, chunk: int, multiple: int = 1) -> tuple[int, Batch]:
         """A batch of ``chunk`` hypotheses (a multiple of ``multiple``), halving ``chunk`` while the device
