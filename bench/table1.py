@@ -155,7 +155,7 @@ def main(argv=None) -> int:
                            metric_sample=args.metric_sample)
     hook = None
     if args.validate:
-        from warpgrasp.validation import ValidationConfig, validate as physics
+        from warpgrasp.sim import ValidationConfig, validate as physics
 
         vcfg = ValidationConfig(protocol=args.protocol)
 

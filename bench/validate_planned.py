@@ -60,7 +60,7 @@ def main(argv=None) -> int:
 
     from warpgrasp import Hand, Planner, PlannerConfig
     from warpgrasp.object import ObjectCloud
-    from warpgrasp.validation import ValidationConfig, Validator
+    from warpgrasp.sim import ValidationConfig, Validator
 
     wp.config.quiet = True
     device = wp.get_device(args.device)

@@ -40,7 +40,7 @@ PLACEMENT = {
 
 
 class BenchHand:
-    """The attributes :class:`warpgrasp.validation.Validator` uses, from the URDF (no Warp kernels)."""
+    """The attributes :class:`warpgrasp.sim.Validator` uses, from the URDF (no Warp kernels)."""
 
     def __init__(self, name, urdf_path):
         from warpgrasp.urdf import parse_urdf
@@ -182,7 +182,7 @@ def main(argv=None) -> int:
 
     import warp as wp
 
-    from warpgrasp.validation import ValidationConfig, Validator
+    from warpgrasp.sim import ValidationConfig, Validator
 
     wp.config.quiet = True
     sizes = [2] if args.quick else [int(s) for s in args.worlds.split(",")]

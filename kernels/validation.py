@@ -1,4 +1,4 @@
-"""Per-step drive kernels of the physics validation (host code in ``warpgrasp.validation``).
+"""Per-step drive kernels of the physics validation (host code in ``warpgrasp.sim``).
 
 One thread per simulated world. A protocol is a fixed timeline of segments, shared by all worlds; each
 segment says how the finger targets, the wrist offset and the external force on the object evolve over

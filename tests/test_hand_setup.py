@@ -156,7 +156,7 @@ def test_bad_set_up_input(tmp_path):
 
 def test_serial_closing_joints(tmp_path):
     """The validator's per-finger squeeze share: two closing joints move each fingertip of the arm hand."""
-    from warpgrasp.validation import serial_closing_joints
+    from warpgrasp.sim import serial_closing_joints
 
     hand = _arm_hand(tmp_path)
     share = dict(zip(hand.joint_names, serial_closing_joints(hand)))

@@ -1,4 +1,4 @@
-"""Tests of warpgrasp.validation on the CPU (C MuJoCo backend, a few worlds, shortened phases).
+"""Tests of warpgrasp.sim on the CPU (C MuJoCo backend, a few worlds, shortened phases).
 
 The designed grasp: the bundled Barrett hand, palm up, under a 10 x 6 x 5 cm box 2 mm above the palm, the three fingers closed to where they first touch the box (found here by forward kinematics with
 yourdfpy, independently of Newton). Variants: the same grasp with the hand 5 cm further away, and the hand
@@ -18,7 +18,7 @@ import warp as wp
 
 from warpgrasp.grasps import GraspSet
 from warpgrasp.kernels.validation import support_wrench
-from warpgrasp.validation import ValidationConfig, Validator, sim_success_fraction, validate
+from warpgrasp.sim import ValidationConfig, Validator, sim_success_fraction, validate
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
 BARRETT = ASSETS / "hands" / "barrett" / "barrett.urdf"
@@ -205,7 +205,7 @@ def test_validate_writes_graspset_columns(designed, tmp_path):
 
 
 def test_cli_validate(designed, tmp_path, capsys):
-    from warpgrasp.validate_cli import main
+    from warpgrasp.sim.cli import main
 
     _, box, grasps = designed
     src = grasps.subset([3]).save(tmp_path / "grasps.npz")  # one invalid grasp: the CLI path without physics
@@ -379,7 +379,7 @@ def test_support_wrench_matches_numpy():
 def test_nonconvex_object_is_decomposed_and_effort_reaches_mujoco(designed):
     """A U-shaped object becomes several convex parts (CoACD) whose union stays close to it; with
     ``convex_hull`` it is one hull. The finger drives' effort bound reaches MuJoCo as actuator force range."""
-    from warpgrasp.validation_scene import build_template
+    from warpgrasp.sim.scene import build_template
 
     hand = designed[0]
     parts = [trimesh.creation.box((0.02, 0.06, 0.06), transform=trimesh.transformations.translation_matrix((x, 0, 0)))

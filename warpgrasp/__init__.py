@@ -34,9 +34,9 @@ _LAZY = {
     "plan_grasps": ".planner",
     "GraspSet": ".grasps",
     "metrics": ".metrics",
-    "Validator": ".validation",
-    "ValidationConfig": ".validation",
-    "validate": ".validation",
+    "Validator": ".sim",
+    "ValidationConfig": ".sim",
+    "validate": ".sim",
     "evaluate": ".evaluate",  # the module (its ``evaluate`` function shares the name)
 }
 

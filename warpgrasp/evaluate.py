@@ -488,7 +488,7 @@ def run_eval(args, validate: Validate | None = None) -> int:
 
     validate = validate or getattr(args, "validate_fn", None)
     if validate is None and getattr(args, "validate", False):
-        from .validation import validate as _physics
+        from .sim import validate as _physics
 
         def validate(grasps, hand, obj, _device=args.device):
             return _physics(grasps, hand, obj, device=_device)

@@ -1,6 +1,6 @@
 """``warpgrasp validate``: argument handling, wired into ``warpgrasp.cli`` by::
 
-    from .validate_cli import add_validate_parser
+    from warpgrasp.sim.cli import add_validate_parser
     add_validate_parser(subparsers)          # sets func=run_validate on the sub-parser
 
 Example::
@@ -18,7 +18,7 @@ __all__ = ["add_validate_parser", "run_validate", "load_hand"]
 
 def add_validate_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``validate`` sub-command to an ``argparse`` sub-parser collection and return it."""
-    from .validation import Protocol
+    from .validator import Protocol
 
     p = subparsers.add_parser(
         "validate",
@@ -56,7 +56,7 @@ def parse_overrides(items) -> dict:
     import dataclasses
     import json
 
-    from .validation import ValidationConfig
+    from .validator import ValidationConfig
 
     known = {f.name for f in dataclasses.fields(ValidationConfig)}
     out = {}
@@ -73,7 +73,7 @@ def parse_overrides(items) -> dict:
 
 def load_hand(name: str):
     """The hand for ``--hand``: :meth:`warpgrasp.hand.Hand.load`."""
-    from .hand import Hand
+    from ..hand import Hand
 
     return Hand.load(name)
 
@@ -82,8 +82,8 @@ def run_validate(args: argparse.Namespace) -> int:
     """Run ``warpgrasp validate``; prints the success rate and speed, returns the exit code."""
     import warp as wp
 
-    from .grasps import GraspSet
-    from .validation import ValidationConfig, Validator
+    from ..grasps import GraspSet
+    from .validator import ValidationConfig, Validator
 
     grasps = GraspSet.load(args.grasps)
     hand = load_hand(args.hand)
@@ -105,7 +105,7 @@ def run_validate(args: argparse.Namespace) -> int:
 
 
 def main(argv=None) -> int:
-    """Stand-alone entry point: ``python -m warpgrasp.validate_cli validate ...``."""
+    """Stand-alone entry point: ``python -m warpgrasp.sim.cli validate ...``."""
     parser = argparse.ArgumentParser(prog="warpgrasp")
     sub = parser.add_subparsers(dest="command", required=True)
     add_validate_parser(sub)

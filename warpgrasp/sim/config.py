@@ -1,5 +1,5 @@
 """Settings of the physics validation (:class:`ValidationConfig`) and its enums; see
-:mod:`warpgrasp.validation` for the protocols they drive. Durations are seconds of simulated time."""
+:mod:`warpgrasp.sim` for the protocols they drive. Durations are seconds of simulated time."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Stepping of one Newton model of validation worlds (used by :mod:`warpgrasp.validation`).
+"""Stepping of one Newton model of validation worlds (used by :mod:`warpgrasp.sim`).
 
 A :class:`WorldBatch` owns the replicated model, the MuJoCo solver, two states and the per-world drive
 tables. :meth:`WorldBatch.simulate` loads new worlds into it (the model and solver are reused from batch
@@ -34,13 +34,13 @@ def _steps(duration: float, dt: float) -> int:
 
 
 def make_timeline(cfg) -> Timeline:
-    """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.validation.ValidationConfig`).
+    """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.sim.validator.ValidationConfig`).
 
     Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` 0 = the
     world's test force. Finger blend 0 = pre-grasp, 1 = squeeze. The object's support (``support_frequency``)
     is on while the fingers close and fades out over the settle segment.
     """
-    from .validation_config import Protocol
+    from .config import Protocol
 
     segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check)
     close = (cfg.close_max_translation, cfg.close_max_rotation)
@@ -76,20 +76,20 @@ class WorldBatch:
     """``world_count`` validation worlds in one Newton model on one device.
 
     Args:
-        builder: one-world ``newton.ModelBuilder`` from :func:`warpgrasp.validation_scene.build_template`.
-        layout: its :class:`~warpgrasp.validation_scene.SceneLayout`.
-        cfg: the :class:`~warpgrasp.validation.ValidationConfig`.
+        builder: one-world ``newton.ModelBuilder`` from :func:`warpgrasp.sim.scene.build_template`.
+        layout: its :class:`~warpgrasp.sim.scene.SceneLayout`.
+        cfg: the :class:`~warpgrasp.sim.validator.ValidationConfig`.
         timeline: the protocol's segments and checks.
         world_count: worlds in the model.
         device: a ``warp.context.Device``.
-        backend: :class:`~warpgrasp.validation.Backend` (``MUJOCO_CPU`` needs ``world_count == 1``).
+        backend: :class:`~warpgrasp.sim.validator.Backend` (``MUJOCO_CPU`` needs ``world_count == 1``).
     """
 
     def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend):
         import newton
         import warp as wp
 
-        from .validation_config import Backend
+        from .config import Backend
 
         self.layout, self.cfg, self.timeline, self.device = layout, cfg, timeline, device
         self.world_count = int(world_count)

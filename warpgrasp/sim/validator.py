@@ -43,11 +43,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .grasps import GraspSet
-from .hand.setup import ROLE_CLOSE
-from .validation_config import Backend, Protocol, ValidationConfig
-from .validation_scene import build_template, collision_mesh
-from .validation_sim import make_timeline
+from ..grasps import GraspSet
+from ..hand.setup import ROLE_CLOSE
+from .config import Backend, Protocol, ValidationConfig
+from .scene import build_template, collision_mesh
+from .worlds import make_timeline
 
 __all__ = ["Protocol", "Backend", "ValidationConfig", "ValidationResult", "Validator", "validate", "sim_success_fraction"]
 
@@ -246,7 +246,7 @@ class Validator:
         """
         from scipy.spatial.transform import Rotation
 
-        from .validation_sim import WorldBatch
+        from .worlds import WorldBatch
 
         cfg = self.config
         t_start = time.perf_counter()

@@ -4,14 +4,14 @@ Every world is built in the hand's frame: the URDF root link sits at the origin 
 wrist joint (3 prismatic DOFs, rotation locked by the joint itself) whose coordinates the protocol
 prescribes every step. The object is a free body placed at the inverse of the grasp's wrist pose. Model
 gravity is zero; gravity acts on the object only, as an external force whose direction per world is the
-object frame's -z rotated into the hand frame (see ``warpgrasp.validation``). So all worlds share one
+object frame's -z rotated into the hand frame (see ``warpgrasp.sim``). So all worlds share one
 structure, which MuJoCo Warp requires, and differ only in their initial state and drive tables.
 
 Contacts are MuJoCo's own: hand shapes share one negative collision group (they never touch each other,
 only the object), the contact gap is 0 (MuJoCo's default; Newton's 0.1 m detection gap changes MuJoCo's
 contact set), and the URDF's passive joint damping and friction are dropped in favour of the PD drives.
 
-Used by :mod:`warpgrasp.validation`; nothing here is public API.
+Used by :mod:`warpgrasp.sim`; nothing here is public API.
 """
 
 from __future__ import annotations
@@ -129,7 +129,7 @@ def build_template(hand, mesh, cfg):
     Args:
         hand: object with ``urdf_path`` and ``joint_names`` (actuated joints, URDF order).
         mesh: the object's collision mesh (``trimesh.Trimesh``) in the object frame.
-        cfg: a :class:`warpgrasp.validation.ValidationConfig`.
+        cfg: a :class:`warpgrasp.sim.validator.ValidationConfig`.
 
     Returns:
         (builder, layout): a ``newton.ModelBuilder`` holding one world, and its :class:`SceneLayout`.
