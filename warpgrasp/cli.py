@@ -126,6 +126,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_hand_parser(sub)
     add_show_parser(sub)
+    from .viewer import add_view_parser  # viser itself is imported only when the viewer starts
+
+    add_view_parser(sub)
     try:
         from .validate_cli import add_validate_parser, run_validate
 
