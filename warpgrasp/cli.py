@@ -1,4 +1,5 @@
-"""The ``warpgrasp`` command line: ``plan``, ``demo``, ``eval``, ``validate``, ``hand`` and ``show``.
+"""The ``warpgrasp`` command line: ``plan``, ``demo``, ``eval``, ``validate``, ``hand``, ``show``, ``dataset``,
+``scenes`` and ``view``.
 
 Every sub-command prints a one-line summary; bad input exits with status 2 and a one-line ``error:``
 message, and never leaves a partial output file (results are written atomically).
@@ -126,11 +127,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_hand_parser(sub)
     add_show_parser(sub)
+    from .data.cli import add_dataset_parser
+
+    add_dataset_parser(sub)
     from .viewer import add_view_parser  # viser itself is imported only when the viewer starts
 
     add_view_parser(sub)
     try:
-        from .validate_cli import add_validate_parser, run_validate
+        from .sim.cli import add_validate_parser, run_validate
 
         add_validate_parser(sub).set_defaults(func=run_validate)
     except ImportError:  # pragma: no cover

@@ -1,0 +1,56 @@
+"""``warpgrasp dataset`` and ``warpgrasp scenes``: argument handling, wired into ``warpgrasp.cli``.
+
+    warpgrasp dataset --hand barrett --objects meshes/ --starts 2000 --out ds/ --validate --device cuda [--ray [ADDRESS]]
+    warpgrasp scenes --dataset ds/ --out scenes/ --num 10 --cameras 4
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["add_dataset_parser", "run_dataset"]
+
+
+def add_dataset_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``warpgrasp dataset`` on an ``argparse`` sub-parser collection and return it."""
+    p = subparsers.add_parser("dataset", help="plan (and validate) grasps for a folder of meshes: one shard per object, resumable",
+                              description="Build or resume a grasp dataset (see warpgrasp.data.dataset for the layout).")
+    p.add_argument("--hand", required=True, help="barrett, schunk_svh, a URDF or a hand folder")
+    p.add_argument("--objects", required=True, nargs="+", help="mesh files and/or folders of meshes")
+    p.add_argument("--out", required=True, help="output folder (index.json, summary.json, grasps/<object>.npz)")
+    p.add_argument("--starts", type=int, default=2000, help="start poses per object (default 2000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--object-points", type=int, default=4096, help="surface samples per mesh")
+    p.add_argument("--validate", action="store_true", help="simulate the valid grasps in Newton (sim_success)")
+    p.add_argument("--protocol", default="paper", help="validation protocol: paper or six_directions")
+    p.add_argument("--device", default="cpu", help="Warp device: cpu, cuda, cuda:0")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run one Ray task per object: a local cluster, or ADDRESS of a running one ('auto')")
+    p.add_argument("--ray-cpus", type=int, default=None, help="CPUs of the local Ray cluster (default: all)")
+    p.add_argument("--overwrite", action="store_true", help="rebuild a folder made with other settings")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_dataset)
+    return p
+
+
+def run_dataset(args) -> int:
+    """``warpgrasp dataset``: build or resume; prints a one-line summary."""
+    import warp as wp
+
+    from .dataset import DatasetConfig, build_dataset
+
+    wp.config.quiet = True
+    cfg = DatasetConfig(starts=args.starts, seed=args.seed, object_points=args.object_points, validate=args.validate,
+                        protocol=args.protocol, device=args.device)
+    opts = {"init": {"num_cpus": args.ray_cpus}} if args.ray_cpus else {}
+    s = build_dataset(args.hand, args.objects, args.out, cfg, overwrite=args.overwrite, ray=args.ray, ray_options=opts,
+                      progress=not args.no_progress)
+    t = s["totals"]
+    sim = f", {t['sim_success']} held in simulation" if t["sim_success"] is not None else ""
+    print(f"{s['hand']['name']}: {t['done']}/{t['objects']} objects ({t['failed']} failed, {s['planned_this_run']} planned "
+          f"this run), {t['starts']} starts, {t['valid']} valid{sim}, {s['run_wall_s']:.1f} s -> {args.out}")
+    for name, e in s["objects"].items():
+        if e["status"] == "failed":
+            print(f"  failed {name}: {e['error']}", file=sys.stderr)
+    return 0
