@@ -1,0 +1,50 @@
+"""Examples run headless on the CPU and meet their own success criteria; their gradients match FD."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import warp as wp
+
+from test_refine import frozen_matches  # noqa: F401  (fixture)
+
+pytest.importorskip("newton")
+
+
+@pytest.fixture(scope="module")
+def object_pose_run():
+    from warpgrasp.examples import object_pose
+
+    return object_pose.main(["--device", "cpu", "--iterations", "25"])  # asserts Example.check()
+
+
+def test_object_pose_example_seats_the_can(object_pose_run):
+    example = object_pose_run
+    energies = [row[0] for row in example.log]
+    assert len(energies) == 25 and energies[-1] < 0.6 * energies[0]
+
+
+def test_object_pose_gradient_through_newton_matches_finite_differences(object_pose_run, frozen_matches):
+    """dloss/djoint_q (Newton eval_fk -> body_q -> hand in the body frame -> E* + prior), tape against
+    central finite differences of the same loss (matches held fixed; float32 loss ~4e-3, eps 1e-5: rounding
+    ~2e-5 against gradients of 1e-2..0.3)."""
+    example = object_pose_run
+    pose = example.estimate.astype(np.float32)
+    example.model.joint_q.assign(pose)
+    tape = wp.Tape()
+    with tape:
+        example.forward()  # records the matches that the finite differences replay
+    tape.backward(loss=example.loss)
+    grad = example.model.joint_q.grad.numpy().astype(np.float64)
+    tape.zero()
+    assert np.abs(grad[:3]).max() > 1e-2
+    eps = 1e-5
+    for k in range(7):
+        values = []
+        for sign in (1, -1):
+            shifted = pose.astype(np.float64).copy()
+            shifted[k] += sign * eps
+            frozen_matches()
+            values.append(example.loss_at(shifted))
+        fd = (values[0] - values[1]) / (2 * eps)
+        assert fd == pytest.approx(grad[k], rel=3e-2, abs=2e-3 * np.abs(grad).max()), (k, fd, grad[k])
