@@ -98,3 +98,41 @@ def render_kernel(
         key_dir = wp.normalize(basis * KEY_DIR_CAM)
         color = shade(hit.normal, ray_dir, key_dir, mesh_colors[face_mesh[hit.face]])
     out_rgb[v, i, j] = color
+
+
+@wp.kernel(enable_backward=False)
+def rgbd_kernel(
+    mesh_id: wp.uint64,
+    face_instance: wp.array[wp.int32],  # (F,) instance id of every face
+    instance_colors: wp.array[wp.vec3],  # (I,) RGB in [0, 1] per instance id
+    intrinsics: wp.array[wp.mat33],  # (V,) pinhole K: fx, fy, cx, cy [px]
+    cam_to_world: wp.array[wp.transform],  # (V,) OpenCV camera (x right, y down, z forward) to world
+    max_t: float,  # [m] farthest hit considered
+    # outputs
+    out_depth: wp.array3d[float],  # (V, H, W) z along the optical axis [m], 0 where nothing is hit
+    out_rgb: wp.array3d[wp.vec3],  # (V, H, W) RGB in [0, 1], black where nothing is hit
+    out_instance: wp.array3d[wp.int32],  # (V, H, W) instance id, -1 where nothing is hit
+):
+    """One pixel of a simulated RGB-D camera with instance ids; launched over (V, H, W).
+
+    The ray through the centre of pixel (row i, column j) has camera direction
+    ((j + 0.5 - cx) / fx, (i + 0.5 - cy) / fy, 1).
+    """
+    v, i, j = wp.tid()
+    K = intrinsics[v]
+    X = cam_to_world[v]
+    d_cam = wp.vec3((float(j) + 0.5 - K[0, 2]) / K[0, 0], (float(i) + 0.5 - K[1, 2]) / K[1, 1], 1.0)
+    origin = wp.transform_get_translation(X)
+    ray_dir = wp.normalize(wp.transform_vector(X, d_cam))
+    depth = float(0.0)
+    color = wp.vec3(0.0, 0.0, 0.0)
+    inst = int(-1)
+    hit = wp.mesh_query_ray(mesh_id, origin, ray_dir, max_t)
+    if hit.result:
+        depth = hit.t / wp.length(d_cam)
+        inst = face_instance[hit.face]
+        key_dir = wp.normalize(wp.transform_vector(X, wp.vec3(-0.48, -0.64, -0.6)))
+        color = shade(hit.normal, ray_dir, key_dir, instance_colors[inst])
+    out_depth[v, i, j] = depth
+    out_rgb[v, i, j] = color
+    out_instance[v, i, j] = inst

@@ -127,9 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_hand_parser(sub)
     add_show_parser(sub)
-    from .data.cli import add_dataset_parser
+    from .data.cli import add_dataset_parser, add_scenes_parser
 
     add_dataset_parser(sub)
+    add_scenes_parser(sub)
     from .viewer import add_view_parser  # viser itself is imported only when the viewer starts
 
     add_view_parser(sub)

@@ -30,6 +30,8 @@ MAX_EXTENT_M = 2.0
 _MIN_DIAGONAL_M = 1e-4  # bounding-box diagonal below which a cloud is a single point [m]
 _COLLINEAR_RTOL = 1e-5  # second / first singular value of the centred points below which they lie on a line
 _MIN_NORMAL_LEN = 1e-6  # normals shorter than this cannot be normalised
+_UNIT_TOL = 4 * float(np.finfo(np.float32).eps)  # normals this close to unit length are kept as given, so that
+# re-wrapping a cloud's normals (subset, save and load) reproduces them bit for bit
 _PCA_CHUNK = 32768  # points per batch of neighbourhood covariances (bounds memory to ~12 MB at k=16)
 _POINT_CLOUD_KW = frozenset({"k", "viewpoint"})
 
@@ -53,11 +55,12 @@ def _as_points(points, warn: bool = True) -> np.ndarray:
     """
     try:
         with np.errstate(over="ignore"):
-            pts = np.ascontiguousarray(points, dtype=np.float32)
+            pts = np.asarray(points, dtype=np.float32)  # not ascontiguousarray yet: it makes scalars (1,)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"points must be a numeric (N, 3) array, got {type(points).__name__}: {exc}") from None
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {pts.shape}")
+    pts = np.ascontiguousarray(pts)
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
         count, first = _first_bad(bad)
@@ -100,7 +103,10 @@ def _as_normals(normals, n: int) -> np.ndarray:
     if bad.any():
         count, first = _first_bad(bad)
         raise ValueError(f"normals has {count} zero-length vectors (< {_MIN_NORMAL_LEN:g}); first at index {first}")
-    return np.ascontiguousarray(nrm / length[:, None], dtype=np.float32)
+    out = nrm.astype(np.float32)  # rows already unit in float32 are kept: normalising again can move an ulp
+    drift = np.abs(np.linalg.norm(out.astype(np.float64), axis=1) - 1.0) > _UNIT_TOL
+    out[drift] = nrm[drift] / length[drift, None]
+    return np.ascontiguousarray(out)
 
 
 def _check_mesh(mesh, name: str = "mesh") -> None:
@@ -253,6 +259,57 @@ class ObjectCloud:
         pts = _as_points(points, warn=False)  # validate before PCA; the constructor warns
         if normals is None:
             normals = estimate_normals(pts, k=k, viewpoint=viewpoint)
+        return cls(points=pts, normals=normals, source=source)
+
+    @classmethod
+    def from_depth(cls, depth, intrinsics, extrinsics=None, mask=None, *, k: int = 16, max_points: int | None = 8192,
+                   seed: int = 0, source: str = "depth") -> ObjectCloud:
+        """Back-project a depth image (and an instance mask) into a partial cloud with camera-facing normals.
+
+        Args:
+            depth: (H, W) float depth along the optical axis [m]; 0, negative or non-finite pixels are holes.
+            intrinsics: (3, 3) pinhole matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] [px].
+            extrinsics: (4, 4) camera-to-world transform of an OpenCV camera (x right, y down, z forward);
+                None: the camera frame is the world frame.
+            mask: (H, W) bool pixels to keep (an instance mask), or None for every valid pixel.
+            k: neighbours per PCA normal (see :func:`estimate_normals`), oriented towards the camera centre.
+            max_points: keep at most this many points (a seeded uniform subsample); None keeps all.
+            seed: subsampling seed.
+            source: provenance recorded in the cloud.
+
+        Returns:
+            an :class:`ObjectCloud` in the world frame, without a mesh.
+
+        Raises:
+            ValueError: bad shapes, a singular or non-finite camera, or fewer than 3 valid pixels in the mask.
+        """
+        z = np.asarray(depth, dtype=np.float64)
+        if z.ndim != 2 or z.size == 0:
+            raise ValueError(f"depth must be an (H, W) image, got shape {z.shape}")
+        K = np.asarray(intrinsics, dtype=np.float64)
+        if K.shape != (3, 3) or not np.isfinite(K).all() or K[0, 0] <= 0 or K[1, 1] <= 0:
+            raise ValueError(f"intrinsics must be a finite (3, 3) pinhole matrix with fx, fy > 0, got {K.tolist()!r}")
+        T = np.eye(4) if extrinsics is None else np.asarray(extrinsics, dtype=np.float64)
+        if T.shape != (4, 4) or not np.isfinite(T).all():
+            raise ValueError(f"extrinsics must be a finite (4, 4) camera-to-world transform, got shape {T.shape}")
+        if not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-4):
+            raise ValueError("extrinsics rotation is not orthonormal")
+        keep = np.isfinite(z) & (z > 0)
+        if mask is not None:
+            m = np.asarray(mask)
+            if m.shape != z.shape:
+                raise ValueError(f"mask must have the depth image's shape {z.shape}, got {m.shape}")
+            keep &= m.astype(bool)
+        rows, cols = np.nonzero(keep)
+        if len(rows) < 3:
+            raise ValueError(f"depth image has {len(rows)} valid pixels in the mask; need at least 3")
+        if max_points is not None and len(rows) > int(max_points):
+            pick = np.sort(np.random.default_rng(seed).choice(len(rows), int(max_points), replace=False))
+            rows, cols = rows[pick], cols[pick]
+        d = z[rows, cols]
+        cam = np.stack([(cols + 0.5 - K[0, 2]) / K[0, 0] * d, (rows + 0.5 - K[1, 2]) / K[1, 1] * d, d], 1)
+        pts = cam @ T[:3, :3].T + T[:3, 3]
+        normals = estimate_normals(pts, k=k, viewpoint=T[:3, 3])
         return cls(points=pts, normals=normals, source=source)
 
     @classmethod

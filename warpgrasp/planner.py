@@ -47,17 +47,28 @@ class Planner:
         self._objects = {}
 
     # ------------------------------------------------------------------ public API
-    def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None) -> GraspSet:
+    def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None, obstacles=None) -> GraspSet:
         """Plan from ``num_starts`` farthest-point-sampled starts (restricted to ``mask`` (N,) bool if given).
 
+        Args:
+            obj: the ``ObjectCloud`` to grasp (full, partial, or one object's masked part of a scene cloud).
+            num_starts: start poses.
+            seed: sampling and roll seed.
+            mask: (N,) bool points of ``obj`` where starts may be placed (all if None).
+            obstacles: an ``ObjectCloud`` of everything else (the rest of a scene cloud, a table): a grasp whose
+                hand boxes contain obstacle points or whose samples sink behind the obstacle surface is invalid
+                (column ``obstacle_collision``). The energy and the contact stages see ``obj`` only.
+
         Returns:
-            A GraspSet with one row per start (valid or not), in the object frame.
+            A GraspSet with one row per start (valid or not), in the frame of ``obj``.
         """
         cfg = self.config
         if not isinstance(num_starts, (int, np.integer)) or num_starts < 1:
             raise ValueError(f"num_starts must be a positive integer, got {num_starts!r}")
         t0 = time.perf_counter()
         odata = self._object_data(obj)
+        obstacle_data = None if obstacles is None or len(obstacles) == 0 else ObjectData(
+            obstacles, self.device, self.config.nn_max_radius, self.config.nn_exact_radius)
         if self.device.is_cuda:  # one thread block on the GPU; the same samples as the NumPy version
             idx = farthest_point_sample(obj, odata, int(num_starts), mask=mask, seed=seed)
         else:
@@ -84,7 +95,7 @@ class Planner:
                 batch.close(odata, cfg.closing_iterations)
             wp.synchronize_device(self.device)
             tb = time.perf_counter()
-            parts.append(self._finalise(batch, odata, dropped))
+            parts.append(self._finalise(batch, odata, dropped, obstacle_data))
             wp.synchronize_device(self.device)
             t_opt += tb - ta
             t_col += time.perf_counter() - tb
@@ -111,7 +122,7 @@ class Planner:
             extra={"eps": cat["eps"].astype(np.float32), "converged": cat["converged"], "start_dropped": cat["dropped"],
                    "contact_links": cat["contacts"].astype(np.int32), "penetration_estimate": cat["depth"],
                    "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32),
-                   "roll_hypothesis": (pick % K).astype(np.int32)},
+                   "roll_hypothesis": (pick % K).astype(np.int32), "obstacle_collision": cat["obstacle"]},
         )
 
     def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
@@ -264,8 +275,9 @@ class Planner:
             if done:
                 break
 
-    def _finalise(self, batch: Batch, odata: ObjectData, dropped: np.ndarray) -> dict:
-        """Per hypothesis of the batch: the final state, its diagnostics and the validity test."""
+    def _finalise(self, batch: Batch, odata: ObjectData, dropped: np.ndarray, obstacles: ObjectData | None = None) -> dict:
+        """Per hypothesis of the batch: the final state, its diagnostics and the validity test (against the
+        object and, when given, the obstacle cloud)."""
         cfg = self.config
         res = batch.collision(odata)  # fresh matches of every start, then contacts and force closure
         energy = batch.energy(odata, batch.all_active).numpy().copy()
@@ -278,9 +290,37 @@ class Planner:
         if cfg.require_force_closure:
             valid &= res["eps"] > cfg.min_epsilon
         wrist, q = batch.get_state()
+        blocked = np.zeros(batch.B, bool)
+        if obstacles is not None:  # last: it re-matches the batch against the obstacles
+            blocked = self._obstacle_hits(batch, obstacles)
+            valid &= ~blocked
         return {"wrist": wrist, "q": q, "energy": energy, "valid": valid, "converged": converged, "dropped": dropped,
+                "obstacle": blocked,
                 "collision_free": collision_free, "contacts": res["contact_links"], "depth": res["depth"], "box": res["box_points"],
                 "self": res["self_pairs"], "eps": res["eps"]}
+
+
+    def _obstacle_hits(self, batch: Batch, obstacles: ObjectData) -> np.ndarray:
+        """(B,) bool: the batch's hands contain obstacle points or sink behind the obstacle surface."""
+        res = batch.collision(obstacles, epsilon=False)
+        return (res["box_points"] > 0) | (res["penetrating_points"] > 0)
+
+    def collides(self, obstacles, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
+        """(G,) bool: grasps (G, 7) / (G, J) whose hand collides with the cloud ``obstacles`` (the test
+        ``plan(..., obstacles=...)`` applies; used to drop scene grasps that hit the table or other objects)."""
+        wrist_pose = np.asarray(wrist_pose, np.float32).reshape(-1, 7)
+        if len(wrist_pose) == 0:
+            return np.zeros(0, bool)
+        q = self.hand.check_joints(np.asarray(joint_positions, np.float32).reshape(len(wrist_pose), -1))
+        odata = ObjectData(obstacles, self.device, self.config.nn_max_radius, self.config.nn_exact_radius)
+        out = []
+        chunk = max(1, self.batch_size(len(wrist_pose)) * self.config.rolls)
+        for s in range(0, len(wrist_pose), chunk):
+            e = min(s + chunk, len(wrist_pose))
+            batch = Batch(self.hand, self.config, e - s, self.device)
+            batch.set_state(wrist_pose[s:e], q[s:e])
+            out.append(self._obstacle_hits(batch, odata))
+        return np.concatenate(out)
 
 
 def _best_hypotheses(valid: np.ndarray, eps: np.ndarray, energy: np.ndarray, k: int) -> np.ndarray:

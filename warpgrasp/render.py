@@ -31,7 +31,7 @@ import warp as wp
 
 from warpgrasp.kernels import render as _kernels
 
-__all__ = ["VIEWS", "render_views", "render_grid", "write_png", "read_png"]
+__all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "look_at", "pinhole_intrinsics", "write_png", "read_png"]
 
 # name -> (direction from the scene centre towards the camera, up hint)
 VIEWS = {
@@ -212,6 +212,89 @@ def render_views(
     if ss > 1:
         rgb = rgb.reshape(len(views), height, ss, width, ss, 3).mean(axis=(2, 4))
     return (np.clip(rgb, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def pinhole_intrinsics(height: int, width: int, fov_y_deg: float) -> np.ndarray:
+    """(3, 3) float64 pinhole intrinsics K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] [px] of an ``height`` x
+    ``width`` image with vertical field of view ``fov_y_deg`` [deg], square pixels, centred principal point."""
+    if height < 1 or width < 1 or not 0.0 < fov_y_deg < 180.0:
+        raise ValueError(f"bad camera: size {height}x{width}, fov {fov_y_deg} deg")
+    f = 0.5 * height / np.tan(np.radians(fov_y_deg) / 2.0)
+    return np.array([[f, 0.0, 0.5 * width], [0.0, f, 0.5 * height], [0.0, 0.0, 1.0]])
+
+
+def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """(4, 4) float64 camera-to-world transform of an OpenCV camera (x right, y down, z forward) at ``eye``
+    (3,) [m] looking at ``target`` (3,) [m], image up as close to ``up`` as possible."""
+    eye, target = np.asarray(eye, np.float64).reshape(3), np.asarray(target, np.float64).reshape(3)
+    z = target - eye
+    if not np.linalg.norm(z) > 0.0:
+        raise ValueError("look_at: eye and target coincide")
+    z /= np.linalg.norm(z)
+    up = np.asarray(up, np.float64).reshape(3)
+    if abs(z @ up) > 0.999 * np.linalg.norm(up):
+        up = np.array([0.0, 1.0, 0.0]) if abs(z[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    x = np.cross(z, up)
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = eye
+    return T
+
+
+def render_rgbd(meshes, instance_ids, intrinsics, cam_to_world, size: tuple[int, int], colors=None, device=None,
+                max_depth: float = 10.0) -> dict:
+    """Simulated RGB-D cameras with per-pixel instance ids (the ``kernels.render.rgbd_kernel`` ray caster).
+
+    Args:
+        meshes: list of M meshes (trimesh or (vertices, faces) pairs) in the world frame [m].
+        instance_ids: (M,) int >= 0, the instance id written for each mesh's pixels.
+        intrinsics: (3, 3) or (V, 3, 3) pinhole matrices [px].
+        cam_to_world: (4, 4) or (V, 4, 4) OpenCV camera-to-world transforms (see :func:`look_at`).
+        size: (height, width) [px].
+        colors: (max id + 1, 3) RGB in [0, 1] per instance id; None: a fixed palette.
+        device: Warp device.
+        max_depth: farthest hit [m].
+
+    Returns:
+        dict with ``depth`` (V, H, W) float32 [m] (z along the optical axis, 0 = no hit), ``rgb`` (V, H, W, 3)
+        uint8, ``instance`` (V, H, W) int32 (-1 = no hit).
+    """
+    ids = np.asarray(instance_ids, np.int64).reshape(-1)
+    verts, faces, face_mesh, _ = _merge(meshes, np.zeros((len(ids), 3)))
+    if len(ids) and ids.min() < 0:
+        raise ValueError("instance ids must be >= 0")
+    n_ids = int(ids.max()) + 1
+    if colors is None:
+        golden = (np.arange(n_ids) * 0.61803398875) % 1.0
+        colors = np.stack([0.45 + 0.45 * np.cos(2 * np.pi * (golden + k / 3.0)) for k in range(3)], 1)
+    colors = np.asarray(colors, np.float32).reshape(-1, 3)
+    if len(colors) < n_ids:
+        raise ValueError(f"need {n_ids} instance colours, got {len(colors)}")
+    Ks = np.asarray(intrinsics, np.float64).reshape(-1, 3, 3)
+    Ts = np.asarray(cam_to_world, np.float64).reshape(-1, 4, 4)
+    if len(Ks) == 1:
+        Ks = np.repeat(Ks, len(Ts), axis=0)
+    if len(Ks) != len(Ts):
+        raise ValueError(f"{len(Ks)} intrinsics for {len(Ts)} cameras")
+    from . import transforms as tf
+
+    xf = np.concatenate([Ts[:, :3, 3], tf.matrix_to_quat(Ts[:, :3, :3])], 1).astype(np.float32)
+    height, width = (int(s) for s in size)
+    device = wp.get_device(device)
+    mesh = wp.Mesh(points=wp.array(verts, dtype=wp.vec3, device=device),
+                   indices=wp.array(faces.reshape(-1), dtype=wp.int32, device=device))
+    shape = (len(Ts), height, width)
+    depth = wp.zeros(shape, dtype=float, device=device)
+    rgb = wp.zeros(shape, dtype=wp.vec3, device=device)
+    inst = wp.zeros(shape, dtype=wp.int32, device=device)
+    wp.launch(_kernels.rgbd_kernel, dim=shape,
+              inputs=[mesh.id, wp.array(ids[face_mesh].astype(np.int32), dtype=wp.int32, device=device),
+                      wp.array(colors, dtype=wp.vec3, device=device), wp.array(Ks.astype(np.float32), dtype=wp.mat33, device=device),
+                      wp.array(xf, dtype=wp.transform, device=device), float(max_depth)],
+              outputs=[depth, rgb, inst], device=device)
+    return {"depth": depth.numpy().astype(np.float32), "instance": inst.numpy().astype(np.int32),
+            "rgb": (np.clip(rgb.numpy(), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)}
 
 
 def render_grid(

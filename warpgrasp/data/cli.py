@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["add_dataset_parser", "run_dataset"]
+__all__ = ["add_dataset_parser", "add_scenes_parser", "run_dataset", "run_scenes"]
 
 
 def add_dataset_parser(subparsers) -> argparse.ArgumentParser:
@@ -53,4 +53,40 @@ def run_dataset(args) -> int:
     for name, e in s["objects"].items():
         if e["status"] == "failed":
             print(f"  failed {name}: {e['error']}", file=sys.stderr)
+    return 0
+
+
+def add_scenes_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``warpgrasp scenes`` on an ``argparse`` sub-parser collection and return it."""
+    p = subparsers.add_parser("scenes", help="table scenes of a dataset's objects: Newton placement, grasps, RGB-D views",
+                              description="Drop dataset objects on a table, carry their grasps over, render RGB-D + masks.")
+    p.add_argument("--dataset", required=True, help="a warpgrasp dataset folder")
+    p.add_argument("--out", required=True, help="output folder (scene_XXXX.npz, summary.json)")
+    p.add_argument("--num", type=int, default=10, help="scenes (default 10)")
+    p.add_argument("--objects-per-scene", type=int, default=5)
+    p.add_argument("--cameras", type=int, default=4, help="RGB-D views per scene")
+    p.add_argument("--size", type=int, nargs=2, default=(240, 320), metavar=("H", "W"), help="image size [px]")
+    p.add_argument("--depth-noise", type=float, default=0.0, help="depth noise std per metre of depth [m/m]")
+    p.add_argument("--grasps-per-object", type=int, default=64, help="best grasps of each object carried over")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run_scenes)
+    return p
+
+
+def run_scenes(args) -> int:
+    """``warpgrasp scenes``: build or resume; prints a one-line summary."""
+    import warp as wp
+
+    from .scenes import SceneConfig, build_scenes
+
+    wp.config.quiet = True
+    cfg = SceneConfig(num_scenes=args.num, objects_per_scene=args.objects_per_scene, cameras=args.cameras,
+                      image_size=tuple(args.size), depth_noise=args.depth_noise, grasps_per_object=args.grasps_per_object,
+                      seed=args.seed)
+    s = build_scenes(args.dataset, args.out, cfg, device=args.device, progress=not args.no_progress)
+    settled = sum(bool(r["settled"]) for r in s["scenes"].values())
+    print(f"{len(s['scenes'])} scenes ({settled} settled): {s['grasps_kept']} of {s['grasps_carried']} carried grasps "
+          f"kept (no table or neighbour collision) -> {args.out}")
     return 0

@@ -1,0 +1,160 @@
+"""RGB-D rendering, depth back-projection, planning with obstacles, Newton placement and table scenes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from warpgrasp import transforms as tf
+from warpgrasp.assets import ASSETS_DIR
+from warpgrasp.object import ObjectCloud
+from warpgrasp.render import look_at, pinhole_intrinsics, render_rgbd
+
+OBJ = ASSETS_DIR / "objects"
+
+
+def test_look_at_is_an_opencv_camera():
+    T = look_at([0.0, -1.0, 0.5], [0.0, 0.0, 0.0])
+    R = T[:3, :3]
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) > 0
+    z = R[:, 2]
+    np.testing.assert_allclose(z, -T[:3, 3] / np.linalg.norm(T[:3, 3]), atol=1e-12)  # looks at the target
+    assert R[2, 1] < 0  # image y (down) points down in the world
+    with pytest.raises(ValueError, match="coincide"):
+        look_at([1, 1, 1], [1, 1, 1])
+
+
+def test_rgbd_depth_matches_ray_plane_reference():
+    """A slab facing the camera: every hit pixel's depth is the plane's z in camera coordinates (NumPy reference),
+    the instance id is the slab's, and pixels beside it see nothing."""
+    slab = trimesh.creation.box(extents=(0.2, 0.1, 0.01))
+    slab.apply_translation((0.0, 0.0, -0.005))  # top face z = 0
+    K = pinhole_intrinsics(48, 64, 50.0)
+    T = look_at([0.0, 0.0, 0.5], [0.0, 0.0, 0.0], up=(0.0, 1.0, 0.0))
+    img = render_rgbd([slab], [3], K, T, (48, 64), device="cpu")
+    depth, inst = img["depth"][0], img["instance"][0]
+    hit = inst == 3
+    assert hit.sum() > 100 and (~hit).sum() > 100 and set(np.unique(inst)) == {-1, 3}
+    np.testing.assert_allclose(depth[hit], 0.5, atol=1e-4)  # the camera looks straight down at z = 0 from 0.5 m
+    assert (depth[~hit] == 0).all()
+    # which pixels hit: back-project each pixel centre onto z = 0 and test the slab's rectangle
+    rows, cols = np.mgrid[0:48, 0:64]
+    ray = np.stack([(cols + 0.5 - K[0, 2]) / K[0, 0], (rows + 0.5 - K[1, 2]) / K[1, 1], np.ones_like(rows, float)], -1)
+    world = (ray * 0.5) @ T[:3, :3].T + T[:3, 3]
+    inside = (np.abs(world[..., 0]) < 0.1) & (np.abs(world[..., 1]) < 0.05)
+    assert (inside == hit).mean() > 0.99  # all but edge pixels
+    assert img["rgb"][0][hit].mean() > img["rgb"][0][~hit].mean()  # lit object on a black background
+
+
+def test_from_depth_points_on_surface_and_normals_face_camera():
+    mesh = trimesh.load(OBJ / "box.obj", force="mesh")
+    T = look_at([0.25, -0.3, 0.3], mesh.bounds.mean(0))
+    K = pinhole_intrinsics(96, 128, 50.0)
+    img = render_rgbd([mesh], [0], K, T, (96, 128), device="cpu")
+    cloud = ObjectCloud.from_depth(img["depth"][0], K, T, mask=img["instance"][0] == 0)
+    assert len(cloud) > 500
+    _, dist, tri = trimesh.proximity.closest_point(mesh, cloud.points)
+    assert np.percentile(dist, 99) < 1e-3  # on the true surface
+    eye = T[:3, 3]
+    assert (np.einsum("ij,ij->i", cloud.normals, eye - cloud.points) > 0).all()  # camera-facing
+    face_n = mesh.face_normals[tri]
+    assert np.median(np.einsum("ij,ij->i", cloud.normals, face_n)) > 0.99  # and the true outward normals
+    with pytest.raises(ValueError, match="valid pixels"):
+        ObjectCloud.from_depth(np.zeros((8, 8)), K)
+    with pytest.raises(ValueError, match="mask must have"):
+        ObjectCloud.from_depth(img["depth"][0], K, T, mask=np.ones((3, 3), bool))
+    with pytest.raises(ValueError, match="intrinsics"):
+        ObjectCloud.from_depth(img["depth"][0], np.eye(2))
+
+
+@pytest.fixture(scope="module")
+def can_planner():
+    from warpgrasp import Hand, Planner, PlannerConfig
+
+    return Planner(Hand.load("barrett"), PlannerConfig(device="cpu"))
+
+
+def test_plan_with_obstacles(can_planner):
+    """A wall of points through the can's middle blocks every grasp; a far one blocks none."""
+    can = ObjectCloud.from_file(OBJ / "can.obj", num_points=2048)
+    free = can_planner.plan(can, num_starts=6, seed=1)
+    assert free.num_valid > 0 and not free.extra["obstacle_collision"].any()
+    g = np.arange(-0.3, 0.3, 0.004)
+    x, y = np.meshgrid(g, g)
+    wall = ObjectCloud(np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1), np.tile([0, 0, 1.0], (x.size, 1)))
+    far = wall.transformed(np.eye(3), [0.0, 0.0, 5.0])
+    same = can_planner.plan(can, num_starts=6, seed=1, obstacles=far)
+    np.testing.assert_array_equal(same.valid, free.valid)
+    np.testing.assert_array_equal(same.wrist_pose, free.wrist_pose)
+    blocked = can_planner.plan(can, num_starts=6, seed=1, obstacles=wall)
+    assert blocked.num_valid == 0 and blocked.extra["obstacle_collision"].all()
+    np.testing.assert_array_equal(can_planner.collides(wall, free.wrist_pose, free.joint_positions), np.ones(6, bool))
+    assert not can_planner.collides(far, free.wrist_pose, free.joint_positions).any()
+
+
+def test_place_objects_rest_on_the_table():
+    from warpgrasp.data.scenes import SceneConfig, place_objects
+
+    meshes = [trimesh.load(OBJ / f"{n}.obj", force="mesh") for n in ("box", "can")]
+    poses, settled = place_objects(meshes, np.random.default_rng(3), SceneConfig(settle_time=1.0))
+    assert settled
+    for m, p in zip(meshes, poses):
+        v = m.vertices @ tf.quat_to_matrix(p[3:].astype(np.float64)).T + p[:3]
+        assert -0.004 < v[:, 2].min() < 0.004  # resting on z = 0, not sunk in nor floating
+    c = poses[:, :2]
+    assert np.linalg.norm(c[0] - c[1]) > 0.02  # not stacked into each other
+
+
+@pytest.mark.slow
+def test_scenes_end_to_end(tmp_path, can_planner):
+    from warpgrasp.cli import main
+    from warpgrasp.data import DatasetConfig, build_dataset, full_clouds, load_scene, measure, to_object_frame, view_clouds
+    from warpgrasp.data.scenes import SceneConfig
+
+    objs = tmp_path / "objects"
+    objs.mkdir()
+    for n in ("box", "can"):
+        (objs / f"{n}.obj").write_bytes((OBJ / f"{n}.obj").read_bytes())
+    build_dataset("barrett", objs, tmp_path / "ds", DatasetConfig(starts=8), progress=False)
+    argv = ["scenes", "--dataset", str(tmp_path / "ds"), "--out", str(tmp_path / "sc"), "--num", "1",
+            "--objects-per-scene", "2", "--cameras", "2", "--size", "96", "128", "--no-progress"]
+    assert main(argv) == 0
+    path = tmp_path / "sc" / "scene_0000.npz"
+    mtime = path.stat().st_mtime_ns
+    assert main(argv) == 0 and path.stat().st_mtime_ns == mtime  # resumed, not rebuilt
+    sc = load_scene(path)
+    assert sc["depth"].shape == (2, 96, 128) and sc["rgb"].shape == (2, 96, 128, 3)
+    assert set(np.unique(sc["instance"])) <= {-1, 0, 1, 2} and (sc["instance"] == 0).any()
+    assert sc["meta"]["settled"] and len(sc["object_names"]) == 2
+    G = len(sc["grasp_wrist"])
+    assert sc["grasp_q"].shape == (G, 4) and sc["grasp_object"].max(initial=0) < 2
+    meshes = [trimesh.load(str(m), force="mesh") for m in sc["object_meshes"]]
+    cfg = SceneConfig(objects_per_scene=2)
+    from warpgrasp.data import load_dataset
+
+    _, shards = load_dataset(tmp_path / "ds")
+    for i, name in enumerate(sc["object_names"]):  # kept grasps clear the table and the neighbour; dropped ones hit
+        sel = sc["grasp_object"] == i
+        _, obstacles = full_clouds(meshes, sc["object_poses"], i, cfg)
+        assert not can_planner.collides(obstacles, sc["grasp_wrist"][sel], sc["grasp_q"][sel]).any()
+        carried = shards[str(name)].best(64)
+        T = tf.pose_to_matrix(sc["object_poses"][i].astype(np.float64))
+        wrist = tf.matrix_to_pose(T @ tf.pose_to_matrix(carried.wrist_pose.astype(np.float64)))
+        hits = can_planner.collides(obstacles, wrist, carried.joint_positions)
+        counts = sc["meta"]["objects"][i]
+        assert counts["carried"] == len(carried) and counts["kept"] == int((~hits).sum()) == int(sel.sum())
+    # the partial view of an object lies on its true posed surface; planning on it runs end to end
+    cam = int(np.argmax([(sc["instance"][c] == 1).sum() for c in range(2)]))
+    part, obstacles = view_clouds(sc, cam, 0)
+    posed = meshes[0].copy()
+    posed.apply_transform(tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64)))
+    _, dist, _ = trimesh.proximity.closest_point(posed, part.points)
+    assert np.percentile(dist, 95) < 2e-3
+    g = can_planner.plan(part, num_starts=4, seed=0, obstacles=obstacles)
+    local = to_object_frame(g, sc["object_poses"][0])
+    back = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64)) @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
+    np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.wrist_pose[:, :3], atol=1e-5)
+    m = measure(local, can_planner.hand, meshes[0])
+    assert m["starts"] == 4 and 0 <= m["valid"] <= 4 and 0.0 <= m["valid_success_fraction"] <= 1.0
