@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -65,12 +66,23 @@ def atomic_write(path: str | os.PathLike, write, suffix: str = ".tmp") -> Path:
     return path
 
 
-def atomic_save_npz(path: str | os.PathLike, **arrays) -> Path:
-    """Write ``arrays`` to ``path`` (``.npz`` appended if missing) as an uncompressed ``.npz``, atomically."""
+def atomic_save_npz(path: str | os.PathLike, /, **arrays) -> Path:
+    """Write ``arrays`` to ``path`` (``.npz`` appended if missing) as an uncompressed ``.npz``, atomically.
+
+    Any key is stored, including ``path``, ``file`` and ``allow_pickle`` (which ``np.savez(file, **arrays)``
+    would take as its own arguments).
+    """
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
-    return atomic_write(path, lambda tmp: np.savez(tmp, **arrays), suffix=".tmp.npz")
+
+    def write(tmp):  # np.savez's layout: one uncompressed .npy member per key
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+            for key, value in arrays.items():
+                with zf.open(key + ".npy", "w", force_zip64=True) as f:
+                    np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=True)
+
+    return atomic_write(path, write, suffix=".tmp.npz")
 
 
 @dataclass

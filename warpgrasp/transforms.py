@@ -88,6 +88,9 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.concatenate([axis * np.sin(half), np.cos(half)], -1)
 
 
+_ANTIPARALLEL = 1e-6  # 1 + a.b below which the shortest-arc formula loses precision (it divides by 1 + a.b)
+
+
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Rotations (..., 3, 3) taking the unit vector ``a`` (3,) onto each of ``b`` (..., 3), shortest arc."""
     a = np.asarray(a, np.float64) / np.linalg.norm(a)
@@ -98,10 +101,10 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     vx = np.zeros(b.shape[:-1] + (3, 3))
     vx[..., 0, 1], vx[..., 0, 2], vx[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
     vx[..., 1, 0], vx[..., 2, 0], vx[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    anti = c < -1 + 1e-9
+    anti = c < -1 + _ANTIPARALLEL
     out = np.eye(3) + vx + vx @ vx / np.where(anti, 1.0, 1 + c)[..., None, None]
-    if anti.any():  # b = -a: half turn about any axis perpendicular to a
+    if anti.any():  # b ~ -a: a half turn about an axis perpendicular to a, then the short arc from -a to b
         perp = np.cross(a, np.eye(3)[np.argmin(np.abs(a))])
         perp /= np.linalg.norm(perp)
-        out[anti] = 2 * np.outer(perp, perp) - np.eye(3)
+        out[anti] = rotation_between(-a, b[anti]) @ (2 * np.outer(perp, perp) - np.eye(3))
     return out
