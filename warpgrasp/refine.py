@@ -153,7 +153,8 @@ def _aim_points(hand, obj, wrist: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------- Warp API
 @dataclass
 class RefinedArrays:
-    """The refined grasps of ``refine_arrays`` (fresh arrays on the planner's device, requires_grad).
+    """The refined grasps of ``refine_arrays``: fresh arrays on the planner's device with requires_grad (the
+    input arrays themselves after 0 steps).
 
     Attributes:
         wrist_pos: (B,) vec3 wrist positions [m].
@@ -173,10 +174,13 @@ def refine_arrays(planner, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint
                   rematch_every: int | None = None, fd_step: float = 1e-3) -> RefinedArrays:
     """``steps`` plain gradient steps of E* on Warp arrays, recordable on an enclosing ``wp.Tape``.
 
-    Step k: t -= a_t g_t, R <- exp(-a_r g_w) R, q <- clip(q - a_q g_q, limits), with a = (lr_t, lr_r, lr_q)
-    decay^k of the config: plain gradient descent, no momentum or Adam, no per-step bounds (``max_step_*``),
-    no convergence test (so the unroll is one smooth map between re-matches). Nearest neighbours and the 4
-    contacts are re-matched every ``rematch_every`` steps outside the tape and are constant in between.
+    Step k: t += b(-a_t g_t), R <- rot(b(-a_r g_w)) R, q <- clip(q + b(-a_q g_q), limits), with
+    a = (lr_t, lr_r, lr_q) decay^k of the config, b(v) = v / sqrt(1 + |v|^2 / m^2) a smooth bound by the
+    config's ``max_step_*`` (v itself for small steps; not a clip) and rot(w) = normalize((w / 2, 1)), the
+    exponential map to second order. Plain gradient descent: no momentum or Adam whatever ``optimizer``
+    says, and no convergence test, so the unroll is one smooth map between re-matches. Nearest neighbours
+    and the 4 contacts are re-matched every ``rematch_every`` steps outside the tape and are constant in
+    between.
 
     Gradients reach ``wrist_pos``, ``wrist_quat``, ``joint_q``, ``obj_points`` and ``obj_normals`` (those
     with ``requires_grad``) when ``tape.backward`` runs. Each step's adjoint v -> v - a H v takes H v from
@@ -200,7 +204,7 @@ def refine_arrays(planner, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint
     Returns:
         RefinedArrays with the refined state and its E*.
     """
-    cfg, device = planner.config, planner.device
+    cfg = planner.config
     B, J = _check_arrays(planner, wrist_pos, wrist_quat, joint_q)
     if not isinstance(steps, (int, np.integer)) or steps < 0:
         raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
