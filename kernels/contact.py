@@ -280,3 +280,17 @@ def approach_step_kernel(
         wrist_pos[b] = wrist_pos[b] + d * s
         last[b] = 1
     step[b] = s
+
+
+@wp.kernel(enable_backward=False)
+def min_gap_kernel(
+    other: wp.array2d(dtype=float),  # (B, L) gaps of the same links to a second cloud (obstacles) [m]
+    active: wp.array(dtype=int),  # (B,)
+    # output, updated in place
+    gap: wp.array2d(dtype=float),  # (B, L) gaps to the object, becomes the nearer of the two [m]
+):
+    """Per link, the gap to whichever cloud is nearer: the approach and closing stages stop at obstacles too."""
+    b, l = wp.tid()
+    if active[b] == 0:
+        return
+    gap[b, l] = wp.min(gap[b, l], other[b, l])

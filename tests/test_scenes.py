@@ -77,7 +77,8 @@ def can_planner():
 
 
 def test_plan_with_obstacles(can_planner):
-    """A wall of points through the can's middle blocks every grasp; a far one blocks none."""
+    """A wall of points through the can's middle: every free grasp hits it, and with the wall as an obstacle no
+    valid grasp does; a far wall changes nothing."""
     can = ObjectCloud.from_file(OBJ / "can.obj", num_points=2048)
     free = can_planner.plan(can, num_starts=6, seed=1)
     assert free.num_valid > 0 and not free.extra["obstacle_collision"].any()
@@ -88,9 +89,11 @@ def test_plan_with_obstacles(can_planner):
     same = can_planner.plan(can, num_starts=6, seed=1, obstacles=far)
     np.testing.assert_array_equal(same.valid, free.valid)
     np.testing.assert_array_equal(same.wrist_pose, free.wrist_pose)
-    blocked = can_planner.plan(can, num_starts=6, seed=1, obstacles=wall)
-    assert blocked.num_valid == 0 and blocked.extra["obstacle_collision"].all()
     np.testing.assert_array_equal(can_planner.collides(wall, free.wrist_pose, free.joint_positions), np.ones(6, bool))
+    walled = can_planner.plan(can, num_starts=6, seed=1, obstacles=wall)
+    hits = walled.extra["obstacle_collision"]
+    assert hits.any() and not (walled.valid & hits).any()
+    assert not can_planner.collides(wall, walled.wrist_pose[walled.valid], walled.joint_positions[walled.valid]).any()
     assert not can_planner.collides(far, free.wrist_pose, free.joint_positions).any()
 
 
@@ -158,3 +161,25 @@ def test_scenes_end_to_end(tmp_path, can_planner):
     np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.wrist_pose[:, :3], atol=1e-5)
     m = measure(local, can_planner.hand, meshes[0])
     assert m["starts"] == 4 and 0 <= m["valid"] <= 4 and 0.0 <= m["valid_success_fraction"] <= 1.0
+
+
+def test_stage_gaps_take_the_nearer_cloud(can_planner):
+    """Batch.stage_gaps: per link, the minimum of its gaps to the object and to the obstacles (NumPy reference)."""
+    from warpgrasp.engine import Batch, ObjectData
+
+    can = ObjectCloud.from_file(OBJ / "can.obj", num_points=1024)
+    g = can_planner.plan(can, num_starts=3, seed=2)
+    floor = ObjectCloud(np.c_[np.random.default_rng(0).uniform(-0.2, 0.2, (4000, 2)), np.full(4000, -0.06)],
+                        np.tile([0, 0, 1.0], (4000, 1)))
+    pl, d = can_planner, can_planner.device
+    od = ObjectData(can, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    ob = ObjectData(floor, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    b = Batch(pl.hand, pl.config, 3, d)
+    b.set_state(g.wrist_pose, g.joint_positions)
+    b.gaps(od, b.all_active)
+    to_obj = b.link_gap.numpy().copy()
+    b.gaps(ob, b.all_active)
+    to_floor = b.link_gap.numpy().copy()
+    b.stage_gaps(od, ob, b.all_active)
+    np.testing.assert_array_equal(b.link_gap.numpy(), np.minimum(to_obj, to_floor))
+    assert (to_floor < to_obj).any() or (to_floor > to_obj).any()  # the two clouds really differ

@@ -144,6 +144,7 @@ class Batch:
         self.box_count = wp.zeros((B, K1), dtype=int, device=d)
         self.point_gap = wp.zeros((B, P), dtype=float, device=d)
         self.link_gap = wp.zeros((B, L), dtype=float, device=d)
+        self.obstacle_gap = None  # (B, L) link gaps to an obstacle cloud, allocated on first use
         self.link_index = wp.full((B, L), -1, dtype=int, device=d)
         self.sample_gap = wp.zeros((B, L), dtype=float, device=d)
         self.sample_index = wp.full((B, L), -1, dtype=int, device=d)
@@ -284,9 +285,24 @@ class Batch:
                   inputs=[self.hl, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
                   outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
 
-    def approach(self, obj: ObjectData, iterations: int, step: float, open_q: np.ndarray | None = None):
+    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active):
+        """``gaps`` for the approach and closing stages: with ``obstacles``, each link's ``link_gap`` is its
+        gap to the nearer of the object and the obstacle cloud (everything else keeps the object's values)."""
+        if obstacles is not None:
+            if self.obstacle_gap is None:
+                self.obstacle_gap = wp.zeros((self.B, self.L), dtype=float, device=self.device)
+            self.gaps(obstacles, active)
+            wp.copy(self.obstacle_gap, self.link_gap)
+        self.gaps(obj, active)
+        if obstacles is not None:
+            wp.launch(kt.min_gap_kernel, (self.B, self.L), inputs=[self.obstacle_gap, active], outputs=[self.link_gap],
+                      device=self.device)
+
+    def approach(self, obj: ObjectData, iterations: int, step: float, open_q: np.ndarray | None = None,
+                 obstacles: ObjectData | None = None):
         """Open the closing joints to ``open_q`` (when given), then move every wrist along its approach axis
-        until the hand touches the object (``kernels.contact.approach_step_kernel``), starting with ``step`` [m]."""
+        until the hand touches the object (``kernels.contact.approach_step_kernel``), starting with ``step`` [m].
+        With ``obstacles`` the hand also stops where it touches them."""
         cfg, d, hand = self.cfg, self.device, self.hand
         if open_q is not None:
             q = self.q.numpy()
@@ -298,26 +314,27 @@ class Batch:
         self.approach_last.zero_()
         a = np.asarray(hand.approach, np.float32)
         for _ in range(iterations):
-            self.gaps(obj, self.live)
+            self.stage_gaps(obj, obstacles, self.live)
             wp.launch(kt.approach_step_kernel, self.B,
                       inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, self.live],
                       outputs=[self.wrist_pos, self.wrist_quat, self.approach_step, self.approach_state,
                                self.approach_last], device=d)
 
-    def close(self, obj: ObjectData, iterations: int):
+    def close(self, obj: ObjectData, iterations: int, obstacles: ObjectData | None = None):
         """The closing stage: ``iterations`` auto-grasp steps (``kernels.contact.closing_step_kernel``), then
-        closing joints none of whose links touch go back to where they started."""
+        closing joints none of whose links touch go back to where they started. With ``obstacles`` a joint
+        also stops where a link it moves touches them."""
         cfg, d = self.cfg, self.device
         wp.copy(self.q_before, self.q)
         wp.copy(self.close_step, wp.array(np.tile(self.close_step0, (self.B, 1)), dtype=float, device=d))
         self.close_state.zero_()
         for _ in range(iterations):
-            self.gaps(obj, self.live)
+            self.stage_gaps(obj, obstacles, self.live)
             wp.launch(kt.closing_step_kernel, (self.B, self.J),
                       inputs=[self.hl, self.link_gap, self.lower, self.upper, cfg.contact_tolerance,
                               cfg.penetration_tolerance, self.live],
                       outputs=[self.q, self.close_step, self.close_state], device=d)
-        self.gaps(obj, self.live)
+        self.stage_gaps(obj, obstacles, self.live)
         wp.launch(kt.closing_restore_kernel, (self.B, self.J),
                   inputs=[self.hl, self.link_gap, cfg.contact_tolerance, self.q_before, self.live],
                   outputs=[self.q], device=d)

@@ -57,7 +57,8 @@ class Planner:
             mask: (N,) bool points of ``obj`` where starts may be placed (all if None).
             obstacles: an ``ObjectCloud`` of everything else (the rest of a scene cloud, a table): a grasp whose
                 hand boxes contain obstacle points or whose samples sink behind the obstacle surface is invalid
-                (column ``obstacle_collision``). The energy and the contact stages see ``obj`` only.
+                (column ``obstacle_collision``). The approach and closing stages stop at obstacles as at the
+                object; the energy, the contacts and force closure see ``obj`` only.
 
         Returns:
             A GraspSet with one row per start (valid or not), in the frame of ``obj``.
@@ -90,9 +91,10 @@ class Planner:
             dropped = self._resolve_start_collisions(batch, odata, wrist[s:e], q[s:e], normals[s:e])
             self._optimise(batch, odata, report)
             if cfg.approach_iterations:
-                batch.approach(odata, cfg.approach_iterations, cfg.approach_step, self._open_q() if cfg.reopen else None)
+                batch.approach(odata, cfg.approach_iterations, cfg.approach_step, self._open_q() if cfg.reopen else None,
+                               obstacles=obstacle_data)
             if cfg.closing_iterations:
-                batch.close(odata, cfg.closing_iterations)
+                batch.close(odata, cfg.closing_iterations, obstacles=obstacle_data)
             wp.synchronize_device(self.device)
             tb = time.perf_counter()
             parts.append(self._finalise(batch, odata, dropped, obstacle_data))
