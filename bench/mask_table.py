@@ -5,6 +5,7 @@ Warp ray caster (depth + instance masks). For every hand and every object visibl
 
 * partial: plan on the object's masked depth pixels back-projected (``ObjectCloud.from_depth``, camera-facing
   PCA normals), everything else the camera sees (table, neighbours) as obstacles of the collision test;
+* fused: the same from every camera of the scene (``--cameras``), clouds concatenated (multi-view fusion);
 * full: plan on the complete surface samples of the object at its scene pose, the other objects' complete
   samples and the table as obstacles.
 
@@ -43,6 +44,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--scenes", type=int, default=4)
     p.add_argument("--objects-per-scene", type=int, default=5)
     p.add_argument("--starts", type=int, default=64)
+    p.add_argument("--cameras", type=int, default=4, help="views per scene; 'partial' uses view 0, 'fused' all")
     p.add_argument("--validate", action="store_true", help="Newton simulation of the valid grasps")
     p.add_argument("--device", default=None, help="cpu, cuda, cuda:0 (default: Warp's default)")
     p.add_argument("--seed", type=int, default=0)
@@ -58,7 +60,7 @@ def make_scenes(files, args, device) -> list[dict]:
     from warpgrasp.data.scenes import SceneConfig, place_objects, render_scene
     from warpgrasp.grasps import atomic_save_npz
 
-    cfg = SceneConfig(objects_per_scene=args.objects_per_scene, cameras=1, seed=args.seed)
+    cfg = SceneConfig(objects_per_scene=args.objects_per_scene, cameras=args.cameras, seed=args.seed)
     meshes = {f.stem: trimesh.load(f, force="mesh") for f in files}
     names = sorted(meshes)
     scenes = []
@@ -101,8 +103,11 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
                 rows[key] = row
                 continue
             row["partial_points"] = len(part)
-            for label, (obj, obstacles) in (("partial", (part, obst)),
-                                             ("full", full_clouds(sc["meshes"], sc["object_poses"], i, cfg))):
+            conditions = [("partial", (part, obst))]
+            if len(sc["depth"]) > 1:
+                conditions.append(("fused", view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed)))
+            conditions.append(("full", full_clouds(sc["meshes"], sc["object_poses"], i, cfg)))
+            for label, (obj, obstacles) in conditions:
                 tic = time.perf_counter()
                 g = planner.plan(obj, num_starts=args.starts, seed=args.seed, obstacles=obstacles)
                 local = to_object_frame(g, sc["object_poses"][i])
@@ -112,8 +117,8 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
             rows[key] = row
             rows_path.parent.mkdir(parents=True, exist_ok=True)
             rows_path.write_text(json.dumps(rows, indent=1))
-            p, f = row["partial"], row["full"]
-            print(f"  {hand_name} scene {k} {name}: partial {p['valid']}/{p['starts']} valid, full {f['valid']}/{f['starts']}")
+            print(f"  {hand_name} scene {k} {name}: " + ", ".join(
+                f"{lab} {row[lab]['valid']}/{row[lab]['starts']} valid" for lab, _ in conditions), flush=True)
     return [r for r in rows.values() if "skipped" not in r]
 
 
@@ -133,13 +138,13 @@ def table(results: dict, validated: bool) -> str:
     lines = [head, "-" * len(head)]
     for hand, rows in results.items():
         full = pooled(rows, "full", validated)
-        for label in ("partial", "full"):
+        for label in [lab for lab in ("partial", "fused", "full") if all(lab in r for r in rows)]:
             s = pooled(rows, label, validated)
             ratio = s["good"] / full["good"] if full["good"] else float("nan")
             held = "-" if s["held"] is None else f"{100 * s['held']:.1f}"
             eps = "-" if s["eps"] is None else f"{s['eps']:.3f}"
             lines.append(f"{hand:<12}{label:<9}{len(rows):>8}{s['starts']:>8}{100 * s['valid']:>9.1f}{s['fc']:>9.2f}{eps:>7}"
-                         f"{held:>8}{100 * s['good']:>8.1f}{(f'{ratio:.2f}' if label == 'partial' else ''):>10}")
+                         f"{held:>8}{100 * s['good']:>8.1f}{(f'{ratio:.2f}' if label != 'full' else ''):>10}")
     return "\n".join(lines)
 
 
@@ -154,12 +159,14 @@ def main(argv=None) -> int:
     device = wp.get_device(args.device)
     scenes, cfg = make_scenes(files, args, device)
     results = {h: run_hand(h, scenes, cfg, args, device) for h in args.hands}
-    summary = {h: {lab: pooled(r, lab, args.validate) for lab in ("partial", "full")} for h, r in results.items()}
+    summary = {h: {lab: pooled(r, lab, args.validate) for lab in ("partial", "fused", "full") if r and all(lab in x for x in r)}
+               for h, r in results.items()}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     print()
     print(table(results, args.validate))
     what = "valid and held in simulation" if args.validate else "valid and in force closure on the true mesh"
-    print(f"\ngood = {what}, per start; part/full = partial-view good rate over the full-cloud one (target >= 0.70)")
+    print(f"\ngood = {what}, per start; part/full = that cloud's good rate over the full cloud's (target >= 0.70 for"
+          " the single view 'partial'; 'fused' back-projects every camera of the scene)")
     print(f"device {device}; scenes {args.scenes} x {args.objects_per_scene} objects; {args.starts} starts per object")
     return 0
 

@@ -52,6 +52,15 @@ __all__ = ["TorchPlanner", "warp_starts"]
 _BISECTION_STEPS = 24  # as select_contacts_kernel
 
 
+def _spacing(points: np.ndarray) -> float:
+    """Mean distance between neighbouring object points [m], as ``warpgrasp.engine.ObjectData.spacing``."""
+    from scipy.spatial import cKDTree
+
+    sub = points[np.linspace(0, len(points) - 1, min(len(points), 2000)).astype(int)]
+    dist, _ = cKDTree(points).query(sub, k=2)
+    return float(np.mean(dist[:, 1]))
+
+
 def _barrier(d, dhat, d0):
     """IPC barrier with its quadratic continuation below ``d0`` (kernels/math.py ``ipc_barrier``)."""
     dhat = torch.as_tensor(dhat, dtype=d.dtype, device=d.device)
@@ -244,6 +253,7 @@ class TorchPlanner:
                 "points": torch.tensor(np.asarray(obj.points, np.float32), **f32),
                 "normals": torch.tensor(np.asarray(obj.normals, np.float32), **f32),
                 "center": torch.tensor(np.asarray(obj.centroid, np.float32), **f32),
+                "spacing": _spacing(np.asarray(obj.points, np.float32)),
             })
         return self._obj[1]
 
@@ -325,10 +335,16 @@ class TorchPlanner:
         ok = (nn >= 0).to(x.dtype)
         i = nn.clamp_min(0)
         y, ny = o["points"][i], o["normals"][i]
-        s = ((x - y) * ny).sum(-1)
+        v = x - y
+        s = (v * ny).sum(-1)
         c = (n * ny).sum(-1) + 1.0
         e = ((self.weight * (cfg.w_point * s * s + cfg.w_normal * c * c)) * ok).sum(1) * self.inv_weight_sum
-        e = e + cfg.w_barrier * (_barrier(s, cfg.d_hat, cfg.barrier_floor * cfg.d_hat) * ok).sum(1) / self.P
+        # the barrier sees |v| behind the plane but farther beside the match than below it (beside an edge or a
+        # rim, outside the object; kernels/energy.py barrier_distance)
+        vv = (v * v).sum(-1)
+        lateral = (vv - s * s).clamp_min(0.0).sqrt()
+        sb = torch.where((s < 0) & (lateral > o["spacing"] - s), (vv + 1e-12).sqrt(), s)
+        e = e + cfg.w_barrier * (_barrier(sb, cfg.d_hat, cfg.barrier_floor * cfg.d_hat) * ok).sum(1) / self.P
         # force closure: net wrench of unit normal forces at the (up to) 4 contacts
         rows = torch.arange(len(x), device=x.device)[:, None]
         cm = (contacts >= 0).to(x.dtype)[..., None]

@@ -147,15 +147,19 @@ def test_validated_shard_has_sim_columns(tmp_path):
 
 @pytest.mark.slow
 def test_ray_local_cluster_matches_in_process(reference, tmp_path):
+    """Two Ray workers (one good object each, plus a bad file): the same shards as the in-process run."""
     ray = pytest.importorskip("ray")
-    objs, ref_ds, _ = reference
+    _, ref_ds, _ = reference
+    objs = _objects(tmp_path, names=("box", "sphere"), bad=False)
+    (objs / "open_triangle.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n")
     ds = tmp_path / "ds"
     s = build_dataset("barrett", objs, ds, DatasetConfig(starts=STARTS), ray="local",
                       ray_options={"init": {"num_cpus": 2}}, progress=False)
     assert not ray.is_initialized()  # the cluster this call started is shut down
-    assert (s["totals"]["done"], s["totals"]["failed"]) == (3, 2)
+    assert (s["totals"]["done"], s["totals"]["failed"]) == (2, 1)
     assert "watertight" in s["objects"]["open_triangle"]["error"]
-    _, shards = load_dataset(ds)
+    index, shards = load_dataset(ds)
     _, ref = load_dataset(ref_ds)
-    for name in ref:
+    assert index["settings_sha256"] == load_dataset(ref_ds)[0]["settings_sha256"]
+    for name in ("box", "sphere"):
         _same(shards[name], ref[name])

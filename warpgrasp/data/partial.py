@@ -17,37 +17,44 @@ from .. import transforms as tf
 __all__ = ["full_clouds", "measure", "to_object_frame", "view_clouds"]
 
 
-def view_clouds(scene: dict, camera: int, object_index: int, max_points: int = 8192, k: int = 16, seed: int = 0):
-    """One camera's partial clouds: the object (instance ``object_index + 1``) and everything else it sees.
+def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, k: int = 16, seed: int = 0):
+    """Partial clouds seen by one camera (or fused from several): the object (instance ``object_index + 1``)
+    and everything else the cameras see.
 
     Args:
         scene: a :func:`warpgrasp.data.scenes.load_scene` dict (``depth``, ``instance``, ``intrinsics``,
             ``extrinsics``).
-        camera: view index.
+        camera: view index, or a list of them: each view is back-projected with normals facing its own camera
+            and the clouds are concatenated (multi-view fusion).
         object_index: which object.
-        max_points: points kept per cloud.
+        max_points: points kept per cloud and view.
         k: PCA neighbours of the camera-facing normals.
 
     Returns:
-        (object ``ObjectCloud``, obstacles ``ObjectCloud`` or None when the camera sees nothing else), scene frame.
+        (object ``ObjectCloud``, obstacles ``ObjectCloud`` or None when the cameras see nothing else), scene frame.
 
     Raises:
-        ValueError: the object is (nearly) invisible from this camera (fewer than 3 pixels).
+        ValueError: the object is (nearly) invisible from every camera given (fewer than 3 pixels).
     """
     from ..object import ObjectCloud
+    from .scenes import _merge_clouds
 
-    depth, inst = scene["depth"][camera], scene["instance"][camera]
-    K, T = scene["intrinsics"][camera], scene["extrinsics"][camera]
-    mask = inst == object_index + 1
-    if mask.sum() < 3:
-        raise ValueError(f"object {object_index} is not visible from camera {camera} ({int(mask.sum())} pixels)")
-    obj = ObjectCloud.from_depth(depth, K, T, mask=mask, k=k, max_points=max_points, seed=seed,
-                                 source=f"scene view {camera}, object {object_index}")
-    rest = (inst >= 0) & ~mask
-    obstacles = None
-    if rest.sum() >= 3:
-        obstacles = ObjectCloud.from_depth(depth, K, T, mask=rest, k=k, max_points=4 * max_points, seed=seed,
-                                           source=f"scene view {camera}, all but object {object_index}")
+    cams = [int(camera)] if np.ndim(camera) == 0 else [int(c) for c in camera]
+    objs, rests = [], []
+    for c in cams:
+        depth, inst = scene["depth"][c], scene["instance"][c]
+        K, T = scene["intrinsics"][c], scene["extrinsics"][c]
+        mask = inst == object_index + 1
+        if mask.sum() >= 3:
+            objs.append(ObjectCloud.from_depth(depth, K, T, mask=mask, k=k, max_points=max_points, seed=seed))
+        rest = (inst >= 0) & ~mask
+        if rest.sum() >= 3:
+            rests.append(ObjectCloud.from_depth(depth, K, T, mask=rest, k=k, max_points=4 * max_points, seed=seed))
+    if not objs:
+        raise ValueError(f"object {object_index} is not visible from cameras {cams}")
+    obj = objs[0] if len(objs) == 1 else _merge_clouds(objs)
+    obj.source = f"scene views {cams}, object {object_index}"
+    obstacles = None if not rests else (rests[0] if len(rests) == 1 else _merge_clouds(rests))
     return obj, obstacles
 
 
