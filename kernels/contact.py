@@ -249,6 +249,7 @@ def approach_step_kernel(
     contact_tol: float,  # the hand touches when its nearest link is this close [m]
     penetration_tol: float,  # and overshot when a link is this deep [m]
     active: wp.array(dtype=int),  # (B,)
+    hold: wp.array(dtype=int),  # (B,) 1: the fingers were just pre-shaped, skip this step
     # state, updated in place
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
     wrist_quat: wp.array(dtype=wp.quat),  # (B,)
@@ -260,7 +261,7 @@ def approach_step_kernel(
     object. An overlap moves it back; each reversal of direction halves the step (a bracketing search), so
     a hand that starts overlapping backs out by whole steps first."""
     b = wp.tid()
-    if active[b] == 0 or state[b] != CLOSE_MOVING:
+    if active[b] == 0 or state[b] != CLOSE_MOVING or hold[b] != 0:
         return
     g = float(NO_GAP)
     for l in range(link_gap.shape[1]):
@@ -294,3 +295,43 @@ def min_gap_kernel(
     if active[b] == 0:
         return
     gap[b, l] = wp.min(gap[b, l], other[b, l])
+
+
+@wp.kernel(enable_backward=False)
+def preshape_step_kernel(
+    links: HandLinks,
+    object_gap: wp.array2d(dtype=float),  # (B, L) gaps to the object [m]
+    obstacle_gap: wp.array2d(dtype=float),  # (B, L) gaps to the obstacles [m]
+    lower: wp.array(dtype=float),  # (J,)
+    upper: wp.array(dtype=float),  # (J,)
+    contact_tol: float,  # [m]
+    step: wp.array(dtype=float),  # (J,) joint step of one pre-shaping move [rad or m]
+    active: wp.array(dtype=int),  # (B,)
+    # state, updated in place
+    q: wp.array2d(dtype=float),  # (B, J)
+    approach_state: wp.array(dtype=int),  # (B,) set back to CLOSE_MOVING when a joint curled
+    curled: wp.array(dtype=int),  # (B,) 1 when this call curled a joint (the approach holds still this step)
+):
+    """Pre-shaping during the approach among obstacles: while the hand does not touch the object, every
+    closing joint whose links touch an obstacle (a table under a small object) closes by one step, so the
+    fingers curl over the obstacle instead of stopping the approach there."""
+    b = wp.tid()
+    curled[b] = 0
+    if active[b] == 0:
+        return
+    g_obj = float(NO_GAP)
+    for l in range(object_gap.shape[1]):
+        g_obj = wp.min(g_obj, object_gap[b, l])
+    if g_obj <= contact_tol:
+        return
+    moved = int(0)
+    for j in range(q.shape[1]):
+        if links.closes[j] == 0 or _joint_gap(links, obstacle_gap, b, j) > contact_tol:
+            continue
+        v = wp.clamp(q[b, j] + links.sign[j] * step[j], lower[j], upper[j])
+        if v != q[b, j]:
+            q[b, j] = v
+            moved = 1
+    if moved == 1:
+        curled[b] = 1
+        approach_state[b] = CLOSE_MOVING

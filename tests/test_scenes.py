@@ -183,3 +183,38 @@ def test_stage_gaps_take_the_nearer_cloud(can_planner):
     b.stage_gaps(od, ob, b.all_active)
     np.testing.assert_array_equal(b.link_gap.numpy(), np.minimum(to_obj, to_floor))
     assert (to_floor < to_obj).any() or (to_floor > to_obj).any()  # the two clouds really differ
+
+
+def test_preshape_step_matches_numpy(can_planner):
+    """kernels.contact.preshape_step_kernel on random gaps against a NumPy reference: while no link touches
+    the object, each closing joint with a moved link touching an obstacle closes by its step (clipped)."""
+    import warp as wp
+
+    from warpgrasp.kernels.contact import preshape_step_kernel
+
+    hand, d, tol = can_planner.hand, "cpu", 0.003
+    B, L, J = 64, len(hand.link_names), len(hand.joint_names)
+    rng = np.random.default_rng(5)
+    obj_gap = rng.choice([0.001, 0.05], size=(B, L), p=[0.1, 0.9]).astype(np.float32)
+    obs_gap = rng.choice([0.002, 0.05], size=(B, L), p=[0.3, 0.7]).astype(np.float32)
+    lo, hi = hand.joint_lower.astype(np.float32), hand.joint_upper.astype(np.float32)
+    q0 = rng.uniform(lo, hi, (B, J)).astype(np.float32)
+    step = (0.05 * (hi - lo)).astype(np.float32)
+    state = np.ones(B, np.int32)  # CLOSE_TOUCHING
+    arr = lambda a, t=float: wp.array(a, dtype=t, device=d)  # noqa: E731
+    q, st, curled = arr(q0), arr(state, int), wp.zeros(B, dtype=int, device=d)
+    wp.launch(preshape_step_kernel, B, inputs=[hand.link_data(d), arr(obj_gap), arr(obs_gap), arr(lo), arr(hi), tol,
+                                              arr(step), wp.ones(B, dtype=int, device=d)], outputs=[q, st, curled], device=d)
+    closes = hand.joint_role == 0
+    moves = hand.joint_links.astype(bool)  # (J, L)
+    ref = q0.copy()
+    free = obj_gap.min(1) > tol
+    for b in np.flatnonzero(free):
+        for j in np.flatnonzero(closes):
+            if obs_gap[b, moves[j]].min(initial=np.inf) <= tol:
+                ref[b, j] = np.clip(q0[b, j] + hand.closing_sign[j] * step[j], lo[j], hi[j])
+    np.testing.assert_allclose(q.numpy(), ref, atol=1e-7)
+    moved = (np.abs(ref - q0) > 0).any(1)
+    np.testing.assert_array_equal(curled.numpy(), moved.astype(np.int32))
+    np.testing.assert_array_equal(st.numpy(), np.where(moved, 0, 1))  # curled hands approach again
+    assert moved.any() and (~moved & free).any() and (~free).any()  # every branch exercised

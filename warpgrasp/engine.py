@@ -145,6 +145,7 @@ class Batch:
         self.point_gap = wp.zeros((B, P), dtype=float, device=d)
         self.link_gap = wp.zeros((B, L), dtype=float, device=d)
         self.obstacle_gap = None  # (B, L) link gaps to an obstacle cloud, allocated on first use
+        self.no_hold = wp.zeros(B, dtype=int, device=d)  # the approach's hold mask without obstacles
         self.link_index = wp.full((B, L), -1, dtype=int, device=d)
         self.sample_gap = wp.zeros((B, L), dtype=float, device=d)
         self.sample_index = wp.full((B, L), -1, dtype=int, device=d)
@@ -285,15 +286,25 @@ class Batch:
                   inputs=[self.hl, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
                   outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
 
-    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active):
+    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, preshape: bool = False):
         """``gaps`` for the approach and closing stages: with ``obstacles``, each link's ``link_gap`` is its
-        gap to the nearer of the object and the obstacle cloud (everything else keeps the object's values)."""
+        gap to the nearer of the object and the obstacle cloud (everything else keeps the object's values).
+
+        With ``preshape`` (the approach), closing joints whose links touch an obstacle while the hand does not
+        touch the object first close by one pre-shaping step (``kernels.contact.preshape_step_kernel``)."""
         if obstacles is not None:
             if self.obstacle_gap is None:
                 self.obstacle_gap = wp.zeros((self.B, self.L), dtype=float, device=self.device)
+                self.curled = wp.zeros(self.B, dtype=int, device=self.device)
+                self.preshape_step = wp.array(0.5 * self.close_step0, dtype=float, device=self.device)
             self.gaps(obstacles, active)
             wp.copy(self.obstacle_gap, self.link_gap)
         self.gaps(obj, active)
+        if obstacles is not None and preshape:
+            wp.launch(kt.preshape_step_kernel, self.B,
+                      inputs=[self.hl, self.link_gap, self.obstacle_gap, self.lower, self.upper, self.cfg.contact_tolerance,
+                              self.preshape_step, active],
+                      outputs=[self.q, self.approach_state, self.curled], device=self.device)
         if obstacles is not None:
             wp.launch(kt.min_gap_kernel, (self.B, self.L), inputs=[self.obstacle_gap, active], outputs=[self.link_gap],
                       device=self.device)
@@ -313,10 +324,11 @@ class Batch:
         self.approach_state.zero_()
         self.approach_last.zero_()
         a = np.asarray(hand.approach, np.float32)
-        for _ in range(iterations):
-            self.stage_gaps(obj, obstacles, self.live)
+        for _ in range(iterations * (2 if obstacles is not None else 1)):  # room for pre-shaping moves
+            self.stage_gaps(obj, obstacles, self.live, preshape=True)
+            hold = self.curled if obstacles is not None else self.no_hold
             wp.launch(kt.approach_step_kernel, self.B,
-                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, self.live],
+                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, self.live, hold],
                       outputs=[self.wrist_pos, self.wrist_quat, self.approach_step, self.approach_state,
                                self.approach_last], device=d)
 
