@@ -218,3 +218,28 @@ def test_preshape_step_matches_numpy(can_planner):
     np.testing.assert_array_equal(curled.numpy(), moved.astype(np.int32))
     np.testing.assert_array_equal(st.numpy(), np.where(moved, 0, 1))  # curled hands approach again
     assert moved.any() and (~moved & free).any() and (~free).any()  # every branch exercised
+
+
+def test_bad_camera_and_scene_input_is_named():
+    from warpgrasp.data import DatasetConfig, SceneConfig, view_clouds
+
+    box = trimesh.creation.box(extents=(0.1, 0.1, 0.1))
+    K, T = pinhole_intrinsics(8, 8, 50.0), look_at([0, 0, 1.0], [0, 0, 0])
+    with pytest.raises(ValueError, match="bad camera"):
+        pinhole_intrinsics(0, 8, 50.0)
+    with pytest.raises(ValueError, match="bad camera"):
+        pinhole_intrinsics(8, 8, 180.0)
+    with pytest.raises(ValueError, match="instance ids must be >= 0"):
+        render_rgbd([box], [-1], K, T, (8, 8))
+    with pytest.raises(ValueError, match="need 3 instance colours"):
+        render_rgbd([box], [2], K, T, (8, 8), colors=[[1, 0, 0]])
+    with pytest.raises(ValueError, match="2 intrinsics for 3 cameras"):
+        render_rgbd([box], [0], np.stack([K, K]), np.stack([T, T, T]), (8, 8))
+    with pytest.raises(ValueError, match="starts must be >= 1"):
+        DatasetConfig(starts=0)
+    with pytest.raises(ValueError, match="objects_per_scene must be >= 1"):
+        SceneConfig(objects_per_scene=0)
+    scene = {"depth": np.ones((1, 8, 8), np.float32), "instance": np.zeros((1, 8, 8), np.int16),
+             "intrinsics": K[None], "extrinsics": T[None]}
+    with pytest.raises(ValueError, match="not visible from cameras"):
+        view_clouds(scene, 0, 3)
