@@ -31,7 +31,7 @@ import warp as wp
 
 from warpgrasp.kernels import render as _kernels
 
-__all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "look_at", "pinhole_intrinsics", "write_png", "read_png"]
+__all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "instance_palette", "look_at", "pinhole_intrinsics", "write_png", "read_png"]
 
 # name -> (direction from the scene centre towards the camera, up hint)
 VIEWS = {
@@ -242,6 +242,12 @@ def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
     return T
 
 
+def instance_palette(n: int) -> np.ndarray:
+    """(n, 3) float RGB in [0.1, 0.9], well-separated colours for instance ids (golden-ratio hues)."""
+    hue = (np.arange(n) * 0.61803398875 + 0.1) % 1.0
+    return np.stack([0.5 + 0.4 * np.cos(2 * np.pi * (hue + k / 3.0)) for k in range(3)], 1)
+
+
 def render_rgbd(meshes, instance_ids, intrinsics, cam_to_world, size: tuple[int, int], colors=None, device=None,
                 max_depth: float = 10.0) -> dict:
     """Simulated RGB-D cameras with per-pixel instance ids (the ``kernels.render.rgbd_kernel`` ray caster).
@@ -266,8 +272,7 @@ def render_rgbd(meshes, instance_ids, intrinsics, cam_to_world, size: tuple[int,
         raise ValueError("instance ids must be >= 0")
     n_ids = int(ids.max()) + 1
     if colors is None:
-        golden = (np.arange(n_ids) * 0.61803398875) % 1.0
-        colors = np.stack([0.45 + 0.45 * np.cos(2 * np.pi * (golden + k / 3.0)) for k in range(3)], 1)
+        colors = instance_palette(n_ids)
     colors = np.asarray(colors, np.float32).reshape(-1, 3)
     if len(colors) < n_ids:
         raise ValueError(f"need {n_ids} instance colours, got {len(colors)}")

@@ -184,7 +184,7 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     """
     import trimesh
 
-    from ..render import look_at, pinhole_intrinsics, render_rgbd
+    from ..render import instance_palette, look_at, pinhole_intrinsics, render_rgbd
 
     h, w = cfg.image_size
     s = cfg.table_half_size
@@ -205,7 +205,7 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     if not len(Ts):
         return {"depth": np.zeros((0, h, w), np.float32), "rgb": np.zeros((0, h, w, 3), np.uint8),
                 "instance": np.zeros((0, h, w), np.int16), "intrinsics": Ks, "extrinsics": Ts}
-    colors = np.vstack([[0.62, 0.55, 0.45], _palette(len(meshes))])
+    colors = np.vstack([[0.62, 0.55, 0.45], instance_palette(len(meshes))])
     img = render_rgbd([table] + posed, np.arange(len(meshes) + 1), Ks, Ts, (h, w), colors=colors, device=device)
     depth = img["depth"]
     if cfg.depth_noise > 0:
@@ -214,11 +214,6 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     inst = img["instance"].astype(np.int16)
     return {"depth": depth, "rgb": img["rgb"], "instance": inst, "intrinsics": Ks.astype(np.float32),
             "extrinsics": Ts.astype(np.float32)}
-
-
-def _palette(n: int) -> np.ndarray:
-    hue = (np.arange(n) * 0.61803398875 + 0.1) % 1.0
-    return np.stack([0.5 + 0.4 * np.cos(2 * np.pi * (hue + k / 3.0)) for k in range(3)], 1)
 
 
 # ------------------------------------------------------------------------------------------- scenes
