@@ -5,6 +5,9 @@ Warp ray caster (depth + instance masks). For every hand and every object visibl
 
 * partial: plan on the object's masked depth pixels back-projected (``ObjectCloud.from_depth``, camera-facing
   PCA normals), everything else the camera sees (table, neighbours) as obstacles of the collision test;
+* completed: camera 0's partial cloud completed by its free-space-consistent mirror planes
+  (``warpgrasp.data.complete_view``: vertical symmetry planes scored against camera 0's depth image), same
+  obstacles as partial;
 * fused: the same from every camera of the scene (``--cameras``), clouds concatenated (multi-view fusion);
 * full: plan on the complete surface samples of the object at its scene pose, the other objects' complete
   samples and the table as obstacles.
@@ -16,8 +19,8 @@ matters is valid-and-held per start, partial over full (target >= 70 %).
     python bench/mask_table.py --device cuda --scenes 6 --starts 256 --validate     # GPU
     python bench/mask_table.py --device cpu --scenes 1 --starts 8 --objects-per-scene 2   # CI size
 
-Rows go to ``--out``/<hand>/rows.json (reruns resume); scenes to ``--out``/scenes/. Skips cleanly (exit 0) when
-the objects folder is absent.
+Rows go to ``--out``/<hand>/rows.json (reruns resume, adding the conditions a row lacks); scenes to
+``--out``/scenes/. Skips cleanly (exit 0) when the objects folder is absent.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from table1 import dev_object_files  # noqa: E402  (same object discovery and sk
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
+LABELS = ("partial", "completed", "fused", "full")
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -82,6 +86,7 @@ def make_scenes(files, args, device) -> list[dict]:
 
 
 def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
+    from warpgrasp.data.completion import complete_view
     from warpgrasp.data.partial import full_clouds, measure, to_object_frame, view_clouds
     from warpgrasp.hand import Hand
     from warpgrasp.planner import Planner, PlannerConfig
@@ -93,20 +98,26 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
     for k, sc in enumerate(scenes):
         for i, name in enumerate(sc["object_names"]):
             key = f"{k}/{i}/{name}"
-            if key in rows:
+            labels = ["partial", "completed"] + (["fused"] if len(sc["depth"]) > 1 else []) + ["full"]
+            row = rows.get(key, {"scene": k, "object": str(name)})
+            if "skipped" in row or all(lab in row for lab in labels):
                 continue
-            row = {"scene": k, "object": str(name)}
             try:
                 part, obst = view_clouds(sc, 0, i, seed=args.seed)
+                comp, info = complete_view(sc, 0, i, partial=part, seed=args.seed)
             except ValueError as exc:
                 row["skipped"] = str(exc)
                 rows[key] = row
                 continue
             row["partial_points"] = len(part)
-            conditions = [("partial", (part, obst))]
-            if len(sc["depth"]) > 1:
-                conditions.append(("fused", view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed)))
-            conditions.append(("full", full_clouds(sc["meshes"], sc["object_poses"], i, cfg)))
+            row["completion"] = {"plane_normal": info.plane_normal.tolist(), "plane_offset": info.plane_offset,
+                                 "violation": info.violation, "occluded": info.occluded,
+                                 "second_plane": info.second_normal is not None,
+                                 "second_violation": info.second_violation, "mirrored_points": info.mirrored_points}
+            clouds = {"partial": lambda: (part, obst), "completed": lambda: (comp, obst),
+                      "fused": lambda: view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed),
+                      "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg)}
+            conditions = [(lab, clouds[lab]()) for lab in labels if lab not in row]
             for label, (obj, obstacles) in conditions:
                 tic = time.perf_counter()
                 g = planner.plan(obj, num_starts=args.starts, seed=args.seed, obstacles=obstacles)
@@ -118,7 +129,7 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
             rows_path.parent.mkdir(parents=True, exist_ok=True)
             rows_path.write_text(json.dumps(rows, indent=1))
             print(f"  {hand_name} scene {k} {name}: " + ", ".join(
-                f"{lab} {row[lab]['valid']}/{row[lab]['starts']} valid" for lab, _ in conditions), flush=True)
+                f"{lab} {row[lab]['valid']}/{row[lab]['starts']} valid" for lab in labels), flush=True)
     return [r for r in rows.values() if "skipped" not in r]
 
 
@@ -138,7 +149,7 @@ def table(results: dict, validated: bool) -> str:
     lines = [head, "-" * len(head)]
     for hand, rows in results.items():
         full = pooled(rows, "full", validated)
-        for label in [lab for lab in ("partial", "fused", "full") if all(lab in r for r in rows)]:
+        for label in [lab for lab in LABELS if all(lab in r for r in rows)]:
             s = pooled(rows, label, validated)
             ratio = s["good"] / full["good"] if full["good"] else float("nan")
             held = "-" if s["held"] is None else f"{100 * s['held']:.1f}"
@@ -159,14 +170,14 @@ def main(argv=None) -> int:
     device = wp.get_device(args.device)
     scenes, cfg = make_scenes(files, args, device)
     results = {h: run_hand(h, scenes, cfg, args, device) for h in args.hands}
-    summary = {h: {lab: pooled(r, lab, args.validate) for lab in ("partial", "fused", "full") if r and all(lab in x for x in r)}
+    summary = {h: {lab: pooled(r, lab, args.validate) for lab in LABELS if r and all(lab in x for x in r)}
                for h, r in results.items()}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     print()
     print(table(results, args.validate))
     what = "valid and held in simulation" if args.validate else "valid and in force closure on the true mesh"
     print(f"\ngood = {what}, per start; part/full = that cloud's good rate over the full cloud's (target >= 0.70 for"
-          " the single view 'partial'; 'fused' back-projects every camera of the scene)")
+          " a single view: 'partial' as seen, 'completed' mirror-completed; 'fused' back-projects every camera)")
     print(f"device {device}; scenes {args.scenes} x {args.objects_per_scene} objects; {args.starts} starts per object")
     return 0
 

@@ -17,7 +17,8 @@ from .. import transforms as tf
 __all__ = ["full_clouds", "measure", "to_object_frame", "view_clouds"]
 
 
-def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, k: int = 16, seed: int = 0):
+def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, k: int = 16, seed: int = 0,
+                complete: bool = False, completion: dict | None = None):
     """Partial clouds seen by one camera (or fused from several): the object (instance ``object_index + 1``)
     and everything else the cameras see.
 
@@ -29,17 +30,24 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
         object_index: which object.
         max_points: points kept per cloud and view.
         k: PCA neighbours of the camera-facing normals.
+        seed: subsampling seed.
+        complete: complete the object's single-view cloud by its free-space-consistent mirror plane
+            (:func:`warpgrasp.data.completion.complete_view`; one camera only).
+        completion: keyword settings of :func:`warpgrasp.data.completion.complete_mirror` (with ``complete``).
 
     Returns:
         (object ``ObjectCloud``, obstacles ``ObjectCloud`` or None when the cameras see nothing else), scene frame.
 
     Raises:
-        ValueError: the object is (nearly) invisible from every camera given (fewer than 3 pixels).
+        ValueError: the object is (nearly) invisible from every camera given (fewer than 3 pixels; with
+            ``complete``, fewer than ``MIN_POINTS``), or ``complete`` with several cameras.
     """
     from ..object import ObjectCloud
     from .scenes import _merge_clouds
 
     cams = [int(camera)] if np.ndim(camera) == 0 else [int(c) for c in camera]
+    if complete and len(cams) != 1:
+        raise ValueError(f"complete=True completes a single view; got cameras {cams}")
     objs, rests = [], []
     for c in cams:
         depth, inst = scene["depth"][c], scene["instance"][c]
@@ -54,6 +62,10 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
         raise ValueError(f"object {object_index} is not visible from cameras {cams}")
     obj = objs[0] if len(objs) == 1 else _merge_clouds(objs)
     obj.source = f"scene views {cams}, object {object_index}"
+    if complete:
+        from .completion import complete_view
+
+        obj, _ = complete_view(scene, cams[0], object_index, partial=obj, seed=seed, **(completion or {}))
     obstacles = None if not rests else (rests[0] if len(rests) == 1 else _merge_clouds(rests))
     return obj, obstacles
 

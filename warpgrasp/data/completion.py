@@ -1,0 +1,338 @@
+"""Symmetry completion of single-view partial clouds, in the spirit of Bohg et al. 2011 ("Mind the gap -
+robotic grasping under incomplete observation", ICRA).
+
+A single depth view sees one side of an object; the planner then finds contacts only there and its grasps are
+not in force closure on the true object. Objects resting on a table are very often mirror symmetric about a
+plane that contains the table normal (boxes, cans, bottles, bowls, mugs, fruit, tools lying flat), so the
+hidden side is guessed by mirroring the visible points through such a plane, chosen by free-space consistency
+with the depth image, with no per-object knowledge:
+
+* candidates: plane normals ``n`` in the table plane every ``angle_step_deg`` over 180 degrees (from the
+  camera's viewing direction projected on the table), offsets ``d`` every ``offset_step`` across the visible
+  points' extent along ``n`` (+ ``offset_margin``: a symmetry plane cuts the object); then a finer pass (a
+  fifth of the angle step, half the offset step) around the best;
+* each candidate mirrors a seeded subsample of the visible points, ``p' = p - 2 (n.p - d) n``, into the camera.
+  A mirrored point is a **violation** when it lies where the camera saw empty space: in front of the nearest
+  observed depth of its ``(2 window + 1)^2`` pixel neighbourhood by more than ``depth_tol`` (the neighbourhood
+  forgives silhouette pixels), on a pixel with no return, or below the table. It is **occluded** (a plausible
+  guess at the hidden side) when it lies more than ``depth_tol`` behind the observed surface of the object
+  itself (``mask``; behind a neighbour it is unverifiable and counts as neither);
+* per orientation the offset is the middle of the run of least-violating offsets (free space bounds the
+  plane from the front, where mirrored points come out in front of the visible surface, and from the back,
+  where they leave the silhouette; the middle is an unbiased pick between the two); the orientation with the
+  lowest ``violation - occlusion_weight * occluded`` wins (the occlusion term prefers planes that complete the
+  hidden side over planes along the view that mirror the visible side onto itself). Ties go to the first
+  candidate: the result is deterministic.
+* ``planes=2`` (default) then tries the orthogonal vertical plane (boxes, cylinders, bottles, bowls have two),
+  scored on the visible and first mirrored points together, and keeps it only when at most
+  ``second_max_violation`` of its mirrored points violate free space (a mug's handle or a drill's grip,
+  mirrored, would show in empty space and is refused).
+
+Mirrored normals are reflected with the points (``m' = m - 2 (m.n) n``), which keeps outward normals outward
+for a symmetric object; mirrored points that violate free space are dropped (``drop_violating``); the completed
+cloud is the visible points, unchanged and first, then the mirrored ones.
+
+    cloud, info = complete_view(scene, camera=0, object_index=2)      # or complete_mirror(partial, depth, K, T)
+    info.plane_normal, info.plane_offset, info.violation, info.occluded, info.second_normal
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["MirrorCompletion", "complete_mirror", "complete_view", "mirror_score"]
+
+
+@dataclass
+class MirrorCompletion:
+    """Diagnostics of :func:`complete_mirror` (world / scene frame).
+
+    Attributes:
+        plane_normal: (3,) float64 unit normal of the chosen symmetry plane (perpendicular to the table normal).
+        plane_offset: the plane is ``{x : plane_normal . x = plane_offset}`` [m].
+        violation: fraction of the plane's mirrored (scored) points in observed free space or below the table.
+        occluded: fraction of them hidden behind the object's observed surface.
+        score: ``violation - occlusion_weight * occluded``.
+        candidates: number of (orientation, offset) planes scored, both planes together.
+        visible_points: points of the input cloud (the completed cloud's first rows).
+        mirrored_points: mirrored points kept in the completed cloud (both planes).
+        second_normal: (3,) the orthogonal second plane's normal when ``planes=2`` kept one, else None.
+        second_offset: its offset [m], else None.
+        second_violation: its violation fraction, kept or not (None with ``planes=1``).
+    """
+
+    plane_normal: np.ndarray
+    plane_offset: float
+    violation: float
+    occluded: float
+    score: float
+    candidates: int
+    visible_points: int
+    mirrored_points: int
+    second_normal: np.ndarray | None = None
+    second_offset: float | None = None
+    second_violation: float | None = None
+
+
+class _DepthTest:
+    """Free-space and occlusion tests of world points against one depth image (pinhole, OpenCV camera)."""
+
+    def __init__(self, depth: np.ndarray, K: np.ndarray, T: np.ndarray, window: int, mask: np.ndarray | None,
+                 up: np.ndarray, table_height: float, tol: float):
+        self.K, self.R, self.t = K, T[:3, :3], T[:3, 3]
+        self.mask, self.up, self.table_height, self.tol = mask, up, float(table_height), float(tol)
+        self.H, self.W = depth.shape
+        z = np.where(depth > 0, depth, np.inf)  # no return: empty up to infinity
+        pad = np.pad(z, window, mode="edge")
+        near = np.full_like(z, np.inf)
+        for dr in range(2 * window + 1):
+            for dc in range(2 * window + 1):
+                near = np.minimum(near, pad[dr : dr + self.H, dc : dc + self.W])
+        self.near = near  # nearest observed surface of each pixel's neighbourhood [m]
+        self.centre = z
+
+    def classify(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(violating, occluded) bool masks of world points ``pts`` (..., 3) [m] (module docstring)."""
+        cam = (pts - self.t) @ self.R  # world -> camera: R^T (p - t), row vectors
+        z = cam[..., 2]
+        front = z > 1e-6
+        zs = np.where(front, z, 1.0)
+        # the pixel whose centre (from_depth's col + 0.5) is nearest the projection
+        col = np.rint(cam[..., 0] / zs * self.K[0, 0] + self.K[0, 2] - 0.5).astype(np.int64)
+        row = np.rint(cam[..., 1] / zs * self.K[1, 1] + self.K[1, 2] - 0.5).astype(np.int64)
+        inside = front & (col >= 0) & (col < self.W) & (row >= 0) & (row < self.H)
+        r, c = np.where(inside, row, 0), np.where(inside, col, 0)
+        violating = (inside & (z < self.near[r, c] - self.tol)) | (pts @ self.up < self.table_height - self.tol)
+        occluded = inside & (z > self.centre[r, c] + self.tol) & ~violating
+        if self.mask is not None:
+            occluded &= self.mask[r, c]
+        return violating, occluded
+
+
+def _mirror(p: np.ndarray, m: np.ndarray, n: np.ndarray, d: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``p`` (N, 3) and normals ``m`` (N, 3) mirrored through the plane ``n . x = d``."""
+    return p - 2.0 * np.outer(p @ n - d, n), m - 2.0 * np.outer(m @ n, n)
+
+
+def _best_plane(test: _DepthTest, sub: np.ndarray, normals, dstep: float, margin: float, weight: float, slack: float,
+                best: dict | None = None) -> tuple[dict, int]:
+    """The best plane over ``normals`` x offsets every ``dstep`` across ``sub``'s extent (+ ``margin``), or
+    ``best`` when none scores lower; and the number of planes scored."""
+    count = 0
+    for n in normals:
+        s = sub @ n
+        offsets = np.arange(s.min() - margin, s.max() + margin + 1e-12, dstep)
+        mirrored = (sub - 2.0 * np.outer(s, n))[None] + 2.0 * offsets[:, None, None] * n  # (D, S, 3)
+        viol, occ = test.classify(mirrored)
+        v, o = viol.mean(1), occ.mean(1)
+        ok = v <= v.min() + slack  # the run of least-violating offsets around the least, and its middle
+        lo = hi = int(np.argmin(v))
+        while lo > 0 and ok[lo - 1]:
+            lo -= 1
+        while hi < len(ok) - 1 and ok[hi + 1]:
+            hi += 1
+        j = (lo + hi) // 2
+        score = float(v[j] - weight * o[j])
+        count += len(offsets)
+        if best is None or score < best["score"] - 1e-12:
+            best = {"score": score, "normal": n, "offset": float(offsets[j]), "violation": float(v[j]),
+                    "occluded": float(o[j])}
+    return best, count
+
+
+def _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal):
+    from ..object import MIN_POINTS, ObjectCloud
+
+    if not isinstance(cloud, ObjectCloud):
+        raise ValueError(f"cloud must be an ObjectCloud, got {type(cloud).__name__}")
+    if len(cloud) < MIN_POINTS:
+        raise ValueError(f"cloud has {len(cloud)} points; need at least {MIN_POINTS} to complete")
+    z = np.asarray(depth, dtype=np.float64)
+    if z.ndim != 2 or z.size == 0:
+        raise ValueError(f"depth must be an (H, W) image, got shape {z.shape}")
+    z = np.where(np.isfinite(z), z, 0.0)
+    K = np.asarray(intrinsics, dtype=np.float64)
+    if K.shape != (3, 3) or not np.isfinite(K).all() or K[0, 0] <= 0 or K[1, 1] <= 0:
+        raise ValueError(f"intrinsics must be a finite (3, 3) pinhole matrix with fx, fy > 0, got {K.tolist()!r}")
+    T = np.asarray(extrinsics, dtype=np.float64)
+    if T.shape != (4, 4) or not np.isfinite(T).all() or not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-4):
+        raise ValueError(f"extrinsics must be a finite (4, 4) camera-to-world transform with an orthonormal rotation, "
+                         f"got shape {T.shape}")
+    if mask is not None:
+        mask = np.asarray(mask)
+        if mask.shape != z.shape:
+            raise ValueError(f"mask must have the depth image's shape {z.shape}, got {mask.shape}")
+        mask = mask.astype(bool)
+    up = np.asarray(table_normal, dtype=np.float64)
+    if up.shape != (3,) or not np.isfinite(up).all() or np.linalg.norm(up) < 1e-9:
+        raise ValueError(f"table_normal must be a finite non-zero (3,) vector, got "
+                         f"{np.asarray(table_normal).tolist()!r}")
+    return z, K, T, mask, up / np.linalg.norm(up)
+
+
+def mirror_score(cloud, depth, intrinsics, extrinsics, plane_normal, plane_offset: float, mask=None, *,
+                 table_normal=(0.0, 0.0, 1.0), table_height: float = 0.0, depth_tol: float = 0.004,
+                 window: int = 1) -> tuple[float, float]:
+    """Free-space consistency of one mirror plane ``{x : plane_normal . x = plane_offset}`` (world frame, [m]):
+    (violation fraction, occluded fraction) of ``cloud``'s mirrored points; arguments as :func:`complete_mirror`."""
+    z, K, T, mask, up = _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal)
+    n = np.asarray(plane_normal, dtype=np.float64)
+    if n.shape != (3,) or not np.isfinite(n).all() or np.linalg.norm(n) < 1e-9:
+        raise ValueError(f"plane_normal must be a finite non-zero (3,) vector, got "
+                         f"{np.asarray(plane_normal).tolist()!r}")
+    n = n / np.linalg.norm(n)
+    test = _DepthTest(z, K, T, int(window), mask, up, table_height, depth_tol)
+    mp, _ = _mirror(cloud.points.astype(np.float64), cloud.normals.astype(np.float64), n, float(plane_offset))
+    viol, occ = test.classify(mp)
+    return float(viol.mean()), float(occ.mean())
+
+
+def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_normal=(0.0, 0.0, 1.0),
+                    table_height: float = 0.0, planes: int = 2, angle_step_deg: float = 5.0, offset_step: float = 0.002,
+                    offset_margin: float = 0.01, depth_tol: float = 0.004, window: int = 1,
+                    occlusion_weight: float = 0.2, violation_slack: float = 0.005, second_max_violation: float = 0.01,
+                    drop_violating: bool = True, score_points: int = 1024, seed: int = 0):
+    """Complete a single-view partial cloud by its free-space-consistent mirror plane(s) (module docstring).
+
+    Args:
+        cloud: the visible part, an ``ObjectCloud`` in the world frame with normals facing the camera (e.g.
+            ``ObjectCloud.from_depth(depth, K, T, mask=...)``), at least ``MIN_POINTS`` points.
+        depth: (H, W) depth image the cloud came from, along the optical axis [m]; 0 or non-finite = no return.
+        intrinsics: (3, 3) pinhole matrix [px].
+        extrinsics: (4, 4) camera-to-world transform, OpenCV axes (x right, y down, z forward).
+        mask: (H, W) bool pixels of the object (its instance mask): only mirrored points hidden behind the
+            object itself count as occluded. None: hidden behind anything counts.
+        table_normal: (3,) up direction of the supporting plane (world frame); symmetry planes contain it.
+        table_height: the supporting plane is ``{x : table_normal . x = table_height}`` [m].
+        planes: 1 (one mirror plane) or 2 (also the orthogonal one, when free space allows it).
+        angle_step_deg: spacing of the candidate plane orientations [deg], in (0, 90].
+        offset_step: spacing of the candidate plane offsets [m], > 0.
+        offset_margin: offsets searched beyond the visible points' extent [m], >= 0.
+        depth_tol: free-space / occlusion margin along the optical axis [m], >= 0.
+        window: half size of the pixel neighbourhood of the free-space test [px], >= 0.
+        occlusion_weight: weight of the occluded fraction in the score, >= 0.
+        violation_slack: violation fraction above the least that still counts as least (offset run), >= 0.
+        second_max_violation: most violation fraction of a kept second plane, >= 0.
+        drop_violating: drop mirrored points that violate free space.
+        score_points: points scored per candidate (seeded subsample; all when fewer), >= ``MIN_POINTS``.
+        seed: subsample seed.
+
+    Returns:
+        (``ObjectCloud``: the visible points, then the mirrored ones; world frame, outward normals, no mesh;
+        :class:`MirrorCompletion` diagnostics).
+
+    Raises:
+        ValueError: a cloud of fewer than ``MIN_POINTS`` points or without horizontal extent, a bad image, mask
+            or camera, a zero table normal, or bad search settings.
+    """
+    from ..object import MIN_POINTS, ObjectCloud
+
+    z, K, T, mask, up = _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal)
+    if int(planes) not in (1, 2):
+        raise ValueError(f"planes must be 1 or 2, got {planes!r}")
+    if not 0.0 < float(angle_step_deg) <= 90.0:
+        raise ValueError(f"angle_step_deg must be in (0, 90], got {angle_step_deg!r}")
+    if not float(offset_step) > 0.0:
+        raise ValueError(f"offset_step must be > 0, got {offset_step!r}")
+    nonneg = dict(offset_margin=offset_margin, depth_tol=depth_tol, occlusion_weight=occlusion_weight,
+                  violation_slack=violation_slack, second_max_violation=second_max_violation, window=window)
+    for name, value in nonneg.items():
+        if not float(value) >= 0.0:
+            raise ValueError(f"{name} must be >= 0, got {value!r}")
+    if int(score_points) < MIN_POINTS:
+        raise ValueError(f"score_points must be >= {MIN_POINTS}, got {score_points!r}")
+
+    pts = cloud.points.astype(np.float64)
+    nrm = cloud.normals.astype(np.float64)
+    # horizontal frame: e1 along the camera's viewing direction projected on the table, e2 = up x e1
+    view = pts.mean(0) - T[:3, 3]
+    e1 = view - (view @ up) * up
+    if np.linalg.norm(e1) < 1e-9:  # camera straight above the object: any horizontal axis
+        e1 = np.eye(3)[int(np.argmin(np.abs(up)))]
+        e1 = e1 - (e1 @ up) * up
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(up, e1)
+    size = float(np.hypot(np.ptp(pts @ e1), np.ptp(pts @ e2)))
+    if size < 1e-4:
+        raise ValueError(f"cloud has no horizontal extent ({size:.2g} m); cannot place a symmetry plane")
+
+    test = _DepthTest(z, K, T, int(window), mask, up, table_height, depth_tol)
+    rng = np.random.default_rng(seed)
+
+    def subsample(p):
+        return p if len(p) <= int(score_points) else p[np.sort(rng.choice(len(p), int(score_points), replace=False))]
+
+    sub = subsample(pts)
+    args = (float(offset_margin), float(occlusion_weight), float(violation_slack))
+    step, dstep = np.radians(float(angle_step_deg)), float(offset_step)
+    coarse = [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(0.0, np.pi - 1e-9, step)]
+    best, count = _best_plane(test, sub, coarse, dstep, *args)
+    a0 = float(np.arctan2(best["normal"] @ e2, best["normal"] @ e1))
+    fine = [np.cos(a) * e1 + np.sin(a) * e2 for a in a0 + step * np.linspace(-1.0, 1.0, 11)]
+    best, more = _best_plane(test, sub, fine, 0.5 * dstep, *args, best=best)
+    count += more
+
+    def mirrored_kept(p, m, n, d):
+        mp, mn = _mirror(p, m, n, d)
+        keep = ~test.classify(mp)[0] if drop_violating else np.ones(len(mp), bool)
+        return mp[keep], mn[keep]
+
+    mp, mn = mirrored_kept(pts, nrm, best["normal"], best["offset"])
+    all_p, all_n = np.concatenate([pts, mp]), np.concatenate([nrm, mn])
+    second, kept2 = None, False
+    if int(planes) == 2:
+        second, more = _best_plane(test, subsample(all_p), [np.cross(up, best["normal"])], 0.5 * dstep, *args)
+        count += more
+        kept2 = second["violation"] <= float(second_max_violation)
+        if kept2:
+            mp2, mn2 = mirrored_kept(all_p, all_n, second["normal"], second["offset"])
+            all_p, all_n = np.concatenate([all_p, mp2]), np.concatenate([all_n, mn2])
+    out = ObjectCloud(all_p, all_n, source=f"{cloud.source}, mirror completed")
+    info = MirrorCompletion(plane_normal=best["normal"], plane_offset=best["offset"], violation=best["violation"],
+                            occluded=best["occluded"], score=best["score"], candidates=count, visible_points=len(pts),
+                            mirrored_points=len(all_p) - len(pts),
+                            second_normal=second["normal"] if kept2 else None,
+                            second_offset=second["offset"] if kept2 else None,
+                            second_violation=None if second is None else second["violation"])
+    return out, info
+
+
+def complete_view(scene: dict, camera: int, object_index: int, *, max_points: int = 8192, k: int = 16, seed: int = 0,
+                  partial=None, **kw):
+    """Object ``object_index``'s cloud seen by scene camera ``camera``, completed by :func:`complete_mirror`
+    against that camera's depth image and the object's instance mask (table normal +z, table top
+    ``scene["table_height"]`` or z = 0: the ``warpgrasp.data.scenes`` convention).
+
+    Args:
+        scene: a ``load_scene`` dict (``depth``, ``instance``, ``intrinsics``, ``extrinsics``).
+        camera: view index.
+        object_index: which object (instance ``object_index + 1``).
+        max_points, k, seed: as :func:`warpgrasp.data.view_clouds`.
+        partial: the view's back-projected object cloud when already made (by ``view_clouds`` with the same
+            settings), else made here.
+        **kw: settings of :func:`complete_mirror`.
+
+    Returns:
+        (completed ``ObjectCloud``, :class:`MirrorCompletion`), scene frame.
+
+    Raises:
+        ValueError: the object shows fewer than ``MIN_POINTS`` pixels in that view (an empty mask included),
+            or anything :func:`complete_mirror` refuses.
+    """
+    from ..object import MIN_POINTS, ObjectCloud
+
+    c = int(camera)
+    depth, inst = scene["depth"][c], scene["instance"][c]
+    mask = (inst == object_index + 1) & (depth > 0)
+    if mask.sum() < MIN_POINTS:
+        raise ValueError(f"object {object_index} shows {int(mask.sum())} pixels in camera {c}; "
+                         f"need at least {MIN_POINTS} to complete")
+    K, T = scene["intrinsics"][c], scene["extrinsics"][c]
+    part = partial if partial is not None else ObjectCloud.from_depth(depth, K, T, mask=mask, k=k,
+                                                                      max_points=max_points, seed=seed)
+    kw.setdefault("table_height", float(scene.get("table_height", 0.0)))
+    out, info = complete_mirror(part, depth, K, T, mask, seed=seed, **kw)
+    out.source = f"scene view {c}, object {object_index}, mirror completed"
+    return out, info
