@@ -77,7 +77,10 @@ def run_warp(planner, obj, starts, repeats, seed=0):
 
 
 def kernel_profile(planner, obj, starts):
-    """Per-kernel GPU time of one eager (uncaptured) plan call: [(name, total ms, launches)], slowest first."""
+    """Per-kernel time of one eager (uncaptured) plan call: [(name, total ms, launches)], slowest first.
+
+    On CUDA from Warp's CUDA activity timing (kernels, memcpy, memset); on the CPU, where a launch runs to
+    completion before it returns, by timing every ``wp.launch`` / ``wp.launch_tiled`` call."""
     import warp as wp
     from dataclasses import replace
 
@@ -85,13 +88,30 @@ def kernel_profile(planner, obj, starts):
 
     eager = Planner(planner.hand, replace(planner.config, cuda_graph=False))
     eager.plan(obj, num_starts=starts, seed=0)
-    wp.timing_begin(cuda_filter=wp.TIMING_KERNEL | wp.TIMING_MEMCPY | wp.TIMING_MEMSET)
-    eager.plan(obj, num_starts=starts, seed=0)
-    results = wp.timing_end()
     agg = {}
-    for r in results:
-        t, n = agg.get(r.name, (0.0, 0))
-        agg[r.name] = (t + r.elapsed, n + 1)
+    if eager.device.is_cuda:
+        wp.timing_begin(cuda_filter=wp.TIMING_KERNEL | wp.TIMING_MEMCPY | wp.TIMING_MEMSET)
+        eager.plan(obj, num_starts=starts, seed=0)
+        for r in wp.timing_end():
+            t, n = agg.get(r.name, (0.0, 0))
+            agg[r.name] = (t + r.elapsed, n + 1)
+    else:
+        originals = wp.launch, wp.launch_tiled
+
+        def timed(fn):
+            def launch(kernel, *args, **kwargs):
+                t0 = time.perf_counter()
+                out = fn(kernel, *args, **kwargs)
+                t, n = agg.get(kernel.key, (0.0, 0))
+                agg[kernel.key] = (t + 1000.0 * (time.perf_counter() - t0), n + 1)
+                return out
+            return launch
+
+        wp.launch, wp.launch_tiled = timed(originals[0]), timed(originals[1])
+        try:
+            eager.plan(obj, num_starts=starts, seed=0)
+        finally:
+            wp.launch, wp.launch_tiled = originals
     return sorted(((k, v[0], v[1]) for k, v in agg.items()), key=lambda x: -x[1])
 
 
@@ -149,7 +169,8 @@ def main(argv=None) -> int:
     p.add_argument("--no-record", action="store_true", help="do not append to bench/RESULTS.md")
     p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
                    help="PlannerConfig field override, value as JSON (repeatable), e.g. --set rolls=1")
-    p.add_argument("--no-profile", action="store_true", help="skip the per-kernel GPU profile")
+    p.add_argument("--no-profile", action="store_true", help="skip the per-kernel profile (on by default on CUDA)")
+    p.add_argument("--profile", action="store_true", help="the per-kernel profile on the CPU too")
     args = p.parse_args(argv)
     overrides = {}
     for item in args.overrides:
@@ -193,7 +214,7 @@ def main(argv=None) -> int:
                 print(json.dumps(rec), flush=True)
                 rows.append(rec)
 
-    if wp.get_device(args.device).is_cuda and not args.quick and not args.no_profile:
+    if (args.profile or wp.get_device(args.device).is_cuda and not args.quick) and not args.no_profile:
         prof_n = 2000 if 2000 in args.starts else max(args.starts)
         for hname in args.hands:
             prof = kernel_profile(Planner(Hand.load(hname), PlannerConfig(device=args.device, **overrides)),
@@ -201,7 +222,7 @@ def main(argv=None) -> int:
                                                        num_points=max(args.object_points or 10000, 2 * prof_n), seed=0), prof_n)
             details.setdefault("kernel_profile", {})[hname] = prof
             print(f"kernel time, {hname}, {prof_n} starts (eager, uncaptured):")
-            for name, ms, n in prof[:10]:
+            for name, ms, n in prof[:12]:
                 print(f"  {ms:9.2f} ms  {n:6d} x  {name}")
 
     out = Path(args.out) if args.out else Path(os.environ.get("OUT", "bench-out")) / "plan_speed.json"

@@ -74,13 +74,14 @@ def shape_gap_kernel(
     reach: float,  # object points farther than this outside a shape are ignored [m]
     inside_tol: float,  # object points deeper than this inside a shape count as a collision [m]
     active: wp.array(dtype=int),  # (B,)
+    shape_mask: wp.array(dtype=int),  # (K,) 0 = skip this shape (it kept its last values)
     # outputs
     out_gap: wp.array2d(dtype=float),  # (B, K) smallest signed distance of an object point to the shape
     out_index: wp.array2d(dtype=int),  # (B, K) that object point, -1 when none is within ``reach``
     out_inside: wp.array2d(dtype=int),  # (B, K) object points deeper than ``inside_tol`` inside the shape
 ):
     b, k = wp.tid()
-    if active[b] == 0:
+    if active[b] == 0 or shape_mask[k] == 0:
         return
     X = body_X[b, boxes.box_body[k]] * boxes.box_X[k]
     half = boxes.box_half[k]
@@ -91,10 +92,17 @@ def shape_gap_kernel(
     best = float(NO_GAP)
     best_i = int(-1)
     count = int(0)
+    # the shape's box in its frame (a hull lies inside its oriented box): points outside it by more than
+    # ``reach`` can be neither the nearest within reach nor inside, and skip the distance
+    bound = wp.vec3(half[0], wp.where(kind == 3 or kind == 0, half[1], half[0]), wp.where(kind == 2, half[0], half[2]))
+    bound = bound + wp.vec3(reach)
     while wp.hash_grid_query_next(query, index):
+        p = wp.transform_point(X_inv, obj_points[index])
+        if wp.abs(p[0]) > bound[0] or wp.abs(p[1]) > bound[1] or wp.abs(p[2]) > bound[2]:
+            continue
         d = float(0.0)
         if kind == 3:
-            d = hull_signed_distance(boxes, k, wp.transform_point(X_inv, obj_points[index]))
+            d = hull_signed_distance(boxes, k, p)
         else:
             d = shape_signed_distance(kind, X, half, obj_points[index])
         if d < best:
@@ -119,13 +127,14 @@ def point_gap_kernel(
     lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
     penetration_tol: float,  # samples deeper than this below the surface make a collision [m]
     active: wp.array(dtype=int),  # (B,)
+    point_mask: wp.array(dtype=int),  # (P,) 0 = skip this sample (it kept its last gap)
     # outputs
     out_gap: wp.array2d(dtype=float),  # (B, P) signed distance of the sample to the surface, NO_GAP if untrusted
     out_penetrating: wp.array(dtype=int),  # (B,) accumulated number of samples deeper than penetration_tol
     out_depth: wp.array(dtype=float),  # (B,) deepest sample below the surface [m] (atomic max)
 ):
     b, p = wp.tid()
-    if active[b] == 0:
+    if active[b] == 0 or point_mask[p] == 0:
         return
     i = nn_index[b, p]
     out_gap[b, p] = NO_GAP
@@ -281,6 +290,34 @@ def approach_step_kernel(
         wrist_pos[b] = wrist_pos[b] + d * s
         last[b] = 1
     step[b] = s
+
+
+@wp.kernel(enable_backward=False)
+def approach_moving_kernel(
+    live: wp.array(dtype=int),  # (B,)
+    state: wp.array(dtype=int),  # (B,) approach state
+    # output
+    moving: wp.array(dtype=int),  # (B,) 1: live and still approaching
+):
+    b = wp.tid()
+    moving[b] = wp.where(live[b] != 0 and state[b] == CLOSE_MOVING, 1, 0)
+
+
+@wp.kernel(enable_backward=False)
+def closing_moving_kernel(
+    links: HandLinks,
+    live: wp.array(dtype=int),  # (B,)
+    state: wp.array2d(dtype=int),  # (B, J) closing state per joint
+    # output
+    moving: wp.array(dtype=int),  # (B,) 1: live and some closing joint still moving
+):
+    b = wp.tid()
+    m = int(0)
+    if live[b] != 0:
+        for j in range(state.shape[1]):
+            if links.closes[j] != 0 and state[b, j] == CLOSE_MOVING:
+                m = 1
+    moving[b] = m
 
 
 @wp.kernel(enable_backward=False)

@@ -19,7 +19,7 @@ Every term accumulates into one slot per start pose, so the kernels are differen
 import warp as wp
 
 from .fk import HandData
-from .math import ipc_barrier
+from .math import ipc_barrier, ipc_barrier_grad
 
 
 @wp.struct
@@ -54,6 +54,41 @@ def barrier_distance(v: wp.vec3, s: float, spacing: float):
     return s
 
 
+@wp.func
+def point_energy(params: EnergyParams, x: wp.vec3, n: wp.vec3, y: wp.vec3, ny: wp.vec3, w: float):
+    """E_p + E_n + E_b of one hand sample ``x`` (normal ``n``, palmar weight ``w``) matched to object point ``y``
+    (normal ``ny``), each term already divided by its normaliser."""
+    v = x - y
+    s = wp.dot(v, ny)
+    c = wp.dot(n, ny) + 1.0
+    e = w * (params.w_point * s * s + params.w_normal * c * c) * params.inv_weight_sum
+    return e + params.w_barrier * ipc_barrier(barrier_distance(v, s, params.spacing), params.d_hat,
+                                              params.barrier_floor) * params.inv_num_points
+
+
+@wp.func
+def point_energy_grad(params: EnergyParams, x: wp.vec3, n: wp.vec3, y: wp.vec3, ny: wp.vec3, w: float):
+    """:func:`point_energy` and its hand-written gradient: returns (e, dE/dx, dE/dn)."""
+    v = x - y
+    s = wp.dot(v, ny)
+    c = wp.dot(n, ny) + 1.0
+    k = w * params.inv_weight_sum
+    e = k * (params.w_point * s * s + params.w_normal * c * c)
+    gx = (2.0 * k * params.w_point * s) * ny
+    gn = (2.0 * k * params.w_normal * c) * ny
+    d = float(s)
+    dd = wp.vec3(ny)
+    if s < 0.0:  # barrier_distance's branch beside an edge: |v|
+        lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
+        if lateral > params.spacing - s:
+            d = wp.sqrt(wp.dot(v, v) + 1.0e-12)
+            dd = v / d
+    kb = params.w_barrier * params.inv_num_points
+    e += kb * ipc_barrier(d, params.d_hat, params.barrier_floor)
+    gx += (kb * ipc_barrier_grad(d, params.d_hat, params.barrier_floor)) * dd
+    return e, gx, gn
+
+
 @wp.kernel
 def point_energy_kernel(
     hand: HandData,
@@ -73,14 +108,7 @@ def point_energy_kernel(
     X = body_X[b, hand.point_body[p]]
     x = wp.transform_point(X, hand.point_local[p])
     n = wp.transform_vector(X, hand.normal_local[p])
-    ny = obj_normals[i]
-    v = x - obj_points[i]
-    s = wp.dot(v, ny)
-    w = hand.point_weight[p]
-    c = wp.dot(n, ny) + 1.0
-    e = w * (params.w_point * s * s + params.w_normal * c * c) * params.inv_weight_sum
-    e += params.w_barrier * ipc_barrier(barrier_distance(v, s, params.spacing), params.d_hat, params.barrier_floor) * params.inv_num_points
-    wp.atomic_add(out_energy, b, e)
+    wp.atomic_add(out_energy, b, point_energy(params, x, n, obj_points[i], obj_normals[i], hand.point_weight[p]))
 
 
 @wp.kernel
@@ -154,21 +182,19 @@ def select_contacts_kernel(
     b = wp.tid()
     if active[b] == 0:
         return
-    num_points = nn_dist.shape[1]
+    num_palmar = hand.palmar_points.shape[0]  # the points with a palmar weight > 0, in index order
     # distance threshold of the nearest `fraction` of palmar points, by bisection on the value
     lo = float(0.0)
     hi = float(0.0)
-    num_palmar = int(0)
     nearest = int(-1)
     nearest_d = float(1.0e30)
-    for p in range(num_points):
-        if hand.point_weight[p] > 0.0:
-            d = nn_dist[b, p]
-            hi = wp.max(hi, d)
-            num_palmar += 1
-            if d < nearest_d:
-                nearest_d = d
-                nearest = p
+    for s in range(num_palmar):
+        p = hand.palmar_points[s]
+        d = nn_dist[b, p]
+        hi = wp.max(hi, d)
+        if d < nearest_d:
+            nearest_d = d
+            nearest = p
     for k in range(4):
         out_contacts[b, k] = -1
     if num_palmar == 0:
@@ -177,8 +203,8 @@ def select_contacts_kernel(
     for _it in range(16):
         mid = 0.5 * (lo + hi)
         count = int(0)
-        for p in range(num_points):
-            if hand.point_weight[p] > 0.0 and nn_dist[b, p] <= mid:
+        for s in range(num_palmar):
+            if nn_dist[b, hand.palmar_points[s]] <= mid:
                 count += 1
         if count >= want:
             hi = mid
@@ -189,8 +215,9 @@ def select_contacts_kernel(
     for k in range(1, 4):
         best = int(-1)
         best_d = float(-1.0)
-        for p in range(num_points):
-            if hand.point_weight[p] > 0.0 and nn_dist[b, p] <= hi:
+        for s in range(num_palmar):
+            p = hand.palmar_points[s]
+            if nn_dist[b, p] <= hi:
                 x = hand_points[b, p]
                 dmin = float(1.0e30)
                 for m in range(k):

@@ -28,6 +28,9 @@ class HandData:
     point_body: wp.array(dtype=int)  # (P,) body of each sample
     point_link: wp.array(dtype=int)  # (P,) URDF link of each sample
     point_weight: wp.array(dtype=float)  # (P,) palmar weight (0 on the dorsal side)
+    body_points: wp.array(dtype=int)  # (P,) sample indices grouped by body
+    body_point_start: wp.array(dtype=int)  # (NB + 1,) body k's samples: body_points[start[k]:start[k + 1]]
+    palmar_points: wp.array(dtype=int)  # (M,) indices of the samples with a palmar weight > 0, ascending
 
 
 @wp.func

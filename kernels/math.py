@@ -58,3 +58,17 @@ def ipc_barrier(d: float, dhat: float, d0: float):
     h = -2.0 * wp.log(d0 / dhat) - 4.0 * r / d0 + r * r / (d0 * d0)
     x = d - d0
     return _ipc_raw(d0, dhat) + g * x + 0.5 * h * x * x
+
+
+@wp.func
+def ipc_barrier_grad(d: float, dhat: float, d0: float):
+    """Derivative of :func:`ipc_barrier` with respect to ``d`` (hand-written, for the analytic gradient)."""
+    if d >= dhat:
+        return 0.0
+    if d > d0:
+        r = d - dhat
+        return -2.0 * r * wp.log(d / dhat) - r * r / d
+    r = d0 - dhat
+    g = -2.0 * r * wp.log(d0 / dhat) - r * r / d0
+    h = -2.0 * wp.log(d0 / dhat) - 4.0 * r / d0 + r * r / (d0 * d0)
+    return g + h * (d - d0)

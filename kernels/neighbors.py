@@ -1,13 +1,15 @@
-"""Nearest object point for every hand point: a voxel seed refined exactly on a ``wp.HashGrid``.
+"""Nearest object point for every hand point: voxel seeds refined exactly on a ``wp.HashGrid``.
 
-A coarse voxel field over the object's padded bounding box stores, per voxel, the object point nearest to
-the voxel centre (built once per object). A query starts from its voxel's point ``i0`` at distance ``d0``:
+Two voxel fields store, per voxel, the object point nearest to the voxel centre (built once per object): a
+coarse one over the object's box padded by ``r_max`` and a fine one (voxels about the point spacing) over the
+box padded by the exact radius. A query takes the nearer of its two seeds, at distance ``d0``:
 
-* ``d0 <= r_exact``: a hash-grid radius query of radius ``d0`` around the query returns every point that
-  could be nearer, so the answer is the exact nearest neighbour;
-* ``r_exact < d0 <= r_max``: the voxel seed is returned; its distance exceeds the true one by at most the
-  voxel diagonal (these far points only steer the approach);
-* outside the field or ``d0 > r_max``: no neighbour (index -1, distance ``r_max``).
+* in the fine field with ``d0 <= fine_r_exact`` (the exact radius plus the fine voxel diagonal, so every
+  query within the exact radius of the object): a hash-grid radius query of radius ``d0`` returns every point
+  that could be nearer, so the answer is the exact nearest neighbour;
+* otherwise, up to ``r_max``: the seed is returned; its distance exceeds the true one by at most the voxel
+  diagonal of the field it came from (these far points only steer the approach and weigh in the barrier);
+* outside the coarse field or ``d0 > r_max``: no neighbour (index -1, distance ``r_max``).
 """
 
 import warp as wp
@@ -22,6 +24,10 @@ class NeighborField:
     seed: wp.array3d(dtype=int)  # (NX, NY, NZ) object point nearest to each voxel centre
     r_exact: float  # seeds closer than this are refined exactly [m]
     r_max: float  # farthest match [m]
+    fine_origin: wp.vec3  # corner of the fine field over the object's box (plus a margin) [m]
+    fine_voxel: float  # its voxel edge [m]
+    fine_seed: wp.array3d(dtype=int)  # (FX, FY, FZ) object point nearest to each fine voxel centre
+    fine_r_exact: float  # fine seeds closer than this are refined exactly [m]
 
 
 @wp.func
@@ -38,8 +44,21 @@ def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=
     d0 = wp.sqrt(best_d2)
     if d0 > field.r_max:
         return int(-1), field.r_max
-    if d0 <= field.r_exact:
-        query = wp.hash_grid_query(grid, x, d0 * 1.0001 + 1.0e-7)
+    r = float(-1.0)  # radius of the exact query, -1 = none
+    frel = (x - field.fine_origin) / field.fine_voxel
+    fx = int(wp.floor(frel[0]))
+    fy = int(wp.floor(frel[1]))
+    fz = int(wp.floor(frel[2]))
+    if fx >= 0 and fy >= 0 and fz >= 0 and fx < field.fine_seed.shape[0] and fy < field.fine_seed.shape[1] and fz < field.fine_seed.shape[2]:
+        fine = field.fine_seed[fx, fy, fz]
+        fd2 = wp.length_sq(points[fine] - x)
+        if fd2 < best_d2:
+            best_d2 = fd2
+            best = fine
+        if best_d2 <= field.fine_r_exact * field.fine_r_exact:
+            r = wp.sqrt(best_d2)
+    if r >= 0.0:
+        query = wp.hash_grid_query(grid, x, r * 1.0001 + 1.0e-7)
         index = int(0)
         while wp.hash_grid_query_next(query, index):
             d2 = wp.length_sq(points[index] - x)
@@ -56,12 +75,13 @@ def nearest_neighbor_kernel(
     obj_points: wp.array(dtype=wp.vec3),  # (N,) object cloud [m]
     queries: wp.array2d(dtype=wp.vec3),  # (B, P) hand points [m]
     active: wp.array(dtype=int),  # (B,) 0 = skip this start
+    point_mask: wp.array(dtype=int),  # (P,) 0 = skip this hand point (it kept its last match)
     # outputs
     out_index: wp.array2d(dtype=int),  # (B, P) nearest object point, -1 if none
     out_dist: wp.array2d(dtype=float),  # (B, P) its distance [m] (r_max if none)
 ):
     b, p = wp.tid()
-    if active[b] == 0:
+    if active[b] == 0 or point_mask[p] == 0:
         return
     i, d = nearest_point(grid, field, obj_points, queries[b, p])
     out_index[b, p] = i

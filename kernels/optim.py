@@ -52,31 +52,28 @@ def _direction(g: float, m: wp.array2d(dtype=float), v: wp.array2d(dtype=float),
     return g
 
 
-@wp.kernel(enable_backward=False)
-def step_kernel(
+@wp.func
+def take_step(
     params: StepParams,
-    step: wp.array(dtype=int),  # (1,) steps taken so far
-    energy: wp.array(dtype=float),  # (B,) E* at the current pose
-    grad_t: wp.array(dtype=wp.vec3),  # (B,)
-    grad_w: wp.array(dtype=wp.vec3),  # (B,)
+    k: int,  # steps taken so far
+    b: int,  # start
+    e: float,  # E* at the current pose
+    gt: wp.vec3,  # dE*/d wrist position
+    gw: wp.vec3,  # dE*/d world rotation offset
     grad_q: wp.array2d(dtype=float),  # (B, J)
-    joint_free: wp.array(dtype=float),  # (J,) 1 for joints the optimiser moves, 0 for locked ones
+    joint_free: wp.array(dtype=float),  # (J,)
     lower: wp.array(dtype=float),  # (J,)
     upper: wp.array(dtype=float),  # (J,)
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
     wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
     q: wp.array2d(dtype=float),  # (B, J) updated in place
-    m: wp.array2d(dtype=float),  # (B, 6 + J) optimiser first moment
-    v: wp.array2d(dtype=float),  # (B, 6 + J) optimiser second moment
-    energy_prev: wp.array(dtype=float),  # (B,) updated in place
-    active: wp.array(dtype=int),  # (B,) set to 0 on convergence
-    converged: wp.array(dtype=int),  # (B,) set to 1 on convergence
+    m: wp.array2d(dtype=float),  # (B, 6 + J)
+    v: wp.array2d(dtype=float),  # (B, 6 + J)
+    energy_prev: wp.array(dtype=float),  # (B,)
+    active: wp.array(dtype=int),  # (B,)
+    converged: wp.array(dtype=int),  # (B,)
 ):
-    b = wp.tid()
-    if active[b] == 0:
-        return
-    k = step[0]
-    e = energy[b]
+    """The convergence test, then one optimiser step of start ``b`` (shared by the taped and analytic paths)."""
     if k >= params.min_steps and wp.abs(e - energy_prev[b]) < params.eps0:
         active[b] = 0
         converged[b] = 1
@@ -85,8 +82,6 @@ def step_kernel(
     scale = wp.pow(params.decay, float(k))
     t = float(k + 1)
     opt = params.optimizer
-    gt = grad_t[b]
-    gw = grad_w[b]
     dt = wp.vec3(
         _direction(gt[0], m, v, b, 0, opt, params.beta1, params.beta2, t),
         _direction(gt[1], m, v, b, 1, opt, params.beta1, params.beta2, t),
@@ -108,6 +103,34 @@ def step_kernel(
         d = _direction(grad_q[b, j], m, v, b, 6 + j, opt, params.beta1, params.beta2, t)
         d = wp.clamp(-params.lr_q * scale * d, -params.max_q, params.max_q) * joint_free[j]
         q[b, j] = wp.clamp(q[b, j] + d, lower[j], upper[j])
+
+
+@wp.kernel(enable_backward=False)
+def step_kernel(
+    params: StepParams,
+    step: wp.array(dtype=int),  # (1,) steps taken so far
+    energy: wp.array(dtype=float),  # (B,) E* at the current pose
+    grad_t: wp.array(dtype=wp.vec3),  # (B,)
+    grad_w: wp.array(dtype=wp.vec3),  # (B,)
+    grad_q: wp.array2d(dtype=float),  # (B, J)
+    joint_free: wp.array(dtype=float),  # (J,) 1 for joints the optimiser moves, 0 for locked ones
+    lower: wp.array(dtype=float),  # (J,)
+    upper: wp.array(dtype=float),  # (J,)
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
+    q: wp.array2d(dtype=float),  # (B, J) updated in place
+    m: wp.array2d(dtype=float),  # (B, 6 + J) optimiser first moment
+    v: wp.array2d(dtype=float),  # (B, 6 + J) optimiser second moment
+    energy_prev: wp.array(dtype=float),  # (B,) updated in place
+    active: wp.array(dtype=int),  # (B,) set to 0 on convergence
+    converged: wp.array(dtype=int),  # (B,) set to 1 on convergence
+):
+    """One step from taped gradients (``wrist_pos.grad``, ``wrist_dw.grad``, ``q.grad``)."""
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    take_step(params, step[0], b, energy[b], grad_t[b], grad_w[b], grad_q, joint_free, lower, upper, wrist_pos,
+              wrist_quat, q, m, v, energy_prev, active, converged)
 
 
 @wp.kernel(enable_backward=False)

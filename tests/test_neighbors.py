@@ -19,7 +19,8 @@ def _query(odata, q, device):
     idx = wp.zeros((B, len(q)), dtype=int, device=device)
     dist = wp.zeros((B, len(q)), dtype=float, device=device)
     wp.launch(kn.nearest_neighbor_kernel, (B, len(q)), device=device,
-              inputs=[odata.grid.id, odata.field, odata.points, queries, wp.ones(B, dtype=int, device=device)],
+              inputs=[odata.nn_grid.id, odata.field, odata.points, queries, wp.ones(B, dtype=int, device=device),
+                      wp.ones(len(q), dtype=int, device=device)],
               outputs=[idx, dist])
     return idx.numpy()[0], dist.numpy()[0]
 
@@ -49,11 +50,31 @@ def test_nearest_neighbour_matches_brute_force(device):
     far = (idx >= 0) & ~exact
     assert (dist[far] >= true_d[far] - 1e-6).all()
     assert (dist[far] <= true_d[far] + np.sqrt(3) * odata.voxel + 1e-6).all()
+    # ... and within a fine voxel's diagonal inside the fine field over the object's box
+    f = odata.field
+    cell = np.floor((q - np.array(f.fine_origin)) / f.fine_voxel)
+    in_fine = ((cell >= 0) & (cell < np.array(f.fine_seed.shape))).all(1) & far
+    assert in_fine.sum() > 200
+    assert (dist[in_fine] <= true_d[in_fine] + np.sqrt(3) * f.fine_voxel + 1e-6).all()
     # nothing within reach: index -1 and distance r_max, never a bogus match
     beyond = true_d > r_max + np.sqrt(3) * odata.voxel
     assert beyond.sum() > 50
     assert (idx[beyond] == -1).all()
     np.testing.assert_allclose(dist[beyond], r_max)
+
+
+def test_point_mask_skips_points():
+    obj = ObjectCloud.from_mesh(trimesh.creation.box(extents=(0.05, 0.05, 0.05)), num_points=500)
+    odata = ObjectData(obj, "cpu")
+    q = wp.array(obj.points[None, :6] + 0.002, dtype=wp.vec3, device="cpu")
+    idx = wp.full((1, 6), -7, dtype=int, device="cpu")
+    dist = wp.zeros((1, 6), dtype=float, device="cpu")
+    mask = wp.array(np.array([1, 0, 1, 0, 1, 0], np.int32), dtype=int, device="cpu")
+    wp.launch(kn.nearest_neighbor_kernel, (1, 6), device="cpu",
+              inputs=[odata.nn_grid.id, odata.field, odata.points, q, wp.ones(1, dtype=int, device="cpu"), mask],
+              outputs=[idx, dist])
+    got = idx.numpy()[0]
+    assert (got[1::2] == -7).all() and (got[::2] >= 0).all()
 
 
 @pytest.mark.parametrize("device", DEVICES)

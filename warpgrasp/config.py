@@ -144,6 +144,9 @@ class PlannerConfig:
     """How often a colliding start is pushed back before it is dropped."""
     cuda_graph: bool = True
     """On CUDA, capture one outer iteration (re-match + inner steps) as a CUDA graph and replay it."""
+    taped_descent: bool = False
+    """Take the descent's gradient steps from ``wp.Tape`` instead of the analytic gradient of
+    ``kernels.descent`` (same steps to float rounding, several times slower; kept as the reference)."""
     check_every: int = 2
     """Outer iterations between host checks of whether every start has converged (each is a sync)."""
     max_batch: int | None = None

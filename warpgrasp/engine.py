@@ -12,6 +12,7 @@ import warp as wp
 
 from .kernels import collision as kc
 from .kernels import contact as kt
+from .kernels import descent as kd
 from .kernels import energy as ke
 from .kernels import force_closure as kfc
 from .kernels import fk as kf
@@ -71,6 +72,18 @@ class ObjectData:
         field.seed = wp.array(seed.reshape(*dims).astype(np.int32), dtype=int, device=self.device)
         field.r_exact = float(r_exact + np.sqrt(3.0) * voxel)  # seed distance <= truth + voxel diagonal
         field.r_max = float(r_max)
+        # the fine field: the object's box plus the exact band, voxels about the point spacing (at most 96 a side)
+        margin = r_exact + 2.0 * self.spacing
+        flo = pts.min(0) - margin
+        fext = pts.max(0) + margin - flo
+        fvoxel = max(float(fext.max()) / 96.0, self.spacing)
+        fdims = np.maximum(np.ceil(fext / fvoxel).astype(int), 1)
+        fcentres = flo + fvoxel * (np.stack(np.meshgrid(*[np.arange(n) for n in fdims], indexing="ij"), -1) + 0.5)
+        _, fseed = tree.query(fcentres.reshape(-1, 3))
+        field.fine_origin = wp.vec3(*flo.astype(np.float32))
+        field.fine_voxel = float(fvoxel)
+        field.fine_seed = wp.array(fseed.reshape(*fdims).astype(np.int32), dtype=int, device=self.device)
+        field.fine_r_exact = float(r_exact + np.sqrt(3.0) * fvoxel)
         self.field = field
         self.voxel = voxel
         self.center = wp.vec3(*np.asarray(obj.centroid, np.float32))
@@ -80,6 +93,11 @@ class ObjectData:
         self.normals = wp.array(np.ascontiguousarray(obj.normals, np.float32), dtype=wp.vec3, device=self.device)
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.grid.build(self.points, float(max(voxel, 0.25 * field.r_exact)))
+        # the nearest-neighbour queries are short (at most fine_r_exact): a grid of smaller cells than the shape
+        # queries' (four fine voxels was fastest on the dev objects, CPU)
+        self.nn_cell = float(4.0 * fvoxel)
+        self.nn_grid = wp.HashGrid(128, 128, 128, device=self.device)
+        self.nn_grid.build(self.points, self.nn_cell)
         self.num_points = len(pts)
 
 
@@ -132,11 +150,23 @@ class Batch:
         self.active = wp.ones(B, dtype=int, device=d)
         self.all_active = wp.ones(B, dtype=int, device=d)
         self.live = wp.ones(B, dtype=int, device=d)  # starts not dropped at the start (the closing stage's)
+        self._moving = wp.zeros(B, dtype=int, device=d)  # live starts still moving in the approach / closing stage
+        tree = hand.tree
+        closes = np.asarray(hand.joint_role) == ROLE_CLOSE
+        chain = tree.body_chain
+        body_closing = np.array([any(j > 0 and tree.body_dof[j] >= 0 and closes[tree.body_dof[j]] for j in chain[k])
+                                 for k in range(tree.num_bodies)], bool)
+        self.point_all = wp.ones(P, dtype=int, device=d)
+        self.point_closing = wp.array(body_closing[hand.point_body].astype(np.int32), dtype=int, device=d)
+        self.shape_all = wp.ones(max(K, 1), dtype=int, device=d)
+        self.shape_closing = wp.array(np.concatenate([body_closing[np.asarray(hand.box_body, int)], [0]])[: max(K, 1)]
+                                      .astype(np.int32), dtype=int, device=d)
         self.converged = wp.zeros(B, dtype=int, device=d)
         self.energy_prev = wp.full(B, 1.0e30, dtype=float, device=d)
         self.m = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.v = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.step_count = wp.zeros(1, dtype=int, device=d)
+        self.body_energy = None  # (B, NB) buffers of the analytic step, allocated on first use
         self.hl = hand.link_data(d)
         K1 = max(K, 1)
         self.shape_gap = wp.zeros((B, K1), dtype=float, device=d)
@@ -217,15 +247,19 @@ class Batch:
                   inputs=[self.hd, self.wrist_pos, self.wrist_quat, self.wrist_dw, self.q],
                   outputs=[self.body_X], device=self.device, record_tape=record)
 
-    def match(self, obj: ObjectData, active=None):
-        """Re-match every hand point to its nearest object point and re-pick the 4 contacts (not taped)."""
+    def match(self, obj: ObjectData, active=None, contacts: bool = True, point_mask=None):
+        """Re-match every hand point to its nearest object point and (``contacts``) re-pick the 4 contacts of
+        the force-closure term (not taped)."""
         active = self.active if active is None else active
         self.forward_kinematics(record=False)
         wp.launch(kf.hand_points_kernel, (self.B, self.P), inputs=[self.hd, self.body_X],
                   outputs=[self.points, self.normals], device=self.device, record_tape=False)
         wp.launch(kn.nearest_neighbor_kernel, (self.B, self.P),
-                  inputs=[obj.grid.id, obj.field, obj.points, self.points, active],
+                  inputs=[obj.nn_grid.id, obj.field, obj.points, self.points, active,
+                          self.point_all if point_mask is None else point_mask],
                   outputs=[self.nn_index, self.nn_dist], device=self.device, record_tape=False)
+        if not contacts:
+            return
         wp.launch(ke.select_contacts_kernel, self.B,
                   inputs=[self.hd, self.nn_dist, self.points, self.cfg.contact_fraction, active],
                   outputs=[self.contacts], device=self.device, record_tape=False)
@@ -249,7 +283,34 @@ class Batch:
         return self.energy_out
 
     def step(self, obj: ObjectData):
-        """One gradient step of every active start (tape forward + backward + update)."""
+        """One gradient step of every active start: E* and its analytic gradient (``kernels.descent``, two
+        launches), or with ``config.taped_descent`` the tape's forward + backward, then the update."""
+        if self.cfg.taped_descent:
+            return self.step_taped(obj)
+        if self.body_energy is None:
+            NB = self.hand.tree.num_bodies
+            self.body_energy = wp.zeros((self.B, NB), dtype=float, device=self.device)
+            self.body_force = wp.zeros((self.B, NB), dtype=wp.vec3, device=self.device)
+            self.body_torque = wp.zeros((self.B, NB), dtype=wp.vec3, device=self.device)
+            self.grad_q = wp.zeros((self.B, self.J), dtype=float, device=self.device)
+        ep = self.energy_params
+        ep.fc_inv_radius = 1.0 / obj.r_max
+        ep.spacing = obj.spacing
+        d = self.device
+        wp.launch(kd.body_energy_kernel, (self.B, self.hand.tree.num_bodies),
+                  inputs=[self.hd, ep, self.wrist_pos, self.wrist_quat, self.wrist_dw, self.q, obj.points, obj.normals,
+                          self.nn_index, self.active],
+                  outputs=[self.body_X, self.body_energy, self.body_force, self.body_torque], device=d, record_tape=False)
+        wp.launch(kd.descent_step_kernel, self.B,
+                  inputs=[self.hd, ep, self.step_params, self.step_count, self.body_X, self.body_energy, self.body_force,
+                          self.body_torque, self.contacts, obj.center, self.lower, self.upper, self.band, self.joint_free,
+                          self.wrist_pos, self.wrist_quat, self.q, self.grad_q, self.m, self.v, self.energy_prev,
+                          self.energy_out, self.active, self.converged], device=d, record_tape=False)
+        wp.launch(ko.advance_counter_kernel, 1, inputs=[self.step_count], device=d, record_tape=False)
+
+    def step_taped(self, obj: ObjectData):
+        """One gradient step of every active start from the tape (forward + backward + update): the reference
+        the analytic ``step`` is tested against."""
         tape = wp.Tape()
         with tape:
             self.energy(obj)
@@ -262,36 +323,43 @@ class Batch:
         wp.launch(ko.advance_counter_kernel, 1, inputs=[self.step_count], device=self.device)
         tape.zero()
 
-    def gaps(self, obj: ObjectData, active=None):
-        """Fresh matches and every link's gap to the object (``link_gap``, ``link_index``) at the current state.
+    def gaps(self, obj: ObjectData, active=None, contacts: bool = False, closing: bool = False):
+        """Fresh matches and every link's gap to the object (``link_gap``, ``link_index``) at the current state
+        (and with ``contacts`` the energy's 4 contacts, which only the final energy needs). With ``closing``
+        only the samples and shapes of bodies a closing joint moves are re-measured (the rest kept theirs from
+        the last call, and ``penetrating`` / ``depth`` count the re-measured samples only).
 
         Also counts, per shape, the object points deeper than ``box_tolerance`` inside it (``box_count``),
         and per start the hand samples deeper than ``penetration_tolerance`` (``penetrating``, ``depth``).
         """
         cfg, d = self.cfg, self.device
         active = self.all_active if active is None else active
-        self.match(obj, active)
+        pmask = self.point_closing if closing else self.point_all
+        self.match(obj, active, contacts, pmask)
         self.penetrating.zero_()
         self.depth.zero_()
         lateral = 1.5 * obj.spacing
         wp.launch(kt.point_gap_kernel, (self.B, self.P),
-                  inputs=[self.points, obj.points, obj.normals, self.nn_index, lateral, cfg.penetration_tolerance, active],
+                  inputs=[self.points, obj.points, obj.normals, self.nn_index, lateral, cfg.penetration_tolerance, active,
+                          pmask],
                   outputs=[self.point_gap, self.penetrating, self.depth], device=d)
         if self.K:
             wp.launch(kt.shape_gap_kernel, (self.B, self.K),
                       inputs=[self.hb, self.body_X, obj.grid.id, obj.points, cfg.contact_tolerance, cfg.box_tolerance,
-                              active],
+                              active, self.shape_closing if closing else self.shape_all],
                       outputs=[self.shape_gap, self.shape_index, self.box_count], device=d)
         wp.launch(kt.link_gap_kernel, (self.B, self.L),
                   inputs=[self.hl, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
                   outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
 
-    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, preshape: bool = False):
+    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, preshape: bool = False,
+                   closing: bool = False):
         """``gaps`` for the approach and closing stages: with ``obstacles``, each link's ``link_gap`` is its
         gap to the nearer of the object and the obstacle cloud (everything else keeps the object's values).
 
         With ``preshape`` (the approach), closing joints whose links touch an obstacle while the hand does not
-        touch the object first close by one pre-shaping step (``kernels.contact.preshape_step_kernel``)."""
+        touch the object first close by one pre-shaping step (``kernels.contact.preshape_step_kernel``). With
+        ``closing`` (and no obstacles) only the bodies closing joints move are re-measured (see ``gaps``)."""
         if obstacles is not None:
             if self.obstacle_gap is None:
                 self.obstacle_gap = wp.zeros((self.B, self.L), dtype=float, device=self.device)
@@ -299,7 +367,8 @@ class Batch:
                 self.preshape_step = wp.array(0.5 * self.close_step0, dtype=float, device=self.device)
             self.gaps(obstacles, active)
             wp.copy(self.obstacle_gap, self.link_gap)
-        self.gaps(obj, active)
+        # the two clouds share the per-sample buffers, so only a lone object keeps its static bodies' values
+        self.gaps(obj, active, closing=closing and obstacles is None)
         if obstacles is not None and preshape:
             wp.launch(kt.preshape_step_kernel, self.B,
                       inputs=[self.hl, self.link_gap, self.obstacle_gap, self.lower, self.upper, self.cfg.contact_tolerance,
@@ -324,11 +393,17 @@ class Batch:
         self.approach_state.zero_()
         self.approach_last.zero_()
         a = np.asarray(hand.approach, np.float32)
+        # without obstacles a start that touched never moves again, so only the others are re-measured (among
+        # obstacles pre-shaping can set a touching start moving again)
+        moving = self._moving if obstacles is None else self.live
         for _ in range(iterations * (2 if obstacles is not None else 1)):  # room for pre-shaping moves
-            self.stage_gaps(obj, obstacles, self.live, preshape=True)
+            if obstacles is None:
+                wp.launch(kt.approach_moving_kernel, self.B, inputs=[self.live, self.approach_state], outputs=[moving],
+                          device=d)
+            self.stage_gaps(obj, obstacles, moving, preshape=True)
             hold = self.curled if obstacles is not None else self.no_hold
             wp.launch(kt.approach_step_kernel, self.B,
-                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, self.live, hold],
+                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, moving, hold],
                       outputs=[self.wrist_pos, self.wrist_quat, self.approach_step, self.approach_state,
                                self.approach_last], device=d)
 
@@ -340,13 +415,18 @@ class Batch:
         wp.copy(self.q_before, self.q)
         wp.copy(self.close_step, wp.array(np.tile(self.close_step0, (self.B, 1)), dtype=float, device=d))
         self.close_state.zero_()
-        for _ in range(iterations):
-            self.stage_gaps(obj, obstacles, self.live)
+        moving = self._moving
+        for it in range(iterations):
+            # starts none of whose closing joints still moves are not re-measured, nor (after the first
+            # measurement) the bodies no closing joint moves
+            wp.launch(kt.closing_moving_kernel, self.B, inputs=[self.hl, self.live, self.close_state], outputs=[moving],
+                      device=d)
+            self.stage_gaps(obj, obstacles, moving, closing=it > 0)
             wp.launch(kt.closing_step_kernel, (self.B, self.J),
                       inputs=[self.hl, self.link_gap, self.lower, self.upper, cfg.contact_tolerance,
-                              cfg.penetration_tolerance, self.live],
+                              cfg.penetration_tolerance, moving],
                       outputs=[self.q, self.close_step, self.close_state], device=d)
-        self.stage_gaps(obj, obstacles, self.live)
+        self.stage_gaps(obj, obstacles, self.live, closing=iterations > 0)
         wp.launch(kt.closing_restore_kernel, (self.B, self.J),
                   inputs=[self.hl, self.link_gap, cfg.contact_tolerance, self.q_before, self.live],
                   outputs=[self.q], device=d)
@@ -365,7 +445,7 @@ class Batch:
     def collision(self, obj: ObjectData, epsilon: bool = True):
         """Collision, contact and (with ``epsilon``) force-closure bookkeeping of the current state (all starts)."""
         cfg, d = self.cfg, self.device
-        self.gaps(obj)
+        self.gaps(obj, contacts=epsilon)
         self.self_count.zero_()
         if len(self.hand.self_pairs):
             wp.launch(kc.self_collision_kernel, (self.B, len(self.hand.self_pairs)),

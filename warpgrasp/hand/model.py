@@ -408,6 +408,12 @@ class Hand:
         hd.point_body = wp.array(self.point_body, dtype=int, device=device)
         hd.point_link = wp.array(self.point_link, dtype=int, device=device)
         hd.point_weight = wp.array(self.point_weight, dtype=float, device=device)
+        order = np.argsort(self.point_body, kind="stable").astype(np.int32)
+        hd.body_points = wp.array(order, dtype=int, device=device)
+        palmar = np.flatnonzero(self.point_weight > 0).astype(np.int32)
+        hd.palmar_points = wp.array(palmar if len(palmar) else np.zeros(0, np.int32), dtype=int, device=device)
+        hd.body_point_start = wp.array(np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32),
+                                       dtype=int, device=device)
         hb = HandBoxes()
         hb.box_body = wp.array(self.box_body, dtype=int, device=device)
         hb.box_X = wp.array(tf.matrix_to_transform7(self.box_T), dtype=wp.transform, device=device)

@@ -1,0 +1,186 @@
+"""The planner's gradient step without a tape: E* and its analytic gradient in two launches per step.
+
+``kernels.energy`` + ``wp.Tape`` stay the differentiable path (refinement through the planner, gradients into
+other Warp code). The descent itself only needs dE*/d(t, w, q) of every start, and the tape spends most of its
+time on per-point atomics: the forward adds 1,000 samples into one energy slot per start, the adjoint adds
+them back into the body-pose gradients. Here every thread of ``body_energy_kernel`` (start, body) walks the
+samples of one body (``HandData.body_points``) and reduces, in registers, their energy and the world wrench of
+their gradient
+
+    F_k = sum_x dE/dx,        T_k = sum_x x × dE/dx + n × dE/dn        (about the object-frame origin),
+
+and ``descent_step_kernel`` (start) adds ||Gc|| at the contacts and E_b,q, maps the wrenches to the wrist and the
+joints by the Jacobian transpose (a revolute joint with world axis a through o: dE/dθ = a · (T - o × F) over the
+bodies below it; a prismatic one: a · F; the wrist: dE/dt = sum F, dE/dw = sum T - t × sum F), then takes the
+optimiser step (``kernels.optim.take_step``). Both agree with the tape to float rounding
+(``tests/test_descent.py``).
+"""
+
+import warp as wp
+
+from .energy import EnergyParams, point_energy_grad
+from .fk import MAX_DEPTH, HandData, body_pose
+from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, ipc_barrier, ipc_barrier_grad, wrist_transform
+from .optim import StepParams, take_step
+
+
+@wp.kernel(enable_backward=False)
+def body_energy_kernel(
+    hand: HandData,
+    params: EnergyParams,
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
+    wrist_dw: wp.array(dtype=wp.vec3),  # (B,) rotation offset [rad], zero while planning
+    q: wp.array2d(dtype=float),  # (B, J)
+    obj_points: wp.array(dtype=wp.vec3),  # (N,)
+    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
+    nn_index: wp.array2d(dtype=int),  # (B, P) matched object point, -1 = none
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses
+    out_energy: wp.array2d(dtype=float),  # (B, NB) E_p + E_n + E_b of the body's samples
+    out_force: wp.array2d(dtype=wp.vec3),  # (B, NB) F_k
+    out_torque: wp.array2d(dtype=wp.vec3),  # (B, NB) T_k about the origin
+):
+    b, k = wp.tid()
+    if active[b] == 0:
+        return
+    X = body_pose(hand, wrist_transform(wrist_pos[b], wrist_quat[b], wrist_dw[b]), q, b, k)
+    out_body_X[b, k] = X
+    e = float(0.0)
+    F = wp.vec3(0.0)
+    T = wp.vec3(0.0)
+    for s in range(hand.body_point_start[k], hand.body_point_start[k + 1]):
+        p = hand.body_points[s]
+        i = nn_index[b, p]
+        if i >= 0:
+            x = wp.transform_point(X, hand.point_local[p])
+            n = wp.transform_vector(X, hand.normal_local[p])
+            ep, gx, gn = point_energy_grad(params, x, n, obj_points[i], obj_normals[i], hand.point_weight[p])
+            e += ep
+            F += gx
+            T += wp.cross(x, gx) + wp.cross(n, gn)
+    out_energy[b, k] = e
+    out_force[b, k] = F
+    out_torque[b, k] = T
+
+
+@wp.func
+def force_closure_wrenches(
+    hand: HandData,
+    params: EnergyParams,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    contact_index: wp.array2d(dtype=int),  # (B, 4)
+    center: wp.vec3,
+    b: int,
+    force: wp.array2d(dtype=wp.vec3),  # (B, NB) += the contacts' wrenches
+    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
+):
+    """w_fc ||G c|| of start ``b`` (as ``kernels.energy.force_closure_kernel``); its gradient at the contacts
+    goes into their bodies' wrenches. Returns the energy."""
+    f = wp.vec3(0.0)
+    t = wp.vec3(0.0)
+    count = int(0)
+    for c in range(4):
+        p = contact_index[b, c]
+        if p >= 0:
+            X = body_X[b, hand.point_body[p]]
+            n = wp.transform_vector(X, hand.normal_local[p])
+            f += n
+            t += wp.cross(wp.transform_point(X, hand.point_local[p]) - center, n)
+            count += 1
+    if count == 0:
+        return 0.0
+    e = float(0.0)
+    gf = wp.vec3(0.0)
+    gt = wp.vec3(0.0)  # dE/dt of the torque as summed (before the 1 / r scale)
+    if params.fc_norm != 0:
+        d = params.fc_smooth
+        ts = t * params.fc_inv_radius
+        rf = wp.sqrt(wp.dot(f, f) + d * d)
+        rt = wp.sqrt(wp.dot(ts, ts) + d * d)
+        e = params.w_force * (rf + rt - 2.0 * d)
+        gf = (params.w_force / rf) * f
+        gt = (params.w_force * params.fc_inv_radius / rt) * ts
+    else:
+        e = params.w_force * (wp.dot(f, f) + wp.dot(t, t))
+        gf = (2.0 * params.w_force) * f
+        gt = (2.0 * params.w_force) * t
+    for c in range(4):
+        p = contact_index[b, c]
+        if p >= 0:
+            k = hand.point_body[p]
+            X = body_X[b, k]
+            x = wp.transform_point(X, hand.point_local[p])
+            n = wp.transform_vector(X, hand.normal_local[p])
+            gx = wp.cross(n, gt)
+            gn = gf + wp.cross(gt, x - center)
+            force[b, k] = force[b, k] + gx
+            torque[b, k] = torque[b, k] + wp.cross(x, gx) + wp.cross(n, gn)
+    return e
+
+
+@wp.kernel(enable_backward=False)
+def descent_step_kernel(
+    hand: HandData,
+    params: EnergyParams,
+    step_params: StepParams,
+    step: wp.array(dtype=int),  # (1,) steps taken so far
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) from body_energy_kernel
+    body_energy: wp.array2d(dtype=float),  # (B, NB)
+    force: wp.array2d(dtype=wp.vec3),  # (B, NB) wrenches (the contacts' are added here)
+    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
+    contact_index: wp.array2d(dtype=int),  # (B, 4)
+    center: wp.vec3,  # object centre [m]
+    lower: wp.array(dtype=float),  # (J,)
+    upper: wp.array(dtype=float),  # (J,)
+    band: wp.array(dtype=float),  # (J,) joint-barrier widths
+    joint_free: wp.array(dtype=float),  # (J,)
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
+    q: wp.array2d(dtype=float),  # (B, J) updated in place
+    grad_q: wp.array2d(dtype=float),  # (B, J) scratch: dE*/dq
+    m: wp.array2d(dtype=float),  # (B, 6 + J)
+    v: wp.array2d(dtype=float),  # (B, 6 + J)
+    energy_prev: wp.array(dtype=float),  # (B,)
+    energy_out: wp.array(dtype=float),  # (B,) E* at the pose before the step
+    active: wp.array(dtype=int),  # (B,)
+    converged: wp.array(dtype=int),  # (B,)
+):
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    e = force_closure_wrenches(hand, params, body_X, contact_index, center, b, force, torque)
+    J = q.shape[1]
+    for j in range(J):
+        h = band[j]
+        g = float(0.0)
+        if h > 0.0:
+            e += params.w_joint * (ipc_barrier(q[b, j] - lower[j], h, 0.01 * h) + ipc_barrier(upper[j] - q[b, j], h, 0.01 * h))
+            g = params.w_joint * (ipc_barrier_grad(q[b, j] - lower[j], h, 0.01 * h)
+                                  - ipc_barrier_grad(upper[j] - q[b, j], h, 0.01 * h))
+        grad_q[b, j] = g
+    F_all = wp.vec3(0.0)
+    T_all = wp.vec3(0.0)
+    for k in range(body_X.shape[1]):
+        e += body_energy[b, k]
+        F = force[b, k]
+        T = torque[b, k]
+        F_all += F
+        T_all += T
+        for d in range(wp.static(MAX_DEPTH)):
+            jb = hand.body_chain[k, d]
+            if jb > 0:
+                Xj = body_X[b, jb]
+                a = wp.quat_rotate(wp.transform_get_rotation(Xj), hand.body_axis[jb])
+                g = float(0.0)
+                if hand.body_type[jb] == JOINT_REVOLUTE:
+                    g = wp.dot(a, T - wp.cross(wp.transform_get_translation(Xj), F))
+                elif hand.body_type[jb] == JOINT_PRISMATIC:
+                    g = wp.dot(a, F)
+                dof = hand.body_dof[jb]
+                grad_q[b, dof] = grad_q[b, dof] + hand.body_mult[jb] * g
+    energy_out[b] = e
+    gw = T_all - wp.cross(wrist_pos[b], F_all)
+    take_step(step_params, step[0], b, e, F_all, gw, grad_q, joint_free, lower, upper, wrist_pos, wrist_quat, q, m, v,
+              energy_prev, active, converged)
