@@ -18,7 +18,7 @@ optimiser step (``kernels.optim.take_step``). Both agree with the tape to float 
 
 import warp as wp
 
-from .energy import EnergyParams, point_energy_grad
+from .energy import EnergyParams, contact_wrench, point_energy_grad
 from .fk import MAX_DEPTH, HandData, body_pose
 from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, ipc_barrier, ipc_barrier_grad, wrist_transform
 from .optim import StepParams, take_step
@@ -78,17 +78,7 @@ def force_closure_wrenches(
 ):
     """w_fc ||G c|| of start ``b`` (as ``kernels.energy.force_closure_kernel``); its gradient at the contacts
     goes into their bodies' wrenches. Returns the energy."""
-    f = wp.vec3(0.0)
-    t = wp.vec3(0.0)
-    count = int(0)
-    for c in range(4):
-        p = contact_index[b, c]
-        if p >= 0:
-            X = body_X[b, hand.point_body[p]]
-            n = wp.transform_vector(X, hand.normal_local[p])
-            f += n
-            t += wp.cross(wp.transform_point(X, hand.point_local[p]) - center, n)
-            count += 1
+    f, t, count = contact_wrench(hand, body_X, contact_index, center, b)
     if count == 0:
         return 0.0
     e = float(0.0)

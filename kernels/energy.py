@@ -111,6 +111,30 @@ def point_energy_kernel(
     wp.atomic_add(out_energy, b, point_energy(params, x, n, obj_points[i], obj_normals[i], hand.point_weight[p]))
 
 
+@wp.func
+def contact_wrench(
+    hand: HandData,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    contact_index: wp.array2d(dtype=int),  # (B, 4) hand points used as contacts, -1 = unused
+    center: wp.vec3,  # object centre [m]
+    b: int,
+):
+    """Net force f = sum n_i and torque t = sum (x_i - c) x n_i of unit normal forces at start ``b``'s contacts,
+    and how many contacts there are."""
+    f = wp.vec3(0.0)
+    t = wp.vec3(0.0)
+    count = int(0)
+    for k in range(4):
+        p = contact_index[b, k]
+        if p >= 0:
+            X = body_X[b, hand.point_body[p]]
+            n = wp.transform_vector(X, hand.normal_local[p])
+            f += n
+            t += wp.cross(wp.transform_point(X, hand.point_local[p]) - center, n)
+            count += 1
+    return f, t, count
+
+
 @wp.kernel
 def force_closure_kernel(
     hand: HandData,
@@ -125,18 +149,7 @@ def force_closure_kernel(
     b = wp.tid()
     if active[b] == 0:
         return
-    f = wp.vec3(0.0)
-    t = wp.vec3(0.0)
-    count = int(0)
-    for k in range(4):
-        p = contact_index[b, k]
-        if p >= 0:
-            X = body_X[b, hand.point_body[p]]
-            x = wp.transform_point(X, hand.point_local[p])
-            n = wp.transform_vector(X, hand.normal_local[p])
-            f += n
-            t += wp.cross(x - center, n)
-            count += 1
+    f, t, count = contact_wrench(hand, body_X, contact_index, center, b)
     if count > 0:
         if params.fc_norm != 0:
             d = params.fc_smooth
