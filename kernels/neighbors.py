@@ -1,15 +1,15 @@
-"""Nearest object point for every hand point: voxel seeds refined exactly on a ``wp.HashGrid``.
+"""Nearest object point for every hand point: a voxel seed refined exactly on a ``wp.HashGrid``.
 
-Two voxel fields store, per voxel, the object point nearest to the voxel centre (built once per object): a
-coarse one over the object's box padded by ``r_max`` and a fine one (voxels about the point spacing) over the
-box padded by the exact radius. A query takes the nearer of its two seeds, at distance ``d0``:
+A coarse voxel field over the object's box padded by ``r_max`` stores, per voxel, the object point nearest to
+the voxel centre (built once per object). A query starts from its voxel's point ``i0`` at distance ``d0``:
 
-* in the fine field with ``d0 <= fine_r_exact`` (the exact radius plus the fine voxel diagonal, so every
-  query within the exact radius of the object): a hash-grid radius query of radius ``d0`` returns every point
-  that could be nearer, so the answer is the exact nearest neighbour;
-* otherwise, up to ``r_max``: the seed is returned; its distance exceeds the true one by at most the voxel
-  diagonal of the field it came from (these far points only steer the approach and weigh in the barrier);
-* outside the coarse field or ``d0 > r_max``: no neighbour (index -1, distance ``r_max``).
+* ``d0 <= r_exact`` (the exact radius plus the coarse voxel diagonal): a hash-grid radius query returns every
+  point that could be nearer, so the answer is the exact nearest neighbour. A second, fine field (voxels about
+  the point spacing) over the object's box plus the exact band gives a nearer seed near the object, and its
+  distance is then the query's radius: the same answer from far fewer candidates;
+* ``r_exact < d0 <= r_max``: the voxel seed is returned; its distance exceeds the true one by at most the
+  voxel diagonal (these far points only steer the approach);
+* outside the field or ``d0 > r_max``: no neighbour (index -1, distance ``r_max``).
 """
 
 import warp as wp
@@ -27,7 +27,6 @@ class NeighborField:
     fine_origin: wp.vec3  # corner of the fine field over the object's box (plus a margin) [m]
     fine_voxel: float  # its voxel edge [m]
     fine_seed: wp.array3d(dtype=int)  # (FX, FY, FZ) object point nearest to each fine voxel centre
-    fine_r_exact: float  # fine seeds closer than this are refined exactly [m]
 
 
 @wp.func
@@ -44,7 +43,10 @@ def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=
     d0 = wp.sqrt(best_d2)
     if d0 > field.r_max:
         return int(-1), field.r_max
-    r = float(-1.0)  # radius of the exact query, -1 = none
+    if d0 > field.r_exact:
+        return best, d0  # the coarse seed (within the coarse voxel diagonal of the truth)
+    # exact: a radius query around x; a nearer fine seed (where x lies in the fine field) shrinks its radius
+    r = d0
     frel = (x - field.fine_origin) / field.fine_voxel
     fx = int(wp.floor(frel[0]))
     fy = int(wp.floor(frel[1]))
@@ -55,8 +57,7 @@ def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=
         if fd2 < best_d2:
             best_d2 = fd2
             best = fine
-        if best_d2 <= field.fine_r_exact * field.fine_r_exact:
-            r = wp.sqrt(best_d2)
+            r = wp.sqrt(fd2)
     if r >= 0.0:
         query = wp.hash_grid_query(grid, x, r * 1.0001 + 1.0e-7)
         index = int(0)

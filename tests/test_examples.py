@@ -26,8 +26,9 @@ def test_object_pose_example_seats_the_can(object_pose_run):
 
 def test_object_pose_gradient_through_newton_matches_finite_differences(object_pose_run, frozen_matches):
     """dloss/djoint_q (Newton eval_fk -> body_q -> hand in the body frame -> E* + prior), tape against
-    central finite differences of the same loss (matches held fixed; float32 loss ~4e-3, eps 1e-5: rounding
-    ~2e-5 against gradients of 1e-2..0.3)."""
+    central finite differences of the same loss (matches held fixed; float32 loss ~4e-3 summed over ~1,000
+    samples, eps 1e-4: rounding ~1e-5 against gradients of 1e-2..0.3; at eps 1e-5 a near-zero component's
+    difference was rounding noise of 5e-4)."""
     example = object_pose_run
     pose = example.estimate.astype(np.float32)
     example.model.joint_q.assign(pose)
@@ -38,7 +39,7 @@ def test_object_pose_gradient_through_newton_matches_finite_differences(object_p
     grad = example.model.joint_q.grad.numpy().astype(np.float64)
     tape.zero()
     assert np.abs(grad[:3]).max() > 1e-2
-    eps = 1e-5
+    eps = 1e-4
     for k in range(7):
         values = []
         for sign in (1, -1):

@@ -50,12 +50,6 @@ def test_nearest_neighbour_matches_brute_force(device):
     far = (idx >= 0) & ~exact
     assert (dist[far] >= true_d[far] - 1e-6).all()
     assert (dist[far] <= true_d[far] + np.sqrt(3) * odata.voxel + 1e-6).all()
-    # ... and within a fine voxel's diagonal inside the fine field over the object's box
-    f = odata.field
-    cell = np.floor((q - np.array(f.fine_origin)) / f.fine_voxel)
-    in_fine = ((cell >= 0) & (cell < np.array(f.fine_seed.shape))).all(1) & far
-    assert in_fine.sum() > 200
-    assert (dist[in_fine] <= true_d[in_fine] + np.sqrt(3) * f.fine_voxel + 1e-6).all()
     # nothing within reach: index -1 and distance r_max, never a bogus match
     beyond = true_d > r_max + np.sqrt(3) * odata.voxel
     assert beyond.sum() > 50

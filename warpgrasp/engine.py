@@ -83,7 +83,6 @@ class ObjectData:
         field.fine_origin = wp.vec3(*flo.astype(np.float32))
         field.fine_voxel = float(fvoxel)
         field.fine_seed = wp.array(fseed.reshape(*fdims).astype(np.int32), dtype=int, device=self.device)
-        field.fine_r_exact = float(r_exact + np.sqrt(3.0) * fvoxel)
         self.field = field
         self.voxel = voxel
         self.center = wp.vec3(*np.asarray(obj.centroid, np.float32))
@@ -93,8 +92,8 @@ class ObjectData:
         self.normals = wp.array(np.ascontiguousarray(obj.normals, np.float32), dtype=wp.vec3, device=self.device)
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.grid.build(self.points, float(max(voxel, 0.25 * field.r_exact)))
-        # the nearest-neighbour queries are short (at most fine_r_exact): a grid of smaller cells than the shape
-        # queries' (four fine voxels was fastest on the dev objects, CPU)
+        # the nearest-neighbour queries are short (most start from a fine seed): a grid of smaller cells than the
+        # shape queries' (four fine voxels was fastest on the dev objects, CPU)
         self.nn_cell = float(4.0 * fvoxel)
         self.nn_grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.nn_grid.build(self.points, self.nn_cell)
