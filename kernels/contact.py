@@ -299,6 +299,7 @@ def approach_moving_kernel(
     # output
     moving: wp.array(dtype=int),  # (B,) 1: live and still approaching
 ):
+    """The approach's active mask: live starts that have not touched yet."""
     b = wp.tid()
     moving[b] = wp.where(live[b] != 0 and state[b] == CLOSE_MOVING, 1, 0)
 
@@ -311,6 +312,7 @@ def closing_moving_kernel(
     # output
     moving: wp.array(dtype=int),  # (B,) 1: live and some closing joint still moving
 ):
+    """The closing stage's active mask: live starts with a closing joint still moving."""
     b = wp.tid()
     m = int(0)
     if live[b] != 0:

@@ -18,7 +18,7 @@ optimiser step (``kernels.optim.take_step``). Both agree with the tape to float 
 
 import warp as wp
 
-from .energy import EnergyParams, contact_wrench, point_energy_grad
+from .energy import EnergyParams, contact_wrench, force_closure_energy, point_energy_grad
 from .fk import MAX_DEPTH, HandData, body_pose
 from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, ipc_barrier, ipc_barrier_grad, wrist_transform
 from .optim import StepParams, take_step
@@ -42,6 +42,7 @@ def body_energy_kernel(
     out_force: wp.array2d(dtype=wp.vec3),  # (B, NB) F_k
     out_torque: wp.array2d(dtype=wp.vec3),  # (B, NB) T_k about the origin
 ):
+    """Body k of start b: its pose, and over its samples E_p + E_n + E_b and the gradient wrench (F_k, T_k)."""
     b, k = wp.tid()
     if active[b] == 0:
         return
@@ -81,21 +82,14 @@ def force_closure_wrenches(
     f, t, count = contact_wrench(hand, body_X, contact_index, center, b)
     if count == 0:
         return 0.0
-    e = float(0.0)
-    gf = wp.vec3(0.0)
-    gt = wp.vec3(0.0)  # dE/dt of the torque as summed (before the 1 / r scale)
+    e = force_closure_energy(params, f, t)
+    gf = (2.0 * params.w_force) * f  # its gradient in f and in t (the summed torque, before the 1 / r scale)
+    gt = (2.0 * params.w_force) * t
     if params.fc_norm != 0:
         d = params.fc_smooth
         ts = t * params.fc_inv_radius
-        rf = wp.sqrt(wp.dot(f, f) + d * d)
-        rt = wp.sqrt(wp.dot(ts, ts) + d * d)
-        e = params.w_force * (rf + rt - 2.0 * d)
-        gf = (params.w_force / rf) * f
-        gt = (params.w_force * params.fc_inv_radius / rt) * ts
-    else:
-        e = params.w_force * (wp.dot(f, f) + wp.dot(t, t))
-        gf = (2.0 * params.w_force) * f
-        gt = (2.0 * params.w_force) * t
+        gf = (params.w_force / wp.sqrt(wp.dot(f, f) + d * d)) * f
+        gt = (params.w_force * params.fc_inv_radius / wp.sqrt(wp.dot(ts, ts) + d * d)) * ts
     for c in range(4):
         p = contact_index[b, c]
         if p >= 0:
@@ -137,6 +131,8 @@ def descent_step_kernel(
     active: wp.array(dtype=int),  # (B,)
     converged: wp.array(dtype=int),  # (B,)
 ):
+    """Start b: E* (into ``energy_out``), dE*/d(t, w, q) by the Jacobian transpose of the body wrenches, then
+    the optimiser step and the convergence test (``kernels.optim.take_step``)."""
     b = wp.tid()
     if active[b] == 0:
         return

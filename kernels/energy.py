@@ -135,6 +135,17 @@ def contact_wrench(
     return f, t, count
 
 
+@wp.func
+def force_closure_energy(params: EnergyParams, f: wp.vec3, t: wp.vec3):
+    """w_fc ||G c|| of net force ``f`` and torque ``t`` (``contact_wrench``): the smoothed unsquared norms,
+    torque over the object radius, or |f|^2 + |t|^2 (``params.fc_norm``)."""
+    if params.fc_norm != 0:
+        d = params.fc_smooth
+        ts = t * params.fc_inv_radius
+        return params.w_force * (wp.sqrt(wp.dot(f, f) + d * d) + wp.sqrt(wp.dot(ts, ts) + d * d) - 2.0 * d)
+    return params.w_force * (wp.dot(f, f) + wp.dot(t, t))
+
+
 @wp.kernel
 def force_closure_kernel(
     hand: HandData,
@@ -151,13 +162,7 @@ def force_closure_kernel(
         return
     f, t, count = contact_wrench(hand, body_X, contact_index, center, b)
     if count > 0:
-        if params.fc_norm != 0:
-            d = params.fc_smooth
-            t = t * params.fc_inv_radius
-            e = wp.sqrt(wp.dot(f, f) + d * d) + wp.sqrt(wp.dot(t, t) + d * d) - 2.0 * d
-            wp.atomic_add(out_energy, b, params.w_force * e)
-        else:
-            wp.atomic_add(out_energy, b, params.w_force * (wp.dot(f, f) + wp.dot(t, t)))
+        wp.atomic_add(out_energy, b, force_closure_energy(params, f, t))
 
 
 @wp.kernel

@@ -30,15 +30,23 @@ class NeighborField:
 
 
 @wp.func
-def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=wp.vec3), x: wp.vec3):
-    """Nearest point of ``points`` to ``x`` -> (index or -1, distance [m]); exact within ``r_exact``."""
-    rel = (x - field.origin) / field.voxel
+def voxel_seed(origin: wp.vec3, voxel: float, seed: wp.array3d(dtype=int), x: wp.vec3):
+    """The seed of the voxel holding ``x`` in a field with corner ``origin`` and edge ``voxel``; -1 outside."""
+    rel = (x - origin) / voxel
     ix = int(wp.floor(rel[0]))
     iy = int(wp.floor(rel[1]))
     iz = int(wp.floor(rel[2]))
-    if ix < 0 or iy < 0 or iz < 0 or ix >= field.seed.shape[0] or iy >= field.seed.shape[1] or iz >= field.seed.shape[2]:
+    if ix < 0 or iy < 0 or iz < 0 or ix >= seed.shape[0] or iy >= seed.shape[1] or iz >= seed.shape[2]:
+        return int(-1)
+    return seed[ix, iy, iz]
+
+
+@wp.func
+def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=wp.vec3), x: wp.vec3):
+    """Nearest point of ``points`` to ``x`` -> (index or -1, distance [m]); exact within ``r_exact``."""
+    best = voxel_seed(field.origin, field.voxel, field.seed, x)
+    if best < 0:
         return int(-1), field.r_max
-    best = field.seed[ix, iy, iz]
     best_d2 = wp.length_sq(points[best] - x)
     d0 = wp.sqrt(best_d2)
     if d0 > field.r_max:
@@ -47,25 +55,20 @@ def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=
         return best, d0  # the coarse seed (within the coarse voxel diagonal of the truth)
     # exact: a radius query around x; a nearer fine seed (where x lies in the fine field) shrinks its radius
     r = d0
-    frel = (x - field.fine_origin) / field.fine_voxel
-    fx = int(wp.floor(frel[0]))
-    fy = int(wp.floor(frel[1]))
-    fz = int(wp.floor(frel[2]))
-    if fx >= 0 and fy >= 0 and fz >= 0 and fx < field.fine_seed.shape[0] and fy < field.fine_seed.shape[1] and fz < field.fine_seed.shape[2]:
-        fine = field.fine_seed[fx, fy, fz]
+    fine = voxel_seed(field.fine_origin, field.fine_voxel, field.fine_seed, x)
+    if fine >= 0:
         fd2 = wp.length_sq(points[fine] - x)
         if fd2 < best_d2:
             best_d2 = fd2
             best = fine
             r = wp.sqrt(fd2)
-    if r >= 0.0:
-        query = wp.hash_grid_query(grid, x, r * 1.0001 + 1.0e-7)
-        index = int(0)
-        while wp.hash_grid_query_next(query, index):
-            d2 = wp.length_sq(points[index] - x)
-            if d2 < best_d2:
-                best_d2 = d2
-                best = index
+    query = wp.hash_grid_query(grid, x, r * 1.0001 + 1.0e-7)
+    index = int(0)
+    while wp.hash_grid_query_next(query, index):
+        d2 = wp.length_sq(points[index] - x)
+        if d2 < best_d2:
+            best_d2 = d2
+            best = index
     return best, wp.sqrt(best_d2)
 
 

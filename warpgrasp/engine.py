@@ -63,13 +63,10 @@ class ObjectData:
         lo = pts.min(0) - r_max
         side = float((pts.max(0) - pts.min(0)).max() + 2 * r_max)
         voxel = max(side / max_voxels, 0.5 * self.spacing)
-        dims = np.maximum(np.ceil((pts.max(0) + r_max - lo) / voxel).astype(int), 1)
-        centres = lo + voxel * (np.stack(np.meshgrid(*[np.arange(n) for n in dims], indexing="ij"), -1) + 0.5)
-        _, seed = tree.query(centres.reshape(-1, 3))
         field = kn.NeighborField()
         field.origin = wp.vec3(*lo.astype(np.float32))
         field.voxel = float(voxel)
-        field.seed = wp.array(seed.reshape(*dims).astype(np.int32), dtype=int, device=self.device)
+        field.seed = _seed_field(tree, lo, pts.max(0) + r_max - lo, voxel, self.device)
         field.r_exact = float(r_exact + np.sqrt(3.0) * voxel)  # seed distance <= truth + voxel diagonal
         field.r_max = float(r_max)
         # the fine field: the object's box plus the exact band, voxels about the point spacing (at most 96 a side)
@@ -77,12 +74,9 @@ class ObjectData:
         flo = pts.min(0) - margin
         fext = pts.max(0) + margin - flo
         fvoxel = max(float(fext.max()) / 96.0, self.spacing)
-        fdims = np.maximum(np.ceil(fext / fvoxel).astype(int), 1)
-        fcentres = flo + fvoxel * (np.stack(np.meshgrid(*[np.arange(n) for n in fdims], indexing="ij"), -1) + 0.5)
-        _, fseed = tree.query(fcentres.reshape(-1, 3))
         field.fine_origin = wp.vec3(*flo.astype(np.float32))
         field.fine_voxel = float(fvoxel)
-        field.fine_seed = wp.array(fseed.reshape(*fdims).astype(np.int32), dtype=int, device=self.device)
+        field.fine_seed = _seed_field(tree, flo, fext, fvoxel, self.device)
         self.field = field
         self.voxel = voxel
         self.center = wp.vec3(*np.asarray(obj.centroid, np.float32))
@@ -90,14 +84,25 @@ class ObjectData:
         """Largest distance from the centre to a point, the torque scale of epsilon [m]."""
         self.points = wp.array(pts, dtype=wp.vec3, device=self.device)
         self.normals = wp.array(np.ascontiguousarray(obj.normals, np.float32), dtype=wp.vec3, device=self.device)
+        self.grid_cell = float(max(voxel, 0.25 * field.r_exact))
+        """Cell edge of ``grid``, the hash grid of the shape queries [m]."""
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
-        self.grid.build(self.points, float(max(voxel, 0.25 * field.r_exact)))
+        self.grid.build(self.points, self.grid_cell)
         # the nearest-neighbour queries are short (most start from a fine seed): a grid of smaller cells than the
         # shape queries' (four fine voxels was fastest on the dev objects, CPU)
         self.nn_cell = float(4.0 * fvoxel)
         self.nn_grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.nn_grid.build(self.points, self.nn_cell)
         self.num_points = len(pts)
+
+
+def _seed_field(tree, lo: np.ndarray, extent: np.ndarray, voxel: float, device) -> wp.array:
+    """(NX, NY, NZ) int: the point of ``tree`` nearest to each centre of the voxels of edge ``voxel`` [m] that
+    cover the box from corner ``lo`` (3,) [m] over ``extent`` (3,) [m]."""
+    dims = np.maximum(np.ceil(extent / voxel).astype(int), 1)
+    centres = lo + voxel * (np.stack(np.meshgrid(*[np.arange(n) for n in dims], indexing="ij"), -1) + 0.5)
+    _, seed = tree.query(centres.reshape(-1, 3))
+    return wp.array(seed.reshape(*dims).astype(np.int32), dtype=int, device=device)
 
 
 def farthest_point_sample(obj, odata: "ObjectData", k: int, mask=None, seed: int = 0, block_dim: int = 256) -> np.ndarray:
@@ -150,22 +155,23 @@ class Batch:
         self.all_active = wp.ones(B, dtype=int, device=d)
         self.live = wp.ones(B, dtype=int, device=d)  # starts not dropped at the start (the closing stage's)
         self._moving = wp.zeros(B, dtype=int, device=d)  # live starts still moving in the approach / closing stage
-        tree = hand.tree
-        closes = np.asarray(hand.joint_role) == ROLE_CLOSE
-        chain = tree.body_chain
-        body_closing = np.array([any(j > 0 and tree.body_dof[j] >= 0 and closes[tree.body_dof[j]] for j in chain[k])
-                                 for k in range(tree.num_bodies)], bool)
+        # the samples and shapes a closing joint moves (the closing stage re-measures only those)
+        link_closing = hand.joint_links[hand.joint_role == ROLE_CLOSE].any(0)  # (L,)
         self.point_all = wp.ones(P, dtype=int, device=d)
-        self.point_closing = wp.array(body_closing[hand.point_body].astype(np.int32), dtype=int, device=d)
+        self.point_closing = wp.array(link_closing[hand.point_link].astype(np.int32), dtype=int, device=d)
         self.shape_all = wp.ones(max(K, 1), dtype=int, device=d)
-        self.shape_closing = wp.array(np.concatenate([body_closing[np.asarray(hand.box_body, int)], [0]])[: max(K, 1)]
-                                      .astype(np.int32), dtype=int, device=d)
+        self.shape_closing = wp.array((link_closing[hand.box_link] if K else np.zeros(1, bool)).astype(np.int32),
+                                      dtype=int, device=d)
         self.converged = wp.zeros(B, dtype=int, device=d)
         self.energy_prev = wp.full(B, 1.0e30, dtype=float, device=d)
         self.m = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.v = wp.zeros((B, 6 + J), dtype=float, device=d)
         self.step_count = wp.zeros(1, dtype=int, device=d)
-        self.body_energy = None  # (B, NB) buffers of the analytic step, allocated on first use
+        NB = hand.tree.num_bodies  # per-body energies and gradient wrenches of the analytic step
+        self.body_energy = wp.zeros((B, NB), dtype=float, device=d)
+        self.body_force = wp.zeros((B, NB), dtype=wp.vec3, device=d)
+        self.body_torque = wp.zeros((B, NB), dtype=wp.vec3, device=d)
+        self.grad_q = wp.zeros((B, J), dtype=float, device=d)
         self.hl = hand.link_data(d)
         K1 = max(K, 1)
         self.shape_gap = wp.zeros((B, K1), dtype=float, device=d)
@@ -263,11 +269,16 @@ class Batch:
                   inputs=[self.hd, self.nn_dist, self.points, self.cfg.contact_fraction, active],
                   outputs=[self.contacts], device=self.device, record_tape=False)
 
+    def _energy_params(self, obj: ObjectData):
+        """``energy_params`` with the constants of ``obj`` (torque scale, point spacing)."""
+        self.energy_params.fc_inv_radius = 1.0 / obj.r_max
+        self.energy_params.spacing = obj.spacing
+        return self.energy_params
+
     def energy(self, obj: ObjectData, active=None):
         """E* per start into ``energy_out`` (B,), for the current matches; differentiable on a tape."""
         active = self.active if active is None else active
-        self.energy_params.fc_inv_radius = 1.0 / obj.r_max
-        self.energy_params.spacing = obj.spacing
+        self._energy_params(obj)
         self.energy_out.zero_()
         self.forward_kinematics()
         wp.launch(ke.point_energy_kernel, (self.B, self.P),
@@ -286,15 +297,7 @@ class Batch:
         launches), or with ``config.taped_descent`` the tape's forward + backward, then the update."""
         if self.cfg.taped_descent:
             return self.step_taped(obj)
-        if self.body_energy is None:
-            NB = self.hand.tree.num_bodies
-            self.body_energy = wp.zeros((self.B, NB), dtype=float, device=self.device)
-            self.body_force = wp.zeros((self.B, NB), dtype=wp.vec3, device=self.device)
-            self.body_torque = wp.zeros((self.B, NB), dtype=wp.vec3, device=self.device)
-            self.grad_q = wp.zeros((self.B, self.J), dtype=float, device=self.device)
-        ep = self.energy_params
-        ep.fc_inv_radius = 1.0 / obj.r_max
-        ep.spacing = obj.spacing
+        ep = self._energy_params(obj)
         d = self.device
         wp.launch(kd.body_energy_kernel, (self.B, self.hand.tree.num_bodies),
                   inputs=[self.hd, ep, self.wrist_pos, self.wrist_quat, self.wrist_dw, self.q, obj.points, obj.normals,

@@ -373,7 +373,7 @@ def _object_view(odata: ObjectData, points: wp.array | None, normals: wp.array |
     if points is not None:
         view.points = points
         view.grid = wp.HashGrid(128, 128, 128, device=odata.device)
-        view.grid.build(points, float(max(odata.voxel, 0.25 * odata.field.r_exact)))
+        view.grid.build(points, odata.grid_cell)
         view.nn_grid = wp.HashGrid(128, 128, 128, device=odata.device)
         view.nn_grid.build(points, odata.nn_cell)
     return view

@@ -410,8 +410,7 @@ class Hand:
         hd.point_weight = wp.array(self.point_weight, dtype=float, device=device)
         order = np.argsort(self.point_body, kind="stable").astype(np.int32)
         hd.body_points = wp.array(order, dtype=int, device=device)
-        palmar = np.flatnonzero(self.point_weight > 0).astype(np.int32)
-        hd.palmar_points = wp.array(palmar if len(palmar) else np.zeros(0, np.int32), dtype=int, device=device)
+        hd.palmar_points = wp.array(np.flatnonzero(self.point_weight > 0).astype(np.int32), dtype=int, device=device)
         hd.body_point_start = wp.array(np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32),
                                        dtype=int, device=device)
         hb = HandBoxes()
