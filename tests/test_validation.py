@@ -271,16 +271,20 @@ def test_full_length_paper_protocol(designed):
 @pytest.mark.slow
 def test_mujoco_warp_backend_matches(designed, paper):
     """The same protocol code on MuJoCo Warp (all worlds in one model: the CUDA path, here on the CPU), with
-    world isolation inside one model (shuffled batch) and automatic splitting into models of 2 worlds."""
+    world isolation inside one model (shuffled batch) and automatic splitting into models of 2 worlds. The
+    4-world model is tiled from one world (warpgrasp.sim.tile), the 2-world ones are finalized by Newton."""
     hand, box, grasps = designed
     _, ref = paper
-    r = Validator(hand, box, ValidationConfig(backend="mujoco-warp", **FAST), device="cpu").run(grasps)
-    assert r.meta["worlds_per_model"] == 3
-    np.testing.assert_array_equal(r.success, ref.success)
+    cfg = dict(backend="mujoco-warp", simulate_invalid=True, **FAST)  # all 4 grasps: a 4-world model
+    whole = Validator(hand, box, ValidationConfig(**cfg), device="cpu")
+    r = whole.run(grasps)
+    assert r.meta["worlds_per_model"] == 4 and whole._tiler is not None and whole._tiler.ok, whole._tiler.reason
+    np.testing.assert_array_equal(r.success[:3], ref.success[:3])
+    assert r.success[3] == r.success[0]  # grasp 3 is grasp 0 marked invalid
     perm = np.array([2, 0, 3, 1])
-    split = Validator(hand, box, ValidationConfig(backend="mujoco-warp", max_worlds=2, **FAST), device="cpu")
+    split = Validator(hand, box, ValidationConfig(max_worlds=2, **cfg), device="cpu")
     shuffled = split.run(grasps.subset(perm))
-    assert shuffled.meta["worlds_per_model"] == 2
+    assert shuffled.meta["worlds_per_model"] == 2 and split._tiler is None
     np.testing.assert_array_equal(shuffled.success, r.success[perm])
     np.testing.assert_allclose(shuffled.phase_translation, r.phase_translation[perm], atol=1e-4)
 

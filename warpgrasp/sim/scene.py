@@ -16,13 +16,14 @@ Used by :mod:`warpgrasp.sim`; nothing here is public API.
 
 from __future__ import annotations
 
+import tempfile
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SceneLayout", "collision_mesh", "build_template", "object_mass_properties"]
+__all__ = ["SceneLayout", "collision_mesh", "collision_urdf", "build_template", "object_mass_properties"]
 
 
 @dataclass
@@ -123,6 +124,45 @@ def object_mass_properties(mesh, density: float, mass: float | None):
     return rho * volume, np.asarray(solid.center_mass, np.float64), rho * np.asarray(solid.moment_inertia)
 
 
+def collision_urdf(urdf_path, out_dir) -> Path:
+    """A copy of a URDF without its ``<visual>`` elements, its mesh paths made absolute, in ``out_dir``.
+
+    Visual shapes never touch anything in the simulation (density 0, no collision flags) but cost Newton's
+    ``finalize`` and the MuJoCo conversion as much per world as a colliding shape: half the shapes of both
+    bundled hands are visual. Mesh paths resolve as :func:`warpgrasp.urdf.resolve_mesh_path` resolves them
+    for the planner (relative, ``file://`` and ``package://`` paths), so the copy loads from any folder.
+
+    Args:
+        urdf_path: the hand's URDF file.
+        out_dir: an existing folder to write ``<stem>.collision.urdf`` into.
+
+    Returns:
+        The written file's path.
+
+    Raises:
+        ValueError: the file is not parseable URDF XML.
+    """
+    import xml.etree.ElementTree as ET
+
+    from ..urdf import resolve_mesh_path
+
+    urdf_path = Path(urdf_path).resolve()
+    try:
+        tree = ET.parse(urdf_path)
+    except ET.ParseError as exc:
+        raise ValueError(f"{urdf_path}: not a readable URDF ({exc})") from None
+    for link in tree.getroot().iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+    for mesh in tree.getroot().iter("mesh"):
+        filename = mesh.get("filename")
+        if filename:
+            mesh.set("filename", str(resolve_mesh_path(filename, urdf_path).resolve()))
+    out = Path(out_dir) / f"{urdf_path.stem}.collision.urdf"
+    tree.write(out, encoding="utf-8", xml_declaration=True)
+    return out
+
+
 def build_template(hand, mesh, cfg):
     """One world: the hand on its prescribed wrist joint plus the free object.
 
@@ -149,11 +189,12 @@ def build_template(hand, mesh, cfg):
         dof(axis=axis, target_ke=cfg.wrist_ke, target_kd=cfg.wrist_kd, actuator_mode=newton.JointTargetMode.POSITION)
         for axis in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     ]
-    builder.add_urdf(
-        str(Path(hand.urdf_path)),  # a file path: relative mesh paths only resolve from a file
-        base_joint={"joint_type": newton.JointType.D6, "linear_axes": wrist_axes, "angular_axes": []},
-        enable_self_collisions=True,  # no per-pair filters: the collision groups below keep the hand apart
-    )
+    with tempfile.TemporaryDirectory(prefix="warpgrasp-urdf-") as tmp:
+        builder.add_urdf(
+            str(collision_urdf(hand.urdf_path, tmp)),  # collision shapes only, from a file (absolute mesh paths)
+            base_joint={"joint_type": newton.JointType.D6, "linear_axes": wrist_axes, "angular_axes": []},
+            enable_self_collisions=True,  # no per-pair filters: the collision groups below keep the hand apart
+        )
     wrist_joint = 0
     root_body = builder.joint_child[wrist_joint]
     actuated = list(hand.joint_names)

@@ -39,6 +39,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -191,7 +192,7 @@ class Validator:
         self.serial = serial_closing_joints(hand)
         self.timeline = make_timeline(self.config)
         self._sim = None
-        self._layout = self._builder = self._world_cap = None
+        self._layout = self._builder = self._world_cap = self._tiler = None
 
     # ------------------------------------------------------------------------------------------ tables
     def targets(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -300,7 +301,7 @@ class Validator:
         if self._sim is None or self._sim.world_count < worlds:  # reused by later runs that fit in it
             self._sim = None
             self._sim = batch_cls(self._builder, self._layout, self.config, self.timeline, worlds, self.device,
-                                  self.backend)
+                                  self.backend, tiler=self._model_tiler(worlds))
         self._build_s = time.perf_counter() - t0
         w = self._sim.world_count
         for start in range(0, n, w):
@@ -310,6 +311,23 @@ class Validator:
             trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
         self._sim_s = time.perf_counter() - t0 - self._build_s
         return trans, rots, final_q
+
+    def _model_tiler(self, worlds: int):
+        """The template's :class:`~warpgrasp.sim.tile.ModelTiler` (made once) when a model of more than 3
+        worlds is due; None for smaller models and C MuJoCo. A tiler whose 3-world check fails is kept (and
+        not used: the models are then finalized as before), with a warning naming what did not fit."""
+        if self.backend is Backend.MUJOCO_CPU or worlds <= 3:
+            return None
+        if self._tiler is None:
+            import newton
+
+            from .tile import ModelTiler
+
+            self._tiler = ModelTiler(self._builder, self.device, newton.solvers.SolverMuJoCo.register_custom_attributes)
+            if not self._tiler.ok:
+                warnings.warn(f"validation models are finalized world by world (slower): {self._tiler.reason}",
+                              RuntimeWarning, stacklevel=3)
+        return self._tiler
 
     def _worlds_for(self, n: int, batch_cls) -> int:
         """Worlds per model for n trials: the config's cap, 1 for C MuJoCo, 64 on the CPU; on CUDA up to 1,024
@@ -324,7 +342,8 @@ class Validator:
             return n
         if self._world_cap is None:
             self._world_cap = batch_cls.max_worlds_for_memory(self._builder, self._layout, self.config,
-                                                              self.timeline, self.device, self.backend)
+                                                              self.timeline, self.device, self.backend,
+                                                              tiler=self._model_tiler(32))
         return min(n, self._world_cap)
 
     def _collect(self, grasps, sel, repeat, trans_w, rot_w, final_q, wall) -> ValidationResult:

@@ -83,9 +83,12 @@ class WorldBatch:
         world_count: worlds in the model.
         device: a ``warp.context.Device``.
         backend: :class:`~warpgrasp.sim.validator.Backend` (``MUJOCO_CPU`` needs ``world_count == 1``).
+        tiler: a :class:`~warpgrasp.sim.tile.ModelTiler` of ``builder`` on ``device``; when it is ``ok`` the
+            model of more than 3 worlds is tiled from it instead of replicated and finalized (the same model,
+            see :mod:`warpgrasp.sim.tile`).
     """
 
-    def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend):
+    def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend, tiler=None):
         import newton
         import warp as wp
 
@@ -96,10 +99,13 @@ class WorldBatch:
         use_cpu = backend is Backend.MUJOCO_CPU
         if use_cpu and self.world_count != 1:
             raise ValueError(f"backend 'mujoco-cpu' simulates one world per model, got world_count={world_count}")
-        scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
-        newton.solvers.SolverMuJoCo.register_custom_attributes(scene)
-        scene.replicate(builder, self.world_count)
-        self.model = scene.finalize(device=device)
+        if tiler is not None and tiler.ok and self.world_count > 3:
+            self.model = tiler.model(self.world_count)
+        else:
+            scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
+            newton.solvers.SolverMuJoCo.register_custom_attributes(scene)
+            scene.replicate(builder, self.world_count)
+            self.model = scene.finalize(device=device)
         self.coords = self.model.joint_coord_count // self.world_count
         self.dofs = self.model.joint_dof_count // self.world_count
         self.bodies = self.model.body_count // self.world_count
@@ -144,12 +150,12 @@ class WorldBatch:
 
     @staticmethod
     def max_worlds_for_memory(builder, layout, cfg, timeline, device, backend, probe: int = 32,
-                              fraction: float = 0.6) -> int:
+                              fraction: float = 0.6, tiler=None) -> int:
         """Worlds that fit in ``fraction`` of the free memory of a CUDA ``device``, from a probe model."""
         import gc
 
         free0 = device.free_memory
-        probe_batch = WorldBatch(builder, layout, cfg, timeline, probe, device, backend)
+        probe_batch = WorldBatch(builder, layout, cfg, timeline, probe, device, backend, tiler=tiler)
         per_world = max((free0 - device.free_memory) / probe, 1.0)
         del probe_batch
         gc.collect()
