@@ -58,8 +58,8 @@ def test_tiled_model_equals_finalized(name, urdf, collision):
     builder, layout = build_template(_Hand(urdf), mesh, ValidationConfig(object_collision=collision))
     tiler = ModelTiler(builder, "cpu", _register)
     assert tiler.ok, tiler.reason
+    tiler.verify(5)  # raises on the first value that differs
     tiled, ref = tiler.model(5), tiler.finalized(5)
-    tiler._compare(tiled, ref, "model")  # raises on the first value that differs
     assert tiled.world_count == 5 and tiled.body_count == ref.body_count and tiled.shape_count == ref.shape_count
     np.testing.assert_array_equal(tiled.shape_body.numpy(), ref.shape_body.numpy())
     np.testing.assert_array_equal(tiled.joint_q_start.numpy(), ref.joint_q_start.numpy())

@@ -115,6 +115,19 @@ class ModelTiler:
             self._compare(self.model(3), m3, "model")
         except _Mismatch as exc:
             self.ok, self.reason = False, str(exc)
+        except Exception as exc:  # a structure these rules never met (e.g. a new Newton release): finalize instead
+            self.ok, self.reason = False, f"model values could not be tiled ({type(exc).__name__}: {exc})"
+
+    def verify(self, w: int) -> None:
+        """Compare the tiled ``w``-world model with Newton's finalized one, value by value.
+
+        Raises:
+            ValueError: naming the first value that differs.
+        """
+        try:
+            self._compare(self.model(w), self.finalized(w), "model")
+        except _Mismatch as exc:
+            raise ValueError(str(exc)) from None
 
     def finalized(self, w: int):
         """``w`` replicated worlds finalized by Newton (the reference path)."""
