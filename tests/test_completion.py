@@ -192,3 +192,24 @@ def test_dev_can_completion():
     acc, cover = shape_figures(can, comp)
     assert acc > 0.95 and cover > 0.8 and cover_part < 0.65, (acc, cover, cover_part, info)
 
+
+
+@pytest.mark.skipif(not (SHARED / "objects" / "dev" / "ycb_006_mustard_bottle.obj").is_file(),
+                    reason="shared dev objects not present")
+def test_dev_mustard_plane_from_the_crossing_term():
+    """The YCB mustard bottle, upright, from six azimuths: free space leaves many planes turned towards the
+    camera unrefuted and the occlusion term alone (the default) picks planes up to 25 degrees off its symmetry
+    planes (mirrored points a median 0.9-4.4 mm off the true surface, 3.8 mm over these views); the crossing
+    term (visible normals perpendicular to the plane where the surface crosses it) brings them within 0.5-2.2
+    mm (median 1.2 mm)."""
+    bottle = trimesh.load(SHARED / "objects" / "dev" / "ycb_006_mustard_bottle.obj", force="mesh")
+    bottle.apply_translation(-bottle.bounds.mean(0) + [0.0, 0.0, bottle.extents[2] / 2])
+    errors = []
+    for azimuth in range(0, 360, 60):
+        comp, info = complete_view(table_scene(bottle, float(azimuth)), 0, 0, crossing_weight=0.5)
+        _, dist, _ = trimesh.proximity.closest_point(bottle, comp.points[info.visible_points :: 3])
+        errors.append(float(np.median(dist)))
+    assert np.median(errors) < 0.002 and max(errors) < 0.003, np.round(1e3 * np.array(errors), 1)
+    default, info = complete_view(table_scene(bottle, 120.0), 0, 0)  # the occlusion term alone: off the plane
+    _, dist, _ = trimesh.proximity.closest_point(bottle, default.points[info.visible_points :: 3])
+    assert np.median(dist) > 0.003, 1e3 * np.median(dist)

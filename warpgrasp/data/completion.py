@@ -20,9 +20,17 @@ with the depth image, with no per-object knowledge:
 * per orientation the offset is the middle of the run of least-violating offsets (free space bounds the
   plane from the front, where mirrored points come out in front of the visible surface, and from the back,
   where they leave the silhouette; the middle is an unbiased pick between the two); the orientation with the
-  lowest ``violation - occlusion_weight * occluded`` wins (the occlusion term prefers planes that complete the
-  hidden side over planes along the view that mirror the visible side onto itself). Ties go to the first
-  candidate: the result is deterministic.
+  lowest ``violation - occlusion_weight * occluded + crossing_weight * crossing`` wins. The occlusion term
+  prefers planes that complete the hidden side over planes along the view that mirror the visible side onto
+  itself. Free space alone does not fix the orientation: every plane turned towards the camera puts its
+  mirrored points behind the visible surface, and the occlusion term grows as it turns, so on its own it
+  picks planes up to 25 degrees off an object's symmetry plane (the dev mustard bottle: mirrored points a
+  median 5.4 mm, 90th percentile 13.5 mm off the true surface). The *crossing* term is the visible
+  points' mean ``|normal . n|`` within ``crossing_band`` of the plane: a surface mirror symmetric about a
+  plane crosses it at right angles, so it is near 0 at a symmetry plane and grows as the plane turns away
+  (1 when no visible point is that near). It is off by default (``crossing_weight=0``): with 0.5 the dev
+  scenes' mirrored points came nearer the true surface, but grasps that hold did not clearly follow
+  (bench/RESULTS.md, 2026-12-17). Ties go to the first candidate: the result is deterministic.
 * ``planes=2`` (default) then tries the orthogonal vertical plane (boxes, cylinders, bottles, bowls have two),
   scored on the visible and first mirrored points together, and keeps it only when at most
   ``second_max_violation`` of its mirrored points violate free space (a mug's handle or a drill's grip,
@@ -54,7 +62,9 @@ class MirrorCompletion:
         plane_offset: the plane is ``{x : plane_normal . x = plane_offset}`` [m].
         violation: fraction of the plane's mirrored (scored) points in observed free space or below the table.
         occluded: fraction of them hidden behind the object's observed surface.
-        score: ``violation - occlusion_weight * occluded``.
+        crossing: the visible points' mean ``|normal . plane_normal|`` within ``crossing_band`` of the plane
+            (0: the visible surface crosses the plane at right angles, as at a symmetry plane).
+        score: ``violation - occlusion_weight * occluded + crossing_weight * crossing``.
         candidates: number of (orientation, offset) planes scored, both planes together.
         visible_points: points of the input cloud (the completed cloud's first rows).
         mirrored_points: mirrored points kept in the completed cloud (both planes).
@@ -67,6 +77,7 @@ class MirrorCompletion:
     plane_offset: float
     violation: float
     occluded: float
+    crossing: float
     score: float
     candidates: int
     visible_points: int
@@ -116,7 +127,16 @@ def _mirror(p: np.ndarray, m: np.ndarray, n: np.ndarray, d: float) -> tuple[np.n
     return p - 2.0 * np.outer(p @ n - d, n), m - 2.0 * np.outer(m @ n, n)
 
 
-def _best_plane(test: _DepthTest, sub: np.ndarray, normals, dstep: float, margin: float, weight: float, slack: float,
+def _crossing(sub: np.ndarray, subn: np.ndarray, n: np.ndarray, d: float, band: float) -> float:
+    """Mean ``|m . n|`` of the points of ``sub`` (normals ``subn``) within ``band`` of the plane ``n . x = d``: a
+    surface that is mirror symmetric about the plane crosses it at right angles (its normals there lie in the
+    plane), so 0 for a symmetry plane; 1 (no evidence) when no visible point is that near."""
+    near = np.abs(sub @ n - d) < band
+    return float(np.mean(np.abs(subn[near] @ n))) if near.any() else 1.0
+
+
+def _best_plane(test: _DepthTest, sub: np.ndarray, subn: np.ndarray, normals, dstep: float, margin: float,
+                weight: float, slack: float, cross_weight: float, cross_band: float,
                 best: dict | None = None) -> tuple[dict, int]:
     """The best plane over ``normals`` x offsets every ``dstep`` across ``sub``'s extent (+ ``margin``), or
     ``best`` when none scores lower; and the number of planes scored."""
@@ -134,11 +154,12 @@ def _best_plane(test: _DepthTest, sub: np.ndarray, normals, dstep: float, margin
         while hi < len(ok) - 1 and ok[hi + 1]:
             hi += 1
         j = (lo + hi) // 2
-        score = float(v[j] - weight * o[j])
+        cross = _crossing(sub, subn, n, float(offsets[j]), cross_band) if cross_weight > 0 else 0.0
+        score = float(v[j] - weight * o[j] + cross_weight * cross)
         count += len(offsets)
         if best is None or score < best["score"] - 1e-12:
             best = {"score": score, "normal": n, "offset": float(offsets[j]), "violation": float(v[j]),
-                    "occluded": float(o[j])}
+                    "occluded": float(o[j]), "crossing": cross}
     return best, count
 
 
@@ -192,7 +213,8 @@ def mirror_score(cloud, depth, intrinsics, extrinsics, plane_normal, plane_offse
 def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_normal=(0.0, 0.0, 1.0),
                     table_height: float = 0.0, planes: int = 2, angle_step_deg: float = 5.0, offset_step: float = 0.002,
                     offset_margin: float = 0.01, depth_tol: float = 0.004, window: int = 1,
-                    occlusion_weight: float = 0.2, violation_slack: float = 0.005, second_max_violation: float = 0.01,
+                    occlusion_weight: float = 0.2, crossing_weight: float = 0.0, crossing_band: float = 0.006,
+                    violation_slack: float = 0.005, second_max_violation: float = 0.01,
                     drop_violating: bool = True, score_points: int = 1024, seed: int = 0):
     """Complete a single-view partial cloud by its free-space-consistent mirror plane(s) (module docstring).
 
@@ -213,6 +235,11 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         depth_tol: free-space / occlusion margin along the optical axis [m], >= 0.
         window: half size of the pixel neighbourhood of the free-space test [px], >= 0.
         occlusion_weight: weight of the occluded fraction in the score, >= 0.
+        crossing_weight: weight of the crossing term in the score (the visible points' mean ``|normal . n|``
+            within ``crossing_band`` of the plane; module docstring), >= 0; 0 (default) leaves it out. 0.5
+            brings the mirrored points nearer the true surface (bench/RESULTS.md 2026-12-17), but its effect
+            on grasps that hold is not settled, so it is not the default.
+        crossing_band: distance from the plane of the points of the crossing term [m], > 0.
         violation_slack: violation fraction above the least that still counts as least (offset run), >= 0.
         second_max_violation: most violation fraction of a kept second plane, >= 0.
         drop_violating: drop mirrored points that violate free space.
@@ -236,7 +263,10 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         raise ValueError(f"angle_step_deg must be in (0, 90], got {angle_step_deg!r}")
     if not float(offset_step) > 0.0:
         raise ValueError(f"offset_step must be > 0, got {offset_step!r}")
+    if not float(crossing_band) > 0.0:
+        raise ValueError(f"crossing_band must be > 0, got {crossing_band!r}")
     nonneg = dict(offset_margin=offset_margin, depth_tol=depth_tol, occlusion_weight=occlusion_weight,
+                  crossing_weight=crossing_weight,
                   violation_slack=violation_slack, second_max_violation=second_max_violation, window=window)
     for name, value in nonneg.items():
         if not float(value) >= 0.0:
@@ -261,17 +291,21 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
     test = _DepthTest(z, K, T, int(window), mask, up, table_height, depth_tol)
     rng = np.random.default_rng(seed)
 
-    def subsample(p):
-        return p if len(p) <= int(score_points) else p[np.sort(rng.choice(len(p), int(score_points), replace=False))]
+    def subsample(p, m):
+        if len(p) <= int(score_points):
+            return p, m
+        pick = np.sort(rng.choice(len(p), int(score_points), replace=False))
+        return p[pick], m[pick]
 
-    sub = subsample(pts)
-    args = (float(offset_margin), float(occlusion_weight), float(violation_slack))
+    sub, subn = subsample(pts, nrm)
+    args = (float(offset_margin), float(occlusion_weight), float(violation_slack), float(crossing_weight),
+            float(crossing_band))
     step, dstep = np.radians(float(angle_step_deg)), float(offset_step)
     coarse = [np.cos(a) * e1 + np.sin(a) * e2 for a in np.arange(0.0, np.pi - 1e-9, step)]
-    best, count = _best_plane(test, sub, coarse, dstep, *args)
+    best, count = _best_plane(test, sub, subn, coarse, dstep, *args)
     a0 = float(np.arctan2(best["normal"] @ e2, best["normal"] @ e1))
     fine = [np.cos(a) * e1 + np.sin(a) * e2 for a in a0 + step * np.linspace(-1.0, 1.0, 11)]
-    best, more = _best_plane(test, sub, fine, 0.5 * dstep, *args, best=best)
+    best, more = _best_plane(test, sub, subn, fine, 0.5 * dstep, *args, best=best)
     count += more
 
     def mirrored_kept(p, m, n, d):
@@ -283,7 +317,7 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
     all_p, all_n = np.concatenate([pts, mp]), np.concatenate([nrm, mn])
     second, kept2 = None, False
     if int(planes) == 2:
-        second, more = _best_plane(test, subsample(all_p), [np.cross(up, best["normal"])], 0.5 * dstep, *args)
+        second, more = _best_plane(test, *subsample(all_p, all_n), [np.cross(up, best["normal"])], 0.5 * dstep, *args)
         count += more
         kept2 = second["violation"] <= float(second_max_violation)
         if kept2:
@@ -291,7 +325,8 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
             all_p, all_n = np.concatenate([all_p, mp2]), np.concatenate([all_n, mn2])
     out = ObjectCloud(all_p, all_n, source=f"{cloud.source}, mirror completed")
     info = MirrorCompletion(plane_normal=best["normal"], plane_offset=best["offset"], violation=best["violation"],
-                            occluded=best["occluded"], score=best["score"], candidates=count, visible_points=len(pts),
+                            occluded=best["occluded"], crossing=best["crossing"], score=best["score"], candidates=count,
+                            visible_points=len(pts),
                             mirrored_points=len(all_p) - len(pts),
                             second_normal=second["normal"] if kept2 else None,
                             second_offset=second["offset"] if kept2 else None,
