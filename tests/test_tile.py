@@ -111,3 +111,32 @@ def test_collision_urdf_names_a_malformed_file(tmp_path):
     bad.write_text("<robot name='x'><link name='a'>")
     with pytest.raises(ValueError, match="not a readable URDF"):
         collision_urdf(bad, tmp_path)
+
+
+class _BrokenTiler(ModelTiler):
+    """A rule inference that meets a structure it cannot handle and raises (as a new Newton release might)."""
+
+    def _infer(self, v1, v2, v3, path):
+        raise TypeError("unexpected structure")
+
+
+def test_an_unexpected_error_switches_tiling_off_with_a_warning(monkeypatch):
+    """Validation does not fail when the tiler does: the tiler reports not ok with the error, and the
+    Validator warns (naming it) and hands that tiler on, which WorldBatch then does not use."""
+    from warpgrasp.sim import Validator
+    from warpgrasp.sim import tile as tile_module
+
+    builder, _ = build_template(_Hand(BUNDLED["barrett"]), trimesh.creation.box((0.05, 0.05, 0.05)),
+                                ValidationConfig(object_collision="convex_hull"))
+    broken = _BrokenTiler(builder, "cpu", _register)
+    assert not broken.ok and "TypeError: unexpected structure" in broken.reason
+    monkeypatch.setattr(tile_module, "ModelTiler", _BrokenTiler)
+    hand = _Hand(BUNDLED["barrett"])
+    hand.joint_lower = hand.joint_upper = hand.open_q = np.zeros(len(hand.joint_names), np.float32)
+    v = Validator(hand, trimesh.creation.box((0.05, 0.05, 0.05)),
+                  ValidationConfig(backend="mujoco-warp", object_collision="convex_hull"), device="cpu")
+    v._builder = builder
+    assert v._model_tiler(3) is None  # small models are finalized without a tiler
+    with pytest.warns(RuntimeWarning, match="finalized world by world.*unexpected structure"):
+        tiler = v._model_tiler(8)
+    assert tiler is not None and not tiler.ok

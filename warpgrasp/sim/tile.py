@@ -26,7 +26,7 @@ import enum
 
 import numpy as np
 
-__all__ = ["ModelTiler"]
+__all__ = ["ModelTiler", "finalized_model"]
 
 _SKIP = ("bvh_", "_bvh_")  # rebuilt by Model.bvh_build_shapes on the tiled model, as finalize does
 # deprecated attribute aliases are closures over the model they were made for: the tiled model has none
@@ -82,6 +82,24 @@ def _apply_array(rule, w: int, dtype) -> np.ndarray:
     return (np.concatenate(parts) if parts else b[:0]).astype(dtype, copy=False)
 
 
+def _pick_rule(n1: np.ndarray, n2: np.ndarray, n3: np.ndarray, pointer: bool, path: str):
+    """The candidate rule of ``_array_rule`` that rebuilds the 2- and 3-world arrays (pointer arrays: the
+    3-world one's sharing pattern)."""
+    for rule in _array_rule(n1, n2, pointer):
+        if pointer:
+            if _same_pattern(_apply_array(rule, 3, n1.dtype), n3):
+                return rule
+        elif _equal(_apply_array(rule, 2, n1.dtype), n2) and _equal(_apply_array(rule, 3, n1.dtype), n3):
+            return rule
+    raise _Mismatch(f"{path}: array is not one world's block tiled with offsets")
+
+
+def _repeat_list(v1, layout: str, a: int, c: int, w: int) -> list:
+    """A one-world list's ``w``-world version: its ``a`` per-world items repeated, its ``c`` fixed ones kept
+    after (``layout`` "tail") or before ("head") them."""
+    return list(v1[:a]) * w + list(v1[a:]) if layout == "tail" else list(v1[:c]) + list(v1[c:]) * w
+
+
 def _same_pattern(x: np.ndarray, y: np.ndarray) -> bool:
     """Equal shapes and the same entries equal to each other (pointer arrays of distinct models)."""
     if x.shape != y.shape:
@@ -89,6 +107,18 @@ def _same_pattern(x: np.ndarray, y: np.ndarray) -> bool:
     _, ix = np.unique(x.reshape(len(x), -1), axis=0, return_inverse=True)
     _, iy = np.unique(y.reshape(len(y), -1), axis=0, return_inverse=True)
     return np.array_equal(ix.ravel(), iy.ravel()) if len(x) else True
+
+
+def finalized_model(builder, world_count: int, device, prepare=None):
+    """``world_count`` copies of the one-world ``builder`` replicated into a zero-gravity scene (``prepare``
+    called on it first) and finalized by Newton on ``device``."""
+    import newton
+
+    scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
+    if prepare is not None:
+        prepare(scene)
+    scene.replicate(builder, int(world_count))
+    return scene.finalize(device=device)
 
 
 class ModelTiler:
@@ -131,13 +161,7 @@ class ModelTiler:
 
     def finalized(self, w: int):
         """``w`` replicated worlds finalized by Newton (the reference path)."""
-        import newton
-
-        scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
-        if self.prepare is not None:
-            self.prepare(scene)
-        scene.replicate(self.builder, w)
-        return scene.finalize(device=self.device)
+        return finalized_model(self.builder, w, self.device, self.prepare)
 
     # ------------------------------------------------------------------------------------------ rules
     def _infer(self, v1, v2, v3, path):
@@ -153,12 +177,7 @@ class ModelTiler:
                 if n1.tobytes() == n2.tobytes() == n3.tobytes():
                     return ("shared", v1)
                 raise _Mismatch(f"{path}: array of structs changes with the world count")
-            for rule in _array_rule(n1, n2, pointer):
-                t = _apply_array(rule, 3, n1.dtype)
-                if (_same_pattern(t, n3) if pointer else _equal(t, n3)) and (
-                        pointer or _equal(_apply_array(rule, 2, n1.dtype), n2)):
-                    return ("array", rule, v1.dtype, n1.dtype, v1.requires_grad)
-            raise _Mismatch(f"{path}: array is not one world's block tiled with offsets")
+            return ("array", _pick_rule(n1, n2, n3, pointer, path), v1.dtype, n1.dtype, v1.requires_grad)
         if isinstance(v1, (bool, float, str, type(None), enum.Enum)) or type(v1).__name__ in ("Device",):
             if not (v1 == v2 == v3 or v1 is v2 is v3):
                 raise _Mismatch(f"{path}: {type(v1).__name__} value changes with the world count")
@@ -169,19 +188,15 @@ class ModelTiler:
                 raise _Mismatch(f"{path}: count is not affine in the world count")
             return ("int", int(v1) - int(d), int(d), type(v1))
         if isinstance(v1, np.ndarray):
-            for rule in _array_rule(v1, v2, False):
-                if _equal(_apply_array(rule, 3, v1.dtype), v3):
-                    return ("ndarray", rule, v1.dtype)
-            raise _Mismatch(f"{path}: numpy array is not one world's block tiled with offsets")
+            return ("ndarray", _pick_rule(v1, v2, v3, False, path), v1.dtype)
         if isinstance(v1, (list, tuple)):
             n1, n2 = len(v1), len(v2)
             a, c = n2 - n1, 2 * n1 - n2
             if a < 0 or c < 0:
                 raise _Mismatch(f"{path}: list length is not affine in the world count")
             for layout in ("tail", "head"):
-                cand = lambda w, L=layout: (list(v1[:a]) * w + list(v1[a:]) if L == "tail"  # noqa: E731
-                                            else list(v1[:c]) + list(v1[c:]) * w)
-                if all(_plain_equal(x, y) for x, y in zip(cand(3), v3)) and len(cand(3)) == len(v3):
+                cand = _repeat_list(v1, layout, a, c, 3)
+                if len(cand) == len(v3) and all(_plain_equal(x, y) for x, y in zip(cand, v3)):
                     return ("list", layout, a, c, type(v1))
             raise _Mismatch(f"{path}: list is not one world's items repeated")
         if isinstance(v1, dict):
@@ -239,8 +254,7 @@ class ModelTiler:
             return _apply_array(rule[1], w, rule[2])
         if kind == "list":
             _, layout, a, c, typ = rule
-            out = list(v1[:a]) * w + list(v1[a:]) if layout == "tail" else list(v1[:c]) + list(v1[c:]) * w
-            return typ(out)
+            return typ(_repeat_list(v1, layout, a, c, w))
         if kind == "dict":
             return {k: self._build(r, v1[k], w, memo) for k, r in rule[1].items()}
         if kind == "object":

@@ -84,8 +84,9 @@ class WorldBatch:
         device: a ``warp.context.Device``.
         backend: :class:`~warpgrasp.sim.validator.Backend` (``MUJOCO_CPU`` needs ``world_count == 1``).
         tiler: a :class:`~warpgrasp.sim.tile.ModelTiler` of ``builder`` on ``device``; when it is ``ok`` the
-            model of more than 3 worlds is tiled from it instead of replicated and finalized (the same model,
-            see :mod:`warpgrasp.sim.tile`).
+            model is tiled from it instead of replicated and finalized (the same model, see
+            :mod:`warpgrasp.sim.tile`; :class:`~warpgrasp.sim.validator.Validator` passes one for more than 3
+            worlds).
     """
 
     def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend, tiler=None):
@@ -93,19 +94,18 @@ class WorldBatch:
         import warp as wp
 
         from .config import Backend
+        from .tile import finalized_model
 
         self.layout, self.cfg, self.timeline, self.device = layout, cfg, timeline, device
         self.world_count = int(world_count)
         use_cpu = backend is Backend.MUJOCO_CPU
         if use_cpu and self.world_count != 1:
             raise ValueError(f"backend 'mujoco-cpu' simulates one world per model, got world_count={world_count}")
-        if tiler is not None and tiler.ok and self.world_count > 3:
+        if tiler is not None and tiler.ok:
             self.model = tiler.model(self.world_count)
         else:
-            scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
-            newton.solvers.SolverMuJoCo.register_custom_attributes(scene)
-            scene.replicate(builder, self.world_count)
-            self.model = scene.finalize(device=device)
+            self.model = finalized_model(builder, self.world_count, device,
+                                         newton.solvers.SolverMuJoCo.register_custom_attributes)
         self.coords = self.model.joint_coord_count // self.world_count
         self.dofs = self.model.joint_dof_count // self.world_count
         self.bodies = self.model.body_count // self.world_count
