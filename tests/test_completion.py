@@ -174,6 +174,10 @@ def test_bad_input_is_named(cyl_scene):
         complete_mirror(part, depth, K, T, planes=3)
     with pytest.raises(ValueError, match="depth_tol must be >= 0"):
         complete_mirror(part, depth, K, T, depth_tol=-1.0)
+    with pytest.raises(ValueError, match="crossing_band must be > 0"):
+        complete_mirror(part, depth, K, T, crossing_band=0.0)
+    with pytest.raises(ValueError, match="crossing_weight must be >= 0"):
+        complete_mirror(part, depth, K, T, crossing_weight=-0.5)
     pole = np.c_[np.tile([0.0, 5e-5], 10), np.zeros(20), np.linspace(0.0, 0.1, 20)]  # a vertical pole, 50 um thick
     with pytest.raises(ValueError, match="no horizontal extent"):
         complete_mirror(ObjectCloud(pole, np.tile([1.0, 0.0, 0.0], (20, 1))), depth, K, T)
