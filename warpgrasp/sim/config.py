@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from enum import Enum
 
-__all__ = ["Protocol", "Backend", "ValidationConfig"]
+__all__ = ["Protocol", "Backend", "SqueezeMode", "ValidationConfig", "PRESETS"]
 
 
 class Protocol(str, Enum):
@@ -15,7 +15,12 @@ class Protocol(str, Enum):
     PAPER = "paper"
     """Close, lift 20 cm, hold 3 s, 1 s of randomly re-directed gravity (DiPGrasp)."""
     SIX_DIRECTION = "six-direction"
-    """Close, then an external force along each of +-x, +-y, +-z, gravity off (DexGraspBench)."""
+    """Close, then an external force along each of +-x, +-y, +-z, gravity off (DexGraspBench's idea, this
+    project's settings: 10 x g per unit mass, displacement from the closed grasp)."""
+    DEXGRASPBENCH = "dexgraspbench"
+    """DexGraspBench's own test: pregrasp -> grasp -> squeeze in interpolated target stairs, then 10 N/kg x mass
+    along -x, +x, -y, +y, -z, +z in turn, gravity off, displacement from the object's pose before closing;
+    use it with :meth:`ValidationConfig.preset` (``"dexgraspbench"``), which sets that benchmark's physics."""
 
 
 class Backend(str, Enum):
@@ -27,6 +32,19 @@ class Backend(str, Enum):
     """MuJoCo's C library: one world per model, fastest on the CPU."""
     MUJOCO_WARP = "mujoco-warp"
     """MuJoCo Warp: all worlds of a model in one batch, on CUDA or (slowly) on the CPU."""
+
+
+class SqueezeMode(str, Enum):
+    """Where the finger targets of the closing come from."""
+
+    PLANNED = "planned"
+    """The grasp's own ``pregrasp_joints`` and ``squeeze_torque`` columns (the planner's, from its contacts):
+    pregrasp -> grasp -> squeeze = grasp + torque / ``joint_ke``, clipped to the limits; grasps without those
+    columns fall back to ``uniform``."""
+    UNIFORM = "uniform"
+    """Uniform margins: every closing joint opened by ``pregrasp_open`` and driven ``squeeze`` past the plan
+    (shared over a finger's serial joints), straight from the pregrasp to the squeeze (this project's
+    validator before the planner returned pregrasps and squeezes)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -155,10 +173,53 @@ class ValidationConfig:
     seed: int = 0
     """Seed of the random gravity directions, mixed with each grasp's own values so a grasp's direction
     does not depend on its position in the batch. Default 0."""
+    squeeze_mode: SqueezeMode | str = SqueezeMode.PLANNED
+    """Finger targets of the closing (:class:`SqueezeMode`): the grasp's planned pregrasp and squeeze, or
+    uniform margins. Default ``"planned"``."""
+    squeeze_gain: float = 1.0
+    """Factor on the planned squeeze torques (``planned`` mode): how hard the squeeze presses. Default 1."""
+    mu_torsional: float = 0.0
+    """Torsional (soft-finger) friction of every shape [m]: the largest torque about a contact normal per unit
+    normal force. Above 0, contacts get MuJoCo condim 4. Default 0 (condim 3)."""
+    object_contact_timeconst: float | None = None
+    """Contact time constant of the object's shapes [s]; MuJoCo mixes each pair's solref from both shapes.
+    None: ``contact_timeconst``. Default None."""
+    hand_solimp: tuple | None = None
+    """MuJoCo solimp (dmin, dmax, width[, midpoint, power]) of the hand's shapes; None: MuJoCo's default
+    (0.9, 0.95, 0.001, 0.5, 2). Default None."""
+    noslip_iterations: int = 0
+    """MuJoCo no-slip solver iterations after the main solver (removes creep of frictional contacts). Default 0."""
+    target_stairs: int = 0
+    """Finger targets of a closing segment advance in this many equal stairs (DexGraspBench: 10 targets of 10
+    steps each) instead of a smooth ramp; 0 = smooth. Default 0."""
+    force_checks: int = 1
+    """Displacement checks spread over each force segment (a failure at any of them fails the grasp). Default 1."""
+    stop_early: bool = True
+    """Stop simulating a grasp once it has failed: a model whose worlds have all failed a check stops, and
+    with one world per model (C MuJoCo) a six-direction grasp's remaining directions are skipped once one
+    failed. What was not simulated is NaN in the phase columns; verdicts are the same. Default True."""
+    max_start_penetration: float | None = None
+    """Grasps whose hand at the pregrasp penetrates the object (or the object a link) deeper than this fail
+    before simulation (phase ``start``) [m]; None: not checked. Default None."""
 
     def __post_init__(self):
         object.__setattr__(self, "protocol", Protocol(self.protocol))
         object.__setattr__(self, "backend", Backend(self.backend))
+        object.__setattr__(self, "squeeze_mode", SqueezeMode(self.squeeze_mode))
+        if self.hand_solimp is not None:
+            solimp = tuple(float(v) for v in self.hand_solimp)
+            if len(solimp) not in (3, 5) or not (0 < solimp[0] <= solimp[1] < 1 and solimp[2] > 0):
+                raise ValueError("ValidationConfig.hand_solimp must be (dmin, dmax, width[, midpoint, power]) with "
+                                 f"0 < dmin <= dmax < 1 and width > 0, got {self.hand_solimp!r}")
+            object.__setattr__(self, "hand_solimp", solimp + (0.5, 2.0)[len(solimp) - 3:])
+        for name in ("noslip_iterations", "target_stairs"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 0):
+                raise ValueError(f"ValidationConfig.{name} must be an integer >= 0, got {getattr(self, name)!r}")
+        if not (isinstance(self.force_checks, int) and self.force_checks >= 1):
+            raise ValueError(f"ValidationConfig.force_checks must be an integer >= 1, got {self.force_checks!r}")
+        for name in ("max_start_penetration", "object_contact_timeconst"):
+            if getattr(self, name) is not None and not getattr(self, name) > 0:
+                raise ValueError(f"ValidationConfig.{name} must be > 0 or None, got {getattr(self, name)!r}")
         positive = ("dt", "close_duration", "lift_duration", "close_max_translation", "close_max_rotation",
                     "max_translation", "max_rotation", "force_duration",
                     "force_max_translation", "force_max_rotation", "density", "mu", "joint_ke", "iterations")
@@ -167,7 +228,7 @@ class ValidationConfig:
                 raise ValueError(f"ValidationConfig.{name} must be > 0, got {getattr(self, name)!r}")
         nonneg = ("pregrasp_open", "squeeze", "settle_duration", "lift_distance", "hold_duration", "shake_duration",
                   "force_per_mass", "gravity", "support_frequency", "joint_kd", "joint_armature", "wrist_ke",
-                  "wrist_kd", "ls_iterations")
+                  "wrist_kd", "ls_iterations", "mu_torsional", "squeeze_gain")
         for name in nonneg:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"ValidationConfig.{name} must be >= 0, got {getattr(self, name)!r}")
@@ -189,8 +250,61 @@ class ValidationConfig:
         if self.object_hull_vertices < 4:
             raise ValueError(f"ValidationConfig.object_hull_vertices must be >= 4, got {self.object_hull_vertices!r}")
 
+    @classmethod
+    def preset(cls, name: str | Protocol, **overrides) -> ValidationConfig:
+        """The settings of a named protocol (:data:`PRESETS`), with ``overrides`` on top.
+
+        ``"paper"`` and ``"six-direction"`` are this project's defaults for those protocols; ``"dexgraspbench"``
+        is DexGraspBench's evaluation as its source sets it (see :data:`PRESETS`).
+        """
+        key = Protocol(name).value if not isinstance(name, Protocol) else name.value
+        return cls(**{**PRESETS[key], **overrides})
+
     def to_dict(self) -> dict:
         """JSON-ready copy of the fields."""
         d = asdict(self)
         d["protocol"], d["backend"] = self.protocol.value, self.backend.value
+        d["squeeze_mode"] = self.squeeze_mode.value
         return d
+
+
+PRESETS = {
+    "paper": {"protocol": "paper"},
+    "six-direction": {"protocol": "six-direction"},
+    # DexGraspBench's MuJoCo evaluation (src/util/hand_util.py, src/task/eval_func/fc_mocap.py,
+    # config/task/eval.yaml; see shared/notes/holding.md). Where this simulator differs: the wrist is prescribed
+    # (DexGraspBench welds a free root to a mocap body, slightly compliant), the finger drives are PD position
+    # drives with kd 0.1 standing in for the hand files' joint damping 0.1, the hand keeps this project's
+    # armature 0.01, the start penetration is measured on the meshes (warpgrasp.metrics.penetration) instead of
+    # MuJoCo's contact depths, and the object's shapes keep MuJoCo's default solref/solimp (DexGraspBench sets
+    # only the hand's). Any of these makes holding harder here, not easier, except the compliance of the weld.
+    "dexgraspbench": {
+        "protocol": "dexgraspbench",
+        "dt": 0.004,
+        "cone": "elliptic",
+        "impratio": 10.0,
+        "noslip_iterations": 2,
+        "mu": 0.6,
+        "mu_torsional": 0.02,
+        "contact_timeconst": 0.005,
+        "object_contact_timeconst": 0.02,
+        "hand_solimp": (0.5, 0.99, 1e-4),
+        "joint_ke": 5.0,
+        "joint_kd": 0.1,
+        "joint_effort": None,
+        "object_mass": 0.1,
+        "close_duration": 0.8,  # 10 stairs x 10 steps pregrasp -> grasp, the same grasp -> squeeze
+        "settle_duration": 0.0,
+        "support_frequency": 0.0,
+        "target_stairs": 10,
+        "force_per_mass": 10.0,
+        "force_duration": 2.0,  # 10 x 50 steps
+        "force_checks": 10,
+        "force_max_translation": 0.05,
+        "force_max_rotation": 15.0,
+        "close_max_translation": 0.05,
+        "close_max_rotation": 15.0,
+        "max_start_penetration": 0.01,
+    },
+}
+"""Settings of each named protocol, for :meth:`ValidationConfig.preset`."""

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+_UNBOUNDED_EFFORT = 1.0e6  # drive limit standing for "none" [N m or N]
+
 __all__ = ["SceneLayout", "collision_mesh", "collision_urdf", "build_template", "object_mass_properties"]
 
 
@@ -163,6 +165,38 @@ def collision_urdf(urdf_path, out_dir) -> Path:
     return out
 
 
+def _solref_gains(timeconst: float, dt: float) -> tuple[float, float]:
+    """Newton's (ke, kd) for MuJoCo solref (timeconst, damping ratio 1): timeconst = 2 / kd and dampratio =
+    kd / 2 / sqrt(ke); the time constant is raised to 2 x dt when smaller (MuJoCo's own stability limit)."""
+    kd = 2.0 / max(timeconst, 2.0 * dt)
+    return (kd / 2.0) ** 2, kd
+
+
+def set_contact_properties(builder, hand_shapes: int, cfg) -> None:
+    """Friction, contact stiffness and MuJoCo contact dimension of every shape of a one-world builder.
+
+    Shapes ``[0, hand_shapes)`` are the hand's, the rest the object's. Every shape gets ``mu`` (and, with
+    ``mu_torsional`` > 0, that torsional friction and MuJoCo condim 4); hand shapes get solref
+    (``contact_timeconst``, 1) and, when set, ``hand_solimp``; object shapes solref
+    (``object_contact_timeconst`` or ``contact_timeconst``, 1). MuJoCo mixes a contact's parameters from its
+    two shapes. Contact stiffness matters: with MuJoCo's default 0.02 s light finger links sink a centimetre
+    into the object under their PD squeeze, and the grip then slips at the lift.
+    """
+    hand_gains = _solref_gains(cfg.contact_timeconst, cfg.dt)
+    obj_const = cfg.object_contact_timeconst if cfg.object_contact_timeconst is not None else cfg.contact_timeconst
+    obj_gains = _solref_gains(obj_const, cfg.dt)
+    attrs = builder.custom_attributes
+    for s in range(len(builder.shape_material_mu)):
+        hand = s < hand_shapes
+        builder.shape_material_mu[s] = cfg.mu
+        builder.shape_material_ke[s], builder.shape_material_kd[s] = hand_gains if hand else obj_gains
+        if cfg.mu_torsional > 0:
+            builder.shape_material_mu_torsional[s] = cfg.mu_torsional
+            attrs["mujoco:condim"].values[s] = 4
+        if hand and cfg.hand_solimp is not None:
+            attrs["mujoco:geom_solimp"].values[s] = attrs["mujoco:geom_solimp"].dtype(*cfg.hand_solimp)
+
+
 def build_template(hand, mesh, cfg):
     """One world: the hand on its prescribed wrist joint plus the free object.
 
@@ -215,8 +249,8 @@ def build_template(hand, mesh, cfg):
             builder.joint_target_ke[d] = cfg.joint_ke
             builder.joint_target_kd[d] = cfg.joint_kd
             builder.joint_target_mode[d] = int(newton.JointTargetMode.POSITION)
-            if cfg.joint_effort is not None:
-                builder.joint_effort_limit[d] = cfg.joint_effort
+            # unbounded: a limit far above any drive torque (a URDF's own effort, or its 0, would apply otherwise)
+            builder.joint_effort_limit[d] = cfg.joint_effort if cfg.joint_effort is not None else _UNBOUNDED_EFFORT
             driven.append(1)
         elif leader >= 0:
             leader_name = builder.joint_label[leader].rsplit("/", 1)[-1]
@@ -237,24 +271,16 @@ def build_template(hand, mesh, cfg):
         coords.append(builder.joint_q_start[j])
         lower.append(builder.joint_limit_lower[d])
         upper.append(builder.joint_limit_upper[d])
-    # contact stiffness: MuJoCo solref (timeconst, dampratio 1) through Newton's ke/kd mapping
-    # (timeconst = 2 / kd, dampratio = kd / 2 / sqrt(ke)); MuJoCo's default 0.02 s lets light finger links sink
-    # a centimetre into the object under their PD squeeze, and the grip then slips at the lift
-    contact_kd = 2.0 / max(cfg.contact_timeconst, 2.0 * cfg.dt)
-    contact_ke = (contact_kd / 2.0) ** 2
     for s in range(len(builder.shape_material_mu)):
-        builder.shape_material_mu[s] = cfg.mu
-        builder.shape_material_ke[s] = contact_ke
-        builder.shape_material_kd[s] = contact_kd
         # one negative group: hand shapes never collide with each other, only with the object (group 1). As
         # pair filters, the 2,000+ hand-hand exclusions of a 67-primitive hand defeat Newton's exact MuJoCo
         # contype/conaffinity compiler, whose fallback (graph colouring) launches a CPU kernel
         builder.shape_collision_group[s] = -1
+    hand_shapes = len(builder.shape_material_mu)
 
     mass, com, inertia = object_mass_properties(mesh, cfg.density, cfg.object_mass)
     obj_body = builder.add_body(mass=mass, com=com.tolist(), inertia=inertia.tolist(), lock_inertia=True, label="object")
-    shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1,
-                                                ke=contact_ke, kd=contact_kd)
+    shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1)
     obj_shape = builder.add_shape_mesh(
         obj_body,
         mesh=newton.Mesh(np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int32).ravel(),
@@ -270,6 +296,7 @@ def build_template(hand, mesh, cfg):
         # (should CoACD fail on a mesh, Newton warns and falls back to the hull: the run goes on)
         builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=False,
                                    threshold=cfg.coacd_threshold)
+    set_contact_properties(builder, hand_shapes, cfg)
     obj_joint = len(builder.joint_type) - 1
     layout = SceneLayout(
         hand_coord_names=names,

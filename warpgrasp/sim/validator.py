@@ -46,7 +46,7 @@ import numpy as np
 
 from ..grasps import GraspSet
 from ..hand.setup import ROLE_CLOSE
-from .config import Backend, Protocol, ValidationConfig
+from .config import Backend, Protocol, SqueezeMode, ValidationConfig
 from .scene import build_template, collision_mesh
 from .worlds import make_timeline
 
@@ -66,7 +66,9 @@ class ValidationResult:
         translation: (G,) float32 final displacement of the object's centre of mass relative to the hand
             [m] (largest over the six directions); NaN where not simulated, inf after a blow-up.
         rotation: (G,) float32 final rotation of the object relative to the hand [deg], same conventions.
-        failed_phase: (G,) str, the first phase whose check failed; "" on success, "not_simulated".
+        failed_phase: (G,) str, the first phase whose check failed ("start": the pregrasp penetrated deeper
+            than ``max_start_penetration``; a direction such as "-x" for a force check of the six-direction
+            protocols); "" on success, "not_simulated".
         phase_names: the P checked phases, in order.
         phase_translation: (G, P) float32 displacement at the end of each phase [m].
         phase_rotation: (G, P) float32 rotation at the end of each phase [deg].
@@ -89,6 +91,18 @@ class ValidationResult:
     meta: dict = field(default_factory=dict)
 
     @property
+    def close_shift_mm(self) -> np.ndarray:
+        """(G,) float32 how far the closing moved the object's centre of mass relative to the hand from its
+        planned pose, at the ``close`` check [mm]; NaN where not simulated."""
+        return (1000.0 * self.phase_translation[:, self.phase_names.index("close")]).astype(np.float32)
+
+    @property
+    def close_rot_deg(self) -> np.ndarray:
+        """(G,) float32 the object's rotation relative to the hand from its planned pose at the ``close`` check
+        [deg]; NaN where not simulated."""
+        return self.phase_rotation[:, self.phase_names.index("close")].astype(np.float32)
+
+    @property
     def success_rate(self) -> float:
         """Successes over simulated grasps (0 when none was simulated)."""
         n = int(self.simulated.sum())
@@ -105,11 +119,20 @@ class ValidationResult:
             sim_failed_phase=self.failed_phase.copy(),
             sim_phase_translation=self.phase_translation.copy(),
             sim_phase_rotation=self.phase_rotation.copy(),
+            sim_close_shift_mm=self.close_shift_mm,
+            sim_close_rot_deg=self.close_rot_deg,
         )
         out.meta = dict(grasps.meta)
         out.meta["validation"] = dict(self.meta, phase_names=list(self.phase_names),
                                       success_rate=self.success_rate)
         return out
+
+
+def _failed(trans: np.ndarray, rot: np.ndarray, timeline) -> bool:
+    """Whether one world's (P,) check displacements [m] and rotations [deg] fail any of the timeline's checks."""
+    lim_t = np.array([c[2] for c in timeline.checks])
+    lim_r = np.array([c[3] for c in timeline.checks])
+    return bool(((trans > lim_t) | (rot > lim_r)).any())
 
 
 def _grasp_seed(seed: int, pose: np.ndarray, q: np.ndarray) -> int:
@@ -228,12 +251,76 @@ class Validator:
         q_sq = np.clip(q + direction * self.config.squeeze / share, self.lower, self.upper)
         return q_pre.astype(np.float32), q_sq.astype(np.float32)
 
-    def _columns(self, grasps: GraspSet) -> np.ndarray:
+    def planned_targets(self, q: np.ndarray, q_pre: np.ndarray, torque: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pregrasp and squeeze of planned grasps from their own columns (:attr:`SqueezeMode.PLANNED`).
+
+        Args:
+            q: (G, J) grasp joints [rad or m].
+            q_pre: (G, J) the planner's ``pregrasp_joints``.
+            torque: (G, J) the planner's ``squeeze_torque`` [N m or N]: the joint torques that press the
+                planned contact forces onto the object.
+
+        Returns:
+            (q_pre, q_squeeze), (G, J) float32: the squeeze is the grasp plus ``squeeze_gain * torque /
+            joint_ke`` (the deflection at which this validator's drives exert that torque), clipped to the joint
+            limits.
+        """
+        gain = self.config.squeeze_gain / self.config.joint_ke
+        q_sq = np.clip(np.asarray(q, np.float64) + gain * np.asarray(torque, np.float64), self.lower, self.upper)
+        return np.asarray(q_pre, np.float32), q_sq.astype(np.float32)
+
+    def _columns(self, grasps: GraspSet, key: str = "joint_positions") -> np.ndarray:
         names = list(grasps.joint_names)
         missing = [n for n in self.hand.joint_names if n not in names]
         if missing:
             raise ValueError(f"grasps.joint_names lack joints of hand {self.hand.name!r}: {missing}")
-        return grasps.joint_positions[:, [names.index(n) for n in self.hand.joint_names]]
+        values = grasps.joint_positions if key == "joint_positions" else np.asarray(grasps.extra[key], np.float32)
+        return values[:, [names.index(n) for n in self.hand.joint_names]]
+
+    def closing_targets(self, grasps: GraspSet, sel: np.ndarray):
+        """Closing of the selected rows ``sel`` (k,): (q_pre, q_grasp, q_squeeze) (k, J), the pregrasp's wrist
+        offset (k, 3) from the grasp's in the hand frame [m], and whether they are planned ones.
+
+        In ``planned`` mode grasps with ``pregrasp_joints`` and ``squeeze_torque`` columns use them
+        (:meth:`planned_targets`), and the wrist starts at ``pregrasp_pose`` when there is one (its position;
+        the validator's wrist cannot turn, so the pregrasp must share the grasp's orientation); otherwise, and
+        in ``uniform`` mode, every row gets :meth:`targets` at the grasp's wrist, and the grasp table is the
+        squeeze (the closing goes straight from the pregrasp to the squeeze).
+        """
+        from scipy.spatial.transform import Rotation
+
+        q = self._columns(grasps)[sel]
+        offset = np.zeros((len(sel), 3))
+        planned = (self.config.squeeze_mode is SqueezeMode.PLANNED and "pregrasp_joints" in grasps.extra
+                   and "squeeze_torque" in grasps.extra)
+        if not planned:
+            q_pre, q_sq = self.targets(q)
+            return q_pre, q_sq, q_sq, offset, False
+        q_pre, q_sq = self.planned_targets(q, self._columns(grasps, "pregrasp_joints")[sel],
+                                           self._columns(grasps, "squeeze_torque")[sel])
+        if "pregrasp_pose" in grasps.extra and len(sel):
+            grasp, pre = grasps.wrist_pose[sel].astype(np.float64), np.asarray(grasps.extra["pregrasp_pose"])[sel]
+            r = Rotation.from_quat(grasp[:, 3:7])
+            turn = np.degrees((r.inv() * Rotation.from_quat(pre[:, 3:7])).magnitude())
+            if (turn > 0.1).any():
+                raise ValueError(f"pregrasp_pose must share the grasp's orientation (the validator's wrist only "
+                                 f"translates); {int((turn > 0.1).sum())} grasps turn up to {turn.max():.1f} deg")
+            offset = r.inv().apply(pre[:, :3] - grasp[:, :3])
+        return q_pre, q, q_sq, offset, True
+
+    def start_penetration(self, grasps: GraspSet, sel: np.ndarray, q_pre: np.ndarray, offset: np.ndarray) -> np.ndarray:
+        """(k,) deepest penetration [m] of the hand at the pregrasp (joints ``q_pre`` (k, J), wrist moved by
+        ``offset`` (k, 3) in the hand frame) into the object or of the object into a link
+        (``warpgrasp.metrics.penetration`` on the collision mesh), for ``max_start_penetration``."""
+        from scipy.spatial.transform import Rotation
+
+        from ..metrics import penetration
+
+        if not len(sel):
+            return np.zeros(0)
+        pose = grasps.wrist_pose[sel].astype(np.float64)
+        pose[:, :3] += Rotation.from_quat(pose[:, 3:7]).apply(offset)
+        return penetration((pose.astype(np.float32), q_pre), self.hand, self.mesh).depth
 
     # ------------------------------------------------------------------------------------------ run
     def run(self, grasps: GraspSet) -> ValidationResult:
@@ -253,13 +340,28 @@ class Validator:
         t_start = time.perf_counter()
         q_all = self._columns(grasps)
         sel = np.flatnonzero(np.ones(len(grasps), bool) if cfg.simulate_invalid else grasps.valid)
-        pose = grasps.wrist_pose[sel].astype(np.float64)
+        q_pre, q_grasp, q_sq, approach, planned = self.closing_targets(grasps, sel)
+        start_failed = np.zeros(len(sel), bool)
+        if cfg.max_start_penetration is not None:  # fails before simulation, as the benchmark's first check
+            start_failed = self.start_penetration(grasps, sel, q_pre, approach) > cfg.max_start_penetration
+        run = ~start_failed
+        if not run.any():  # nothing to simulate (no valid grasp, or every one failed the start check)
+            self._build_s = self._sim_s = 0.0
+            if self._layout is None:
+                with _backward_disabled():
+                    self._builder, self._layout = build_template(self.hand, self.mesh, cfg)
+            empty = np.zeros((0, len(self.timeline.checks)), np.float32)
+            return self._collect(grasps, sel, run, 1, empty, empty, np.zeros((0, len(self._layout.hand_coord))),
+                                 time.perf_counter() - t_start, planned)
+        pose = grasps.wrist_pose[sel[run]].astype(np.float64)
         rot = Rotation.from_quat(pose[:, 3:7])  # hand in object frame, (x, y, z, w)
         # object in hand frame: inverse of the wrist pose
         obj_q = np.concatenate([-rot.inv().apply(pose[:, :3]), rot.inv().as_quat()], axis=1)
-        q_pre, q_sq = self.targets(q_all[sel])
         repeat = 1 if cfg.protocol is Protocol.PAPER else len(SIX_DIRECTIONS)
-        world_grasp = np.repeat(np.arange(len(sel)), repeat)
+        world_grasp = np.repeat(np.arange(len(pose)), repeat)
+        self.timeline = make_timeline(cfg, planned=planned)
+        if self._sim is not None:
+            self._sim.set_timeline(self.timeline)  # the other closing's timeline: same segments, new values
 
         with _backward_disabled():
             if self._layout is None:
@@ -268,26 +370,30 @@ class Validator:
             mg = layout.obj_mass * cfg.gravity
             if cfg.protocol is Protocol.PAPER:
                 up = rot.inv().apply(np.array([0.0, 0.0, 1.0]))  # object-frame +z in the hand frame
-                shake = rot.inv().apply(_random_directions(cfg.seed, pose, q_all[sel]))
+                shake = rot.inv().apply(_random_directions(cfg.seed, pose, q_all[sel[run]]))
                 lift = up * cfg.lift_distance
                 forces = np.stack([-up * mg, shake * mg], axis=1)  # (k, 2, 3): gravity, re-directed gravity
             else:
-                lift = np.zeros((len(sel), 3))
-                dirs = np.tile(_DIR_VECTORS, (len(sel), 1))  # object frame, world by world
+                lift = np.zeros((len(pose), 3))
+                dirs = np.tile(_DIR_VECTORS, (len(pose), 1))  # object frame, world by world
                 forces = (rot[world_grasp].inv().apply(dirs) * cfg.force_per_mass * layout.obj_mass)[:, None, :]
-                forces = forces.reshape(len(sel), repeat, 1, 3)
+                forces = forces.reshape(len(pose), repeat, 1, 3)
             wq = self._simulate_all(
                 WorldBatch,
                 obj_q[world_grasp],
-                layout.hand_coordinates(q_pre)[world_grasp],
-                layout.hand_coordinates(q_sq)[world_grasp],
+                layout.hand_coordinates(q_pre[run])[world_grasp],
+                layout.hand_coordinates(q_grasp[run])[world_grasp],
+                layout.hand_coordinates(q_sq[run])[world_grasp],
                 lift[world_grasp],
                 forces.reshape(len(world_grasp), forces.shape[-2], 3),
+                approach[run][world_grasp],
+                repeat,
             )
         trans_w, rot_w, final_q = wq
-        return self._collect(grasps, sel, repeat, trans_w, rot_w, final_q, time.perf_counter() - t_start)
+        return self._collect(grasps, sel, run, repeat, trans_w, rot_w, final_q, time.perf_counter() - t_start,
+                             planned)
 
-    def _simulate_all(self, batch_cls, obj_q, hand_pre, hand_sq, lift, forces):
+    def _simulate_all(self, batch_cls, obj_q, hand_pre, hand_grasp, hand_sq, lift, forces, approach, repeat=1):
         n = len(obj_q)
         n_checks = len(self.timeline.checks)
         trans = np.zeros((n, n_checks), np.float32)
@@ -304,11 +410,19 @@ class Validator:
                                   self.backend, tiler=self._model_tiler(worlds))
         self._build_s = time.perf_counter() - t0
         w = self._sim.world_count
+        skip = np.zeros(n, bool)  # worlds of a grasp that already failed in another world (C MuJoCo only)
         for start in range(0, n, w):
             idx = np.arange(start, min(start + w, n))
+            if w == 1 and skip[start]:
+                trans[idx], rots[idx] = np.nan, np.nan
+                continue
             pad = np.concatenate([idx, np.full(w - len(idx), idx[0])])
-            t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_sq[pad], lift[pad], forces[pad])
+            t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_grasp[pad], hand_sq[pad], lift[pad],
+                                         forces[pad], approach[pad])
             trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
+            if w == 1 and self.config.stop_early and repeat > 1 and _failed(t[0], r[0], self.timeline):
+                first = start - start % repeat
+                skip[start + 1 : first + repeat] = True
         self._sim_s = time.perf_counter() - t0 - self._build_s
         return trans, rots, final_q
 
@@ -346,30 +460,38 @@ class Validator:
                                                               tiler=self._model_tiler(32))
         return min(n, self._world_cap)
 
-    def _collect(self, grasps, sel, repeat, trans_w, rot_w, final_q, wall) -> ValidationResult:
+    def _collect(self, grasps, sel, run, repeat, trans_w, rot_w, final_q, wall, planned) -> ValidationResult:
+        """Per-grasp verdicts of the selected rows ``sel`` (k,), of which those with ``run`` (k,) were simulated
+        (the rest failed the start check) from the per-world phase displacements."""
         g, tl = len(grasps), self.timeline
         names = [c[1] for c in tl.checks]
         lim_t = np.array([c[2] for c in tl.checks], np.float32)
         lim_r = np.array([c[3] for c in tl.checks], np.float32)
-        trans_w = np.where(np.isfinite(trans_w) & np.isfinite(rot_w), trans_w, np.inf)
-        rot_w = np.where(np.isfinite(trans_w), rot_w, np.inf)
-        ok_w = (trans_w <= lim_t) & (rot_w <= lim_r)  # (n_worlds, P)
-        k, n_p, n_c = len(sel), len(names), final_q.shape[1]
+        skipped = np.isnan(trans_w)  # not simulated (stop_early): neither a success nor a failure
+        blown = ~skipped & ~(np.isfinite(trans_w) & np.isfinite(rot_w))
+        trans_w = np.where(blown, np.inf, trans_w)
+        rot_w = np.where(blown, np.inf, rot_w)
+        ok_w = skipped | ((trans_w <= lim_t) & (rot_w <= lim_r))  # (n_worlds, P)
+        ran = sel[run]
+        k, n_p, n_c = len(ran), len(names), final_q.shape[1]
         ok = ok_w.reshape(k, repeat, n_p)
         success = np.zeros(g, bool)
-        success[sel] = ok.all(axis=(1, 2))
+        success[ran] = ok.all(axis=(1, 2))
         failed = np.full(g, "not_simulated", dtype="<U24")
-        failed[sel] = ""
+        failed[ran] = ""
+        failed[sel[~run]] = "start"
         for i, row in enumerate(ok):
             if not row.all():
                 r, p = next((r, p) for p in range(row.shape[1]) for r in range(repeat) if not row[r, p])
-                failed[sel[i]] = names[p] if repeat == 1 else (names[p] if p < len(names) - 1 else SIX_DIRECTIONS[r])
+                failed[ran[i]] = SIX_DIRECTIONS[r] if repeat > 1 and names[p] == "force" else names[p]
         pt = np.full((g, len(names)), np.nan, np.float32)
         pr = np.full((g, len(names)), np.nan, np.float32)
-        pt[sel] = trans_w.reshape(k, repeat, n_p).max(axis=1)
-        pr[sel] = rot_w.reshape(k, repeat, n_p).max(axis=1)
+        with warnings.catch_warnings():  # all-NaN columns: checks no direction reached
+            warnings.simplefilter("ignore", RuntimeWarning)
+            pt[ran] = np.nanmax(trans_w.reshape(k, repeat, n_p), axis=1)
+            pr[ran] = np.nanmax(rot_w.reshape(k, repeat, n_p), axis=1)
         fq = np.full((g, n_c), np.nan, np.float32)
-        fq[sel] = final_q.reshape(k, repeat, n_c)[:, 0]
+        fq[ran] = final_q.reshape(k, repeat, n_c)[:, 0]
         simulated = np.zeros(g, bool)
         simulated[sel] = True
         sim_seconds = self.timeline.seg_end[-1] * self.config.dt
@@ -381,7 +503,8 @@ class Validator:
             "worlds_per_model": int(self._sim.world_count) if self._sim is not None else 0,
             "simulated_seconds_per_world": float(sim_seconds),
             "wall_s": float(wall),
-            "grasps_per_second": float(k / wall) if wall > 0 else 0.0,
+            "grasps_per_second": float(len(sel) / wall) if wall > 0 else 0.0,
+            "closing": "planned" if planned else "uniform",
             "model_build_s": float(self._build_s),
             "simulate_s": float(self._sim_s),
             "hand": getattr(self.hand, "name", ""),

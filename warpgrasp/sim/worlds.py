@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kernels import validation as kv
+
 __all__ = ["WorldBatch", "Timeline", "make_timeline"]
 
 
@@ -21,11 +23,17 @@ class Timeline:
     """Segments shared by all worlds, and the phase checks at segment ends (steps are even)."""
 
     seg_end: np.ndarray  # (K,) int32
-    seg_q: np.ndarray  # (K, 2) float32 finger blend
+    seg_q: np.ndarray  # (K, 2) float32 finger blend: 0 = pregrasp, 1 = grasp, 2 = squeeze
     seg_lift: np.ndarray  # (K, 2) float32 lift fraction
     seg_force: np.ndarray  # (K,) int32 force column or -1
     seg_support: np.ndarray  # (K, 2) float32 strength of the object's support (1 = full, 0 = none)
     checks: list  # (step, phase name, max translation [m], max rotation [deg])
+    seg_stairs: np.ndarray = None  # (K,) int32 finger targets in this many stairs, 0 = a smooth ramp
+    from_initial: bool = False  # every check measures from the planned pose (else later ones from the closed grasp)
+
+    def __post_init__(self):
+        if self.seg_stairs is None:
+            self.seg_stairs = np.zeros(len(self.seg_end), np.int32)
 
 
 def _steps(duration: float, dt: float) -> int:
@@ -33,34 +41,47 @@ def _steps(duration: float, dt: float) -> int:
     return max(2, n + (n % 2))
 
 
-def make_timeline(cfg) -> Timeline:
+def make_timeline(cfg, planned: bool = False) -> Timeline:
     """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.sim.validator.ValidationConfig`).
 
-    Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` 0 = the
-    world's test force. Finger blend 0 = pre-grasp, 1 = squeeze. The object's support (``support_frequency``)
-    is on while the fingers close and fades out over the settle segment.
+    Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` and
+    ``dexgraspbench`` 0 = the world's test force. Finger blend 0 = pregrasp, 1 = grasp, 2 = squeeze: with
+    ``planned`` targets the closing passes through the grasp (0 -> 2), with uniform ones it goes straight from
+    the pregrasp to the squeeze (0 -> 1, the validator then loads the squeeze as the grasp table too). The
+    object's support (``support_frequency``) is on while the fingers close and fades out over the settle
+    segment. ``dexgraspbench`` closes in two segments (pregrasp -> grasp, grasp -> squeeze, each half of
+    ``close_duration``, in ``target_stairs`` stairs), has no settle and no support, and measures every check
+    from the object's pose before closing. A force segment carries ``force_checks`` checks.
     """
     from .config import Protocol
 
-    segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check)
+    segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check, stairs)
     close = (cfg.close_max_translation, cfg.close_max_rotation)
     on = 1.0 if cfg.support_frequency > 0 else 0.0
-    segs.append((_steps(cfg.close_duration, cfg.dt), 0, 1, 0, 0, -1, on, on, None))
-    segs.append((_steps(cfg.settle_duration, cfg.dt), 1, 1, 0, 0, -1, on, 0, ("close", *close)))
+    full = 2 if planned else 1
+    stairs = int(cfg.target_stairs)
+    if cfg.protocol is Protocol.DEXGRASPBENCH:
+        half = 0.5 * cfg.close_duration
+        segs.append((_steps(half, cfg.dt), 0, 1, 0, 0, -1, 0, 0, None, stairs))
+        segs.append((_steps(half, cfg.dt), 1, full, 0, 0, -1, 0, 0, ("close", *close), stairs))
+    else:
+        segs.append((_steps(cfg.close_duration, cfg.dt), 0, full, 0, 0, -1, on, on, None, stairs))
+        segs.append((_steps(cfg.settle_duration, cfg.dt), full, full, 0, 0, -1, on, 0, ("close", *close), 0))
     if cfg.protocol is Protocol.PAPER:
         lim = (cfg.max_translation, cfg.max_rotation)
-        segs.append((_steps(cfg.lift_duration, cfg.dt), 1, 1, 0, 1, 0, 0, 0, ("lift", *lim)))
-        segs.append((_steps(cfg.hold_duration, cfg.dt), 1, 1, 1, 1, 0, 0, 0, ("hold", *lim)))
-        segs.append((_steps(cfg.shake_duration, cfg.dt), 1, 1, 1, 1, 1, 0, 0, ("shake", *lim)))
+        segs.append((_steps(cfg.lift_duration, cfg.dt), full, full, 0, 1, 0, 0, 0, ("lift", *lim), 0))
+        segs.append((_steps(cfg.hold_duration, cfg.dt), full, full, 1, 1, 0, 0, 0, ("hold", *lim), 0))
+        segs.append((_steps(cfg.shake_duration, cfg.dt), full, full, 1, 1, 1, 0, 0, ("shake", *lim), 0))
     else:
         lim = (cfg.force_max_translation, cfg.force_max_rotation)
-        segs.append((_steps(cfg.force_duration, cfg.dt), 1, 1, 0, 0, 0, 0, 0, ("force", *lim)))
+        part = cfg.force_duration / cfg.force_checks
+        for _ in range(cfg.force_checks):
+            segs.append((_steps(part, cfg.dt), full, full, 0, 0, 0, 0, 0, ("force", *lim), 0))
     ends = np.cumsum([s[0] for s in segs]).astype(np.int32)
     checks = [(int(e), *s[8]) for e, s in zip(ends, segs) if s[8] is not None]
     return Timeline(ends, np.array([s[1:3] for s in segs], np.float32), np.array([s[3:5] for s in segs], np.float32),
-                    np.array([s[5] for s in segs], np.int32), np.array([s[6:8] for s in segs], np.float32), checks)
-
-
+                    np.array([s[5] for s in segs], np.int32), np.array([s[6:8] for s in segs], np.float32), checks,
+                    np.array([s[9] for s in segs], np.int32), cfg.protocol is Protocol.DEXGRASPBENCH)
 
 
 def _relative(root_q: np.ndarray, obj_q: np.ndarray):
@@ -122,28 +143,40 @@ class WorldBatch:
             enable_multiccd=cfg.multiccd,
             **({} if use_cpu else dict(nconmax=cfg.nconmax, njmax=cfg.njmax)),
         )
+        if cfg.noslip_iterations:  # Newton's constructor has no argument for it: set MuJoCo's option on both models
+            self.solver.mj_model.opt.noslip_iterations = int(cfg.noslip_iterations)
+            if getattr(self.solver, "mjw_model", None) is not None:
+                self.solver.mjw_model.opt.noslip_iterations = int(cfg.noslip_iterations)
         self.states = [self.model.state(), self.model.state()]
         self.control = self.model.control()
         w, c = self.world_count, len(layout.hand_coord)
         arr = lambda a, dtype: wp.array(np.ascontiguousarray(a), dtype=dtype, device=device)  # noqa: E731
         self.step = wp.zeros(1, dtype=wp.int32, device=device)
-        self.seg_end = arr(timeline.seg_end, wp.int32)
-        self.seg_q = arr(timeline.seg_q, wp.float32)
-        self.seg_lift = arr(timeline.seg_lift, wp.float32)
-        self.seg_force = arr(timeline.seg_force, wp.int32)
-        self.seg_support = arr(timeline.seg_support, wp.float32)
-        self.obj_start = wp.zeros(w, dtype=wp.transform, device=device)
-        body0 = layout.obj_body
-        self.obj_inertia = wp.mat33(*self.model.body_inertia.numpy()[body0].ravel().tolist())
-        omega = 2.0 * np.pi * float(cfg.support_frequency)
-        self.support_gains = (omega * omega, 2.0 * omega)  # critically damped, per unit mass / inertia
-        self.hand_coord = arr(layout.hand_coord, wp.int32)
-        self.hand_driven = arr(layout.hand_driven, wp.int32)
-        self.q_pre = wp.zeros((w, c), dtype=wp.float32, device=device)
-        self.q_squeeze = wp.zeros((w, c), dtype=wp.float32, device=device)
-        self.lift = wp.zeros(w, dtype=wp.vec3, device=device)
+        tl = kv.Timeline()
+        tl.seg_end, tl.seg_q = arr(timeline.seg_end, wp.int32), arr(timeline.seg_q, wp.float32)
+        tl.seg_stairs, tl.seg_lift = arr(timeline.seg_stairs, wp.int32), arr(timeline.seg_lift, wp.float32)
+        tl.seg_force, tl.seg_support = arr(timeline.seg_force, wp.int32), arr(timeline.seg_support, wp.float32)
+        self.timeline_data = tl
+        tables = kv.WorldTables()
+        tables.q_pre = wp.zeros((w, c), dtype=wp.float32, device=device)
+        tables.q_grasp = wp.zeros((w, c), dtype=wp.float32, device=device)
+        tables.q_squeeze = wp.zeros((w, c), dtype=wp.float32, device=device)
+        tables.lift = wp.zeros(w, dtype=wp.vec3, device=device)
+        tables.approach = wp.zeros(w, dtype=wp.vec3, device=device)
         n_force = int(timeline.seg_force.max()) + 1
-        self.force = wp.zeros((w, max(n_force, 1)), dtype=wp.vec3, device=device)
+        tables.force = wp.zeros((w, max(n_force, 1)), dtype=wp.vec3, device=device)
+        tables.obj_start = wp.zeros(w, dtype=wp.transform, device=device)
+        self.tables = tables
+        omega = 2.0 * np.pi * float(cfg.support_frequency)  # critically damped, per unit mass / inertia
+        wl = kv.WorldLayout()
+        wl.hand_coord, wl.hand_driven = arr(layout.hand_coord, wp.int32), arr(layout.hand_driven, wp.int32)
+        wl.wrist_coord, wl.wrist_dof = int(layout.wrist_coord), int(layout.wrist_dof)
+        wl.coords_per_world, wl.dofs_per_world = int(self.coords), int(self.dofs)
+        wl.obj_body, wl.bodies_per_world = int(layout.obj_body), int(self.bodies)
+        wl.obj_com, wl.obj_mass = wp.vec3(*layout.obj_com.tolist()), float(layout.obj_mass)
+        wl.obj_inertia = wp.mat33(*self.model.body_inertia.numpy()[layout.obj_body].ravel().tolist())
+        wl.support_kp, wl.support_kd, wl.dt = float(omega * omega), float(2.0 * omega), float(cfg.dt)
+        self.world_layout = wl
         self._graph = None
         # initial joint state template: the model defaults (hand at its URDF zero, object at the origin)
         self._q0 = self.model.joint_q.numpy().reshape(w, self.coords)
@@ -162,27 +195,31 @@ class WorldBatch:
         # from the free memory before the probe: Warp's memory pool may keep the probe's blocks reserved
         return max(1, int(fraction * free0 / per_world))
 
+    def set_timeline(self, timeline: Timeline):
+        """Replace the timeline's values on the device (a captured graph keeps its arrays). The segments and
+        checks must be those of the current one, only the finger blends and stairs may differ (the planned and
+        the uniform closing of one protocol)."""
+        old = self.timeline
+        if not (np.array_equal(old.seg_end, timeline.seg_end) and old.checks == timeline.checks):
+            raise ValueError("set_timeline: the new timeline has other segments or checks; build a new WorldBatch")
+        self.timeline_data.seg_q.assign(np.ascontiguousarray(timeline.seg_q, np.float32))
+        self.timeline_data.seg_stairs.assign(np.ascontiguousarray(timeline.seg_stairs, np.int32))
+        self.timeline = timeline
+
     # -------------------------------------------------------------------------------------------------
     def _launch_step(self, state_in, state_out):
         import warp as wp
 
-        from warpgrasp.kernels.validation import advance_step_kernel, drive_worlds_kernel
-
-        lay = self.layout
         wp.launch(
-            drive_worlds_kernel,
+            kv.drive_worlds_kernel,
             dim=self.world_count,
-            inputs=[self.step, self.seg_end, self.seg_q, self.seg_lift, self.seg_force, self.seg_support, self.q_pre,
-                    self.q_squeeze, self.lift, self.force, self.obj_start, state_in.body_q, state_in.body_qd,
-                    self.hand_coord, self.hand_driven, lay.wrist_coord, lay.wrist_dof, self.coords, self.dofs,
-                    lay.obj_body, self.bodies, wp.vec3(*lay.obj_com.tolist()), float(lay.obj_mass), self.obj_inertia,
-                    float(self.support_gains[0]), float(self.support_gains[1]), float(self.cfg.dt)],
+            inputs=[self.step, self.timeline_data, self.tables, self.world_layout, state_in.body_q, state_in.body_qd],
             outputs=[self.control.joint_target_q, self.control.joint_target_qd, state_in.joint_q, state_in.joint_qd,
                      state_in.body_f],
             device=self.device,
         )
         self.solver.step(state_in, state_out, self.control, None, self.cfg.dt)
-        wp.launch(advance_step_kernel, dim=1, outputs=[self.step], device=self.device)
+        wp.launch(kv.advance_step_kernel, dim=1, outputs=[self.step], device=self.device)
 
     def _two_steps(self):
         self._launch_step(self.states[0], self.states[1])
@@ -205,19 +242,25 @@ class WorldBatch:
             for _ in range(pairs):
                 self._two_steps()
 
-    def simulate(self, obj_q, hand_pre, hand_sq, lift, forces):
+    def simulate(self, obj_q, hand_pre, hand_grasp, hand_sq, lift, forces, approach=None):
         """Run the timeline on ``world_count`` new worlds.
 
         Args:
             obj_q: (W, 7) object pose in the hand frame (position [m], quaternion x y z w).
-            hand_pre: (W, C) pre-grasp hand coordinates [rad or m] (mimic followers included).
-            hand_sq: (W, C) squeeze targets [rad or m].
+            hand_pre: (W, C) pregrasp hand coordinates [rad or m] (mimic followers included), where the
+                hand starts.
+            hand_grasp: (W, C) grasp targets [rad or m] (blend 1 of the timeline).
+            hand_sq: (W, C) squeeze targets [rad or m] (blend 2).
             lift: (W, 3) wrist lift displacement in the hand frame [m].
             forces: (W, F, 3) external forces on the object [N], columns as the timeline's ``seg_force``.
+            approach: (W, 3) wrist displacement of the pregrasp from the grasp, hand frame [m] (None: zero):
+                the wrist starts there and reaches the grasp's as the finger blend reaches 1.
 
         Returns:
-            (translation (W, P) [m], rotation (W, P) [deg], final hand coordinates (W, C)); column 0 (close)
-            is measured from the planned object pose, the others from the pose at the end of closing.
+            (translation (W, P) [m], rotation (W, P) [deg], final hand coordinates (W, C)), NaN for checks not
+            simulated (``stop_early``: every world had failed an earlier one); column 0 (close)
+            is measured from the planned object pose, the others from the pose at the end of closing (or,
+            with the timeline's ``from_initial``, from the planned pose as well).
         """
         import newton
 
@@ -225,7 +268,8 @@ class WorldBatch:
         q = self._q0.copy()
         q[:, lay.hand_coord] = hand_pre
         q[:, lay.obj_coord : lay.obj_coord + 7] = obj_q
-        q[:, lay.wrist_coord : lay.wrist_coord + 3] = 0.0
+        approach = np.zeros((w, 3)) if approach is None else np.asarray(approach, np.float64)
+        q[:, lay.wrist_coord : lay.wrist_coord + 3] = approach
         state = self.states[0]
         state.joint_q.assign(q.reshape(-1).astype(np.float32))
         state.joint_qd.zero_()
@@ -235,11 +279,14 @@ class WorldBatch:
         target = self.control.joint_target_q.numpy().reshape(w, self.coords)
         target[:, lay.hand_coord] = hand_pre
         self.control.joint_target_q.assign(target.reshape(-1))
-        self.q_pre.assign(np.asarray(hand_pre, np.float32))
-        self.q_squeeze.assign(np.asarray(hand_sq, np.float32))
-        self.lift.assign(np.asarray(lift, np.float32))
-        self.force.assign(np.asarray(forces, np.float32).reshape(w, -1, 3))
-        self.obj_start.assign(np.asarray(obj_q, np.float32))
+        tb = self.tables
+        tb.q_pre.assign(np.asarray(hand_pre, np.float32))
+        tb.q_grasp.assign(np.asarray(hand_grasp, np.float32))
+        tb.q_squeeze.assign(np.asarray(hand_sq, np.float32))
+        tb.lift.assign(np.asarray(lift, np.float32))
+        tb.approach.assign(approach.astype(np.float32))
+        tb.force.assign(np.asarray(forces, np.float32).reshape(w, -1, 3))
+        tb.obj_start.assign(np.asarray(obj_q, np.float32))
         self.step.zero_()
         self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
 
@@ -251,6 +298,7 @@ class WorldBatch:
         trans = np.zeros((w, len(self.timeline.checks)), np.float32)
         rots = np.zeros_like(trans)
         n = 0
+        alive = np.ones(w, bool)
         for i, (step, _name, _t, _r) in enumerate(self.timeline.checks):
             self._run_to(n, step)
             n = step
@@ -262,7 +310,12 @@ class WorldBatch:
             com = r.apply(lay.obj_com) + p
             trans[:, i] = np.where(finite, np.linalg.norm(com - ref_com, axis=1), np.inf)
             rots[:, i] = np.where(finite, np.degrees((ref_r.inv() * r).magnitude()), np.inf)
-            if i == 0:  # the closed grasp is the reference of every later check
+            if i == 0 and not self.timeline.from_initial:  # the closed grasp is the reference of every later check
                 ref_com, ref_r = com, r
+            alive &= (trans[:, i] <= _t) & (rots[:, i] <= _r)
+            if self.cfg.stop_early and not alive.any():  # every world failed: the rest is not simulated
+                trans[:, i + 1 :] = np.nan
+                rots[:, i + 1 :] = np.nan
+                break
         final_q = self.states[0].joint_q.numpy().reshape(w, self.coords)[:, lay.hand_coord]
         return trans, rots, final_q
