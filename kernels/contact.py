@@ -18,6 +18,7 @@ and ``link_shape_start`` are CSR offsets). None of this is differentiated.
 import warp as wp
 
 from .collision import HandBoxes
+from .fk import MAX_DEPTH, HandData, joint_lever
 
 NO_GAP = wp.constant(1.0e6)  # gap of a link with nothing near it [m]
 
@@ -374,3 +375,59 @@ def preshape_step_kernel(
     if moved == 1:
         curled[b] = 1
         approach_state[b] = CLOSE_MOVING
+
+
+@wp.kernel(enable_backward=False)
+def center_step_kernel(
+    hand: HandData,
+    links: HandLinks,
+    tip_body: wp.array(dtype=int),  # (T,) fingertip bodies
+    tip_links: wp.array2d(dtype=int),  # (T, L) 1 for the links on the chain from the palm to fingertip t
+    link_gap: wp.array2d(dtype=float),  # (B, L) [m]
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the gaps
+    contact_tol: float,  # [m]
+    max_shift: float,  # largest wrist shift of one step [m]
+    active: wp.array(dtype=int),  # (B,)
+    # state, updated in place
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    state: wp.array2d(dtype=int),  # (B, J) closing state; a centred joint moves again
+):
+    """Centring of coupled fingers: a closing joint that moves several fingertips whose closing motions oppose
+    (a parallel jaw, a mimic-coupled gripper) stops as soon as one of them touches. Then the wrist shifts along
+    the far finger's closing motion by half the difference of the two fingers' gaps, so both reach the object
+    together, and the joint closes on."""
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    for j in range(state.shape[1]):
+        if links.closes[j] == 0 or state[b, j] != CLOSE_TOUCHING:
+            continue
+        near = float(NO_GAP)
+        far = float(-1.0)
+        v_near = wp.vec3(0.0)
+        v_far = wp.vec3(0.0)
+        for t in range(tip_body.shape[0]):
+            k = tip_body[t]
+            g = float(NO_GAP)
+            moved = int(0)
+            for l in range(link_gap.shape[1]):
+                if tip_links[t, l] != 0 and links.joint_links[j, l] != 0:
+                    g = wp.min(g, link_gap[b, l])
+                    moved = 1
+            if moved == 0:
+                continue
+            v = wp.vec3(0.0)  # closing velocity of the fingertip's origin per unit joint motion
+            for d in range(wp.static(MAX_DEPTH)):
+                jb = hand.body_chain[k, d]
+                if jb > 0 and hand.body_dof[jb] == j:
+                    v += links.sign[j] * joint_lever(hand, body_X, b, jb, wp.transform_get_translation(body_X[b, k]))
+            if g < near:
+                near = g
+                v_near = v
+            if g > far:
+                far = g
+                v_far = v
+        if near <= contact_tol and far > contact_tol and wp.dot(v_near, v_far) < 0.0 and wp.length(v_far) > 0.0:
+            shift = wp.min(0.5 * (wp.min(far, 1.0) - near), max_shift)
+            wrist_pos[b] = wrist_pos[b] + shift * wp.normalize(v_far)
+            state[b, j] = CLOSE_MOVING

@@ -7,7 +7,7 @@ ancestors, unrolled ``MAX_DEPTH`` times, so the kernel is fully parallel and dif
 
 import warp as wp
 
-from .math import joint_transform, wrist_transform
+from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, joint_transform, wrist_transform
 
 MAX_DEPTH = 8  # must equal warpgrasp.urdf.MAX_DEPTH
 
@@ -72,3 +72,17 @@ def hand_points_kernel(
     X = body_X[b, hand.point_body[p]]
     out_points[b, p] = wp.transform_point(X, hand.point_local[p])
     out_normals[b, p] = wp.transform_vector(X, hand.normal_local[p])
+
+
+@wp.func
+def joint_lever(hand: HandData, body_X: wp.array2d(dtype=wp.transform), b: int, jb: int, p: wp.vec3):
+    """J_j . f = dot(lever, f) for a force at ``p`` on a body below joint body ``jb``: the joint's
+    mult x (a x (p - o)) (revolute) or mult x a (prismatic), world frame."""
+    Xj = body_X[b, jb]
+    a = wp.quat_rotate(wp.transform_get_rotation(Xj), hand.body_axis[jb])
+    v = wp.vec3(0.0)
+    if hand.body_type[jb] == JOINT_REVOLUTE:
+        v = wp.cross(a, p - wp.transform_get_translation(Xj))
+    elif hand.body_type[jb] == JOINT_PRISMATIC:
+        v = a
+    return hand.body_mult[jb] * v

@@ -1,8 +1,10 @@
 """Ferrari-Canny epsilon of every grasp of a batch on the device, from the contacts of ``kernels.contact``.
 
-The convention is that of ``warpgrasp.metrics`` (GraspIt!'s): contact i at object point p_i with inward
+The convention is that of ``warpgrasp.metrics`` (GraspIt!'s): the contacts are the patch points of
+``kernels.hold.patch_kernel`` (one or more per touching link); contact i at object point p_i with inward
 normal n_i spans the friction-cone edges f_ik = (n_i + mu (cos a_k t1_i + sin a_k t2_i)) / sqrt(1 + mu^2),
-with wrenches w_ik = (f_ik, (p_i - c) x f_ik / r_max); the grasp wrench space is their convex hull and
+with wrenches w_ik = (f_ik, (p_i - c) x f_ik / r_max) (and, for soft fingers with torsional friction gamma,
+(n_i, ((p_i - c) x n_i +- gamma n_i) / r_max)); the grasp wrench space is their convex hull and
 epsilon is the radius of the largest origin-centred ball inside it. With h(u) = max_ik u . w_ik the support
 function of the hull, epsilon = max(0, min over unit u of h(u)): the hull holds the origin strictly inside
 exactly when h is positive in every direction, and a direction with h(u) <= 0 separates the origin from it.
@@ -44,70 +46,87 @@ def _support(
     beta: float,
     hmax: float,
     b: int,
-    link_gap: wp.array2d(dtype=float),
-    link_index: wp.array2d(dtype=int),
+    patch: wp.array2d(dtype=int),
     obj_points: wp.array(dtype=wp.vec3),
     obj_normals: wp.array(dtype=wp.vec3),
     center: wp.vec3,
     inv_rmax: float,
     mu: float,
     edges: int,
-    contact_tol: float,
+    torsion: float,
 ):
     """h(u) for u = (uf, ut) with its maximising wrench (wf, wt), and the gradient (gf, gt) of h's log-sum-exp
     smoothing at inverse temperature ``beta`` (the softmax-weighted mean of the wrenches; ``hmax``, a value
-    of h near u, is subtracted inside the exponentials for stability; ``beta`` 0 skips it)."""
+    of h near u, is subtracted inside the exponentials for stability; ``beta`` 0 skips it). Each contact
+    spans its cone's edges and, with ``torsion`` > 0 (soft fingers), the two wrenches (n, r x n +- torsion n)."""
     best = float(-1.0e30)
     wf = wp.vec3(0.0)
     wt = wp.vec3(0.0)
     gf = wp.vec3(0.0)
     gt = wp.vec3(0.0)
     total = float(0.0)
-    for l in range(link_gap.shape[1]):
-        i = link_index[b, l]
-        if link_gap[b, l] > contact_tol or i < 0:
+    for c in range(patch.shape[1]):
+        i = patch[b, c]
+        if i < 0:
             continue
         n = -obj_normals[i]
         r = (obj_points[i] - center) * inv_rmax
         t1 = _tangent(n)
         t2 = wp.cross(n, t1)
         a = uf + wp.cross(ut, r)  # u . (f, r x f) = f . (uf + ut x r)
-        for k in range(edges):
-            f = _edge(n, t1, t2, k, edges, mu)
-            v = wp.dot(f, a)
+        extra = int(0)
+        if torsion > 0.0:
+            extra = 2
+        for k in range(edges + extra):
+            f = n
+            tw = wp.cross(r, n)
+            v = float(0.0)
+            if k < edges:
+                f = _edge(n, t1, t2, k, edges, mu)
+                tw = wp.cross(r, f)
+                v = wp.dot(f, a)
+            else:
+                tw = tw + wp.where(k == edges, torsion, -torsion) * n
+                v = wp.dot(f, uf) + wp.dot(tw, ut)
             if v > best:
                 best = v
                 wf = f
-                wt = wp.cross(r, f)
+                wt = tw
             if beta > 0.0:
                 e = wp.exp(beta * (v - hmax))
                 total += e
                 gf += e * f
-                gt += e * wp.cross(r, f)
+                gt += e * tw
     if total > 0.0:
         gf = gf / total
         gt = gt / total
     return best, wf, wt, gf, gt
 
 
+@wp.struct
+class EpsilonSearch:
+    """Settings of the multi-start search of ``epsilon_kernel``."""
+
+    mu: float  # friction coefficient
+    edges: int  # friction-cone edges per contact
+    torsion: float  # soft-finger torsional friction over r_max (0: hard point contacts)
+    starts: wp.array(dtype=wp.spatial_vector)  # (D,) unit start directions (force, torque)
+    refine: int  # how many of the lowest start directions are refined
+    iterations: int  # subgradient steps per refined start
+    step0: float  # first subgradient step [rad on the 5-sphere]
+    decay: float  # factor the step shrinks by after every step
+    beta0: float  # inverse temperature of the smoothed max at the first step [1 / wrench units]
+    beta1: float  # ... and at the last
+
+
 @wp.kernel(enable_backward=False)
 def epsilon_kernel(
-    link_gap: wp.array2d(dtype=float),  # (B, L) gap of each link [m] (kernels.contact)
-    link_index: wp.array2d(dtype=int),  # (B, L) object point of each link's contact, -1 if none
+    patch: wp.array2d(dtype=int),  # (B, C) object point of each contact (kernels.hold.patch_kernel), -1 = none
     obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
     obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
     center: wp.vec3,  # torque origin c, the object's centre [m]
     inv_rmax: float,  # 1 / r_max, the largest distance from c to the object [1/m]
-    mu: float,  # friction coefficient
-    edges: int,  # friction-cone edges per contact
-    contact_tol: float,  # links with a gap at most this are contacts [m]
-    starts: wp.array(dtype=wp.spatial_vector),  # (D,) unit start directions (force, torque)
-    refine: int,  # how many of the lowest start directions are refined
-    iterations: int,  # subgradient steps per refined start
-    step0: float,  # first subgradient step [rad on the 5-sphere]
-    decay: float,  # factor the step shrinks by after every step
-    beta0: float,  # inverse temperature of the smoothed max at the first step [1 / wrench units]
-    beta1: float,  # ... and at the last
+    search: EpsilonSearch,
     active: wp.array(dtype=int),  # (B,)
     # outputs
     out_eps: wp.array(dtype=float),  # (B,) epsilon (0 without force closure)
@@ -118,22 +137,27 @@ def epsilon_kernel(
     if active[b] == 0:
         return
     count = int(0)
-    for l in range(link_gap.shape[1]):
-        if link_gap[b, l] <= contact_tol and link_index[b, l] >= 0:
+    for c in range(patch.shape[1]):
+        if patch[b, c] >= 0:
             count += 1
     out_contacts[b] = count
-    if count < 3:  # two point contacts never resist the torque about the line through them
+    # two hard point contacts never resist the torque about the line through them (two soft ones may)
+    if count < 2 or (count < 3 and search.torsion <= 0.0):
         out_eps[b] = 0.0
         return
+    mu = search.mu
+    edges = search.edges
+    torsion = search.torsion
+    starts = search.starts
     # h at every start direction; the ``refine`` lowest are refined
     best = float(1.0e30)
     for d in range(starts.shape[0]):
         u = starts[d]
-        h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, link_gap,
-                                     link_index, obj_points, obj_normals, center, inv_rmax, mu, edges, contact_tol)
+        h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, patch,
+                                     obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
         scratch[b, d] = h
         best = wp.min(best, h)
-    for _s in range(refine):
+    for _s in range(search.refine):
         pick = int(0)
         low = float(1.0e30)
         for d in range(starts.shape[0]):
@@ -144,14 +168,15 @@ def epsilon_kernel(
         u = starts[pick]
         uf = wp.vec3(u[0], u[1], u[2])
         ut = wp.vec3(u[3], u[4], u[5])
-        eta = step0
+        eta = search.step0
+        iterations = search.iterations
         for _it in range(iterations):
-            h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, link_gap, link_index, obj_points, obj_normals, center,
-                                         inv_rmax, mu, edges, contact_tol)
+            h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
+                                         inv_rmax, mu, edges, torsion)
             best = wp.min(best, h)
-            beta = beta0 * wp.pow(beta1 / beta0, float(_it) / float(iterations))
-            h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, link_gap, link_index, obj_points, obj_normals, center,
-                                         inv_rmax, mu, edges, contact_tol)
+            beta = search.beta0 * wp.pow(search.beta1 / search.beta0, float(_it) / float(iterations))
+            h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, patch, obj_points, obj_normals, center,
+                                         inv_rmax, mu, edges, torsion)
             wf = gf  # the smoothed gradient: exponents are <= 0 about h, the max
             wt = gt
             # step along the smoothed gradient projected onto the sphere's tangent space, then renormalise
@@ -166,8 +191,8 @@ def epsilon_kernel(
             un = wp.sqrt(wp.dot(uf, uf) + wp.dot(ut, ut))
             uf = uf / un
             ut = ut / un
-            eta = eta * decay
-        h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, link_gap, link_index, obj_points, obj_normals, center,
-                                     inv_rmax, mu, edges, contact_tol)
+            eta = eta * search.decay
+        h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
+                                     inv_rmax, mu, edges, torsion)
         best = wp.min(best, h)
     out_eps[b] = wp.max(best, 0.0)

@@ -175,32 +175,59 @@ def _contact_sets(rng, B, L, N=2000):
     return pts, gap, idx
 
 
+def _epsilon_search(device, torsion: float = 0.0):
+    from warpgrasp.engine import _EPS_BETA0, _EPS_BETA1, _EPS_DECAY, _EPS_ITERATIONS, _EPS_REFINE, _EPS_STEP0
+
+    search = kfc.EpsilonSearch()
+    search.mu, search.edges, search.torsion = 0.5, 8, torsion
+    search.starts = wp.array(_epsilon_starts(), dtype=wp.spatial_vector, device=device)
+    search.refine, search.iterations, search.step0, search.decay = _EPS_REFINE, _EPS_ITERATIONS, _EPS_STEP0, _EPS_DECAY
+    search.beta0, search.beta1 = _EPS_BETA0, _EPS_BETA1
+    return search
+
+
+def _device_epsilon(device, pts, idx, torsion: float = 0.0):
+    B = len(idx)
+    out, count = wp.zeros(B, dtype=float, device=device), wp.zeros(B, dtype=int, device=device)
+    wp.launch(kfc.epsilon_kernel, B, inputs=[
+        wp.array(idx, dtype=int, device=device), wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
+        wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
+        _epsilon_search(device, torsion / 0.05), wp.ones(B, dtype=int, device=device)],
+        outputs=[out, count, wp.zeros((B, len(_epsilon_starts())), dtype=float, device=device)], device=device)
+    return out.numpy(), count.numpy()
+
+
 @pytest.mark.parametrize("device", DEVICES)
-def test_device_epsilon_matches_qhull(device):
+@pytest.mark.parametrize("torsion", [0.0, 0.005])
+def test_device_epsilon_matches_qhull(device, torsion):
     """The device search agrees with the exact (qhull) Ferrari-Canny epsilon on force closure, never reports
-    less than the exact value, and lands within a few per cent of it for most grasps."""
+    less than the exact value, and lands within a few per cent of it for most grasps; hard point contacts and
+    soft fingers (torsional friction) alike."""
     rng = np.random.default_rng(0)
     B, L = 300, 7
     pts, gap, idx = _contact_sets(rng, B, L)
-    starts = _epsilon_starts()
-    out, count = wp.zeros(B, dtype=float, device=device), wp.zeros(B, dtype=int, device=device)
-    wp.launch(kfc.epsilon_kernel, B, inputs=[
-        wp.array(gap, dtype=float, device=device), wp.array(idx, dtype=int, device=device),
-        wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
-        wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
-        0.5, 8, 1e-3, wp.array(starts, dtype=wp.spatial_vector, device=device), 12, 30, 0.3, 0.9, 30.0, 3000.0,
-        wp.ones(B, dtype=int, device=device)],
-        outputs=[out, count, wp.zeros((B, len(starts)), dtype=float, device=device)], device=device)
-    eps = out.numpy()
+    eps, count = _device_epsilon(device, pts, idx, torsion)
     ref = np.array([metrics.epsilon_from_contacts(pts[idx[b][idx[b] >= 0]], -pts[idx[b][idx[b] >= 0]] / 0.05,
-                                                   np.zeros(3), 0.05, 0.5, 8) for b in range(B)])
-    np.testing.assert_array_equal(count.numpy(), (idx >= 0).sum(1))
+                                                   np.zeros(3), 0.05, 0.5, 8, torsion) for b in range(B)])
+    np.testing.assert_array_equal(count, (idx >= 0).sum(1))
     fc = ref > 1e-9
-    assert 0.15 < fc.mean() < 0.85, "the sets must mix grasps with and without force closure"
+    assert 0.15 < fc.mean() < 0.9, "the sets must mix grasps with and without force closure"
     assert ((eps > 1e-3) == fc).mean() >= 0.98
     assert (eps >= ref - 1e-4).all(), "the search must never go below the exact epsilon"
     ratio = eps[fc] / ref[fc]
     assert np.median(ratio) < 1.1 and np.percentile(ratio, 90) < 1.5, np.percentile(ratio, [50, 90])
+
+
+def test_two_soft_contacts_hold_where_two_hard_ones_do_not():
+    """Two antipodal contacts (a parallel jaw's pads) cannot resist the torque about the line through them as
+    point contacts; with torsional friction they are in force closure, on the device and in qhull."""
+    pts = np.array([[0.05, 0.0, 0.0], [-0.05, 0.0, 0.0]])
+    idx = np.array([[0, 1, -1]], np.int32)
+    hard, _ = _device_epsilon("cpu", pts, idx)
+    soft, _ = _device_epsilon("cpu", pts, idx, 0.01)
+    ref_soft = metrics.epsilon_from_contacts(pts, -pts / 0.05, np.zeros(3), 0.05, 0.5, 8, 0.01)
+    assert hard[0] == 0.0 and metrics.epsilon_from_contacts(pts, -pts / 0.05, np.zeros(3), 0.05, 0.5, 8) == 0.0
+    assert ref_soft > 0.01 and soft[0] >= ref_soft - 1e-4
 
 
 def _fingers(hand) -> list:

@@ -107,8 +107,15 @@ class PlannerConfig:
     """Link boxes are shrunk by this before the self-collision overlap test [m]."""
     penetration_tolerance: float = 0.001
     """Hand points deeper than this below the object surface make a grasp collide [m]."""
-    contact_tolerance: float = 0.003
-    """A link whose surface comes this close to the object touches it [m]."""
+    contact_tolerance: float = 0.001
+    """A link whose surface comes this close to the object touches it [m]: the approach and the closing stop
+    within this of the surface (3 mm before the hold stage; with 1 mm the simulated fingers touch where the
+    planned ones do, see ``bench/NOTES.md``)."""
+    stage_overlap: float = 0.0
+    """The approach and closing stages treat a link deeper in the object than this as an overshoot and back off,
+    so they end with every touching link within [-stage_overlap, contact_tolerance] of the surface [m]
+    (``penetration_tolerance`` before the hold stage: a grasp that starts a simulation 1 mm deep is pushed
+    apart before the squeeze)."""
     min_contact_links: int = 2
     """A valid grasp touches the object with at least this many links."""
     rolls: int = 4
@@ -126,9 +133,10 @@ class PlannerConfig:
     it moves touches the object, backing off and halving its step when one overshoots); 0 skips it."""
     closing_step: float = 0.125
     """First step of each closing joint, as a fraction of its range."""
-    fc_contact_tolerance: float = 0.005
-    """A link is a contact of the force-closure test when one of its samples lies this close to the object
-    (the contact distance of ``warpgrasp.metrics.epsilon``) [m]."""
+    fc_contact_tolerance: float = 0.002
+    """A link is a contact of the force-closure test (and of the squeeze and the resistance test) when one of
+    its samples lies this close to the object [m] (5 mm before the hold stage, which counted links that a
+    simulation never sees touch)."""
     mu: float = 0.5
     """Friction coefficient of the force-closure test (and of the epsilon saved with every grasp)."""
     cone_edges: int = 8
@@ -138,6 +146,53 @@ class PlannerConfig:
     min_epsilon: float = 0.02
     """Smallest epsilon that counts as force closure (the device estimate is never below the exact value;
     this margin drops near-degenerate grasps)."""
+    patch_points: int = 3
+    """Contact points per touching link (its samples within ``fc_contact_tolerance``, spread over the contact
+    area), for force closure, the squeeze and the resistance test; 1 = the single nearest point per link."""
+    patch_separation: float = 0.004
+    """Least distance between two contact points of one link [m]."""
+    torsional_friction: float = 0.0
+    """Soft-finger torsional friction of the force-closure test [m]: each contact also resists a torque about
+    its normal of up to this times its normal force; 0 = hard point contacts (GraspIt!'s convention)."""
+    hold: bool = True
+    """Run the hold stage on the valid grasps: squeeze torques from balanced contact forces, the resistance
+    test and the pregrasp (columns ``pregrasp_joints``, ``squeeze_joints``, ``squeeze_torque``,
+    ``resist_margin``, ``squeeze_imbalance``, ``opposed``; ``warpgrasp.hold``)."""
+    joint_effort: float = 1.0
+    """Torque (force) limit of every finger drive in the squeeze and the resistance test [N m or N] (the
+    validator's ``joint_effort`` default)."""
+    squeeze_effort: float = 1.0
+    """Share of ``joint_effort`` the most loaded joint gets in the squeeze."""
+    squeeze_friction_weight: float = 10.0
+    """Weight of the tangential (friction) forces in the squeeze's force problem, against the net-wrench weight
+    ``force_residual_weight``: the squeeze balances by opposing normals first, friction where it must."""
+    squeeze_stiffness: float = 5.0
+    """Drive stiffness the ``squeeze_joints`` column assumes [N m/rad or N/m]: squeeze = grasp + torque /
+    stiffness, clipped to the limits (5: DexGraspBench's Allegro). The validator uses ``squeeze_torque``
+    with its own stiffness instead."""
+    object_mass: float = 0.1
+    """Object mass of the resistance test [kg] (DexGraspBench's 0.1 kg)."""
+    disturbance_per_mass: float = 10.0
+    """Disturbance force of the resistance test per unit object mass [N/kg] (DexGraspBench's 10)."""
+    disturbance_arm: float = 0.01
+    """The resistance test's torque disturbances are its force times this [m]; 0 = forces only."""
+    force_residual_weight: float = 100.0
+    """Weight of the net-wrench residual against the joint-torque cost in the contact-force problems."""
+    force_iterations: int = 150
+    """Accelerated projected-gradient iterations per contact-force problem."""
+    opposition_angle: float = 60.0
+    """Two contacts oppose when their normals are within this of antiparallel [deg] (column ``opposed``: a
+    finger contact opposes another contact)."""
+    require_opposition: bool = False
+    """A valid grasp has opposed contacts (``opposed``)."""
+    min_resist_margin: float = 0.0
+    """A valid grasp's resistance margin is at least this (1: the drives resist every disturbance); 0 = not
+    required."""
+    pregrasp_gap: float = 0.01
+    """Clearance of every finger link from the object at the pregrasp [m]."""
+    pregrasp_backoff: float = 0.01
+    """How far the pregrasp's wrist stands back from the grasp's along the approach axis [m], so the palm
+    does not touch the object before the fingers close."""
     start_pushback: float = 0.02
     """Starts in collision are moved back along the surface normal by this, repeatedly [m]."""
     start_pushback_tries: int = 5
@@ -159,7 +214,7 @@ class PlannerConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
         for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "self_collision_tolerance",
-                     "penetration_tolerance", "contact_tolerance", "start_pushback"]:
+                     "penetration_tolerance", "contact_tolerance", "start_pushback", "stage_overlap"]:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 < self.decay <= 1:
@@ -177,6 +232,19 @@ class PlannerConfig:
         if not (self.mu >= 0 and self.cone_edges >= 3 and self.min_epsilon >= 0):
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
+        for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm", "min_resist_margin", "pregrasp_backoff",
+                     "force_residual_weight"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
+        for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
+        if not (self.patch_points >= 1 and self.force_iterations >= 1):
+            raise ValueError(f"PlannerConfig needs patch_points >= 1 and force_iterations >= 1, got "
+                             f"{self.patch_points}, {self.force_iterations}")
+        if not (0 < self.squeeze_effort <= 1 and 0 < self.opposition_angle < 90):
+            raise ValueError(f"PlannerConfig needs squeeze_effort in (0, 1] and opposition_angle in (0, 90) deg, "
+                             f"got {self.squeeze_effort}, {self.opposition_angle}")
         if self.check_every < 1:
             raise ValueError(f"PlannerConfig.check_every must be >= 1, got {self.check_every}")
         if self.max_batch is not None and self.max_batch < 1:

@@ -20,6 +20,7 @@ from .kernels import neighbors as kn
 from .kernels import optim as ko
 from .kernels import sampling as ks
 from .hand.setup import ROLE_CLOSE
+from .hold import HoldStage
 
 __all__ = ["ObjectData", "Batch"]
 
@@ -37,6 +38,28 @@ def _epsilon_starts(count: int = 128, seed: int = 7) -> np.ndarray:
 
 _EPS_STARTS = _epsilon_starts()
 _EPS_REFINE, _EPS_ITERATIONS = 12, 30  # refined starts, subgradient steps each (see kernels.force_closure)
+_EPS_STEP0, _EPS_DECAY = 0.3, 0.9  # first subgradient step on the 5-sphere [rad] and its decay per step
+_EPS_BETA0, _EPS_BETA1 = 30.0, 3000.0  # inverse temperature of the smoothed max, first and last step
+_CENTER_MAX_SHIFT = 0.02  # largest wrist shift of one centring step of coupled fingers [m]
+
+
+def coupled_fingers(hand) -> tuple[np.ndarray, np.ndarray] | None:
+    """Fingertip bodies (T,) and the links on each one's chain below the palm (T, L) when some closing joint
+    moves several fingertips (a parallel jaw, a mimic-coupled gripper: the closing stage centres the wrist
+    between them); None for hands whose every closing joint moves one fingertip."""
+    tree, links = hand.tree, np.asarray(hand.joint_links, bool)
+    tips = np.asarray(hand.tip_bodies)
+    tip_link = np.isin(tree.link_body, tips)
+    closes = np.asarray(hand.joint_role) == ROLE_CLOSE
+    if not ((links[closes] & tip_link).sum(1) >= 2).any():
+        return None
+    chains = np.zeros((len(tips), len(hand.link_names)), np.int32)
+    for t, tip in enumerate(tips):
+        body = int(tip)
+        while body not in (hand.palm_body, 0, -1):
+            chains[t, tree.link_body == body] = 1
+            body = int(tree.body_parent[body])
+    return tips.astype(np.int32), chains
 
 
 class ObjectData:
@@ -190,7 +213,16 @@ class Batch:
         self.eps = wp.zeros(B, dtype=float, device=d)
         self.num_contacts = wp.zeros(B, dtype=int, device=d)
         self.eps_scratch = wp.zeros((B, len(_EPS_STARTS)), dtype=float, device=d)
-        self.eps_starts = wp.array(_EPS_STARTS, dtype=wp.spatial_vector, device=d)
+        search = kfc.EpsilonSearch()
+        search.mu, search.edges, search.starts = cfg.mu, cfg.cone_edges, wp.array(_EPS_STARTS, dtype=wp.spatial_vector, device=d)
+        search.refine, search.iterations = _EPS_REFINE, _EPS_ITERATIONS
+        search.step0, search.decay, search.beta0, search.beta1 = _EPS_STEP0, _EPS_DECAY, _EPS_BETA0, _EPS_BETA1
+        search.torsion = 0.0  # torsional_friction / r_max, set per object in collision()
+        self.eps_search = search
+        self.hold_stage = HoldStage(self)
+        coupled = coupled_fingers(hand)
+        self.coupled = None if coupled is None else (wp.array(coupled[0], dtype=int, device=d),
+                                                      wp.array(coupled[1], dtype=int, device=d))
         self.close_step = wp.zeros((B, J), dtype=float, device=d)
         self.close_state = wp.zeros((B, J), dtype=int, device=d)
         self.q_before = wp.zeros((B, J), dtype=float, device=d)
@@ -405,7 +437,7 @@ class Batch:
             self.stage_gaps(obj, obstacles, moving, preshape=True)
             hold = self.curled if obstacles is not None else self.no_hold
             wp.launch(kt.approach_step_kernel, self.B,
-                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.penetration_tolerance, moving, hold],
+                      inputs=[self.link_gap, wp.vec3(*a), cfg.contact_tolerance, cfg.stage_overlap, moving, hold],
                       outputs=[self.wrist_pos, self.wrist_quat, self.approach_step, self.approach_state,
                                self.approach_last], device=d)
 
@@ -423,12 +455,17 @@ class Batch:
             # measurement) the bodies no closing joint moves
             wp.launch(kt.closing_moving_kernel, self.B, inputs=[self.hl, self.live, self.close_state], outputs=[moving],
                       device=d)
-            self.stage_gaps(obj, obstacles, moving, closing=it > 0)
+            self.stage_gaps(obj, obstacles, moving, closing=it > 0 and self.coupled is None)  # centring moves all
             wp.launch(kt.closing_step_kernel, (self.B, self.J),
                       inputs=[self.hl, self.link_gap, self.lower, self.upper, cfg.contact_tolerance,
-                              cfg.penetration_tolerance, moving],
+                              cfg.stage_overlap, moving],
                       outputs=[self.q, self.close_step, self.close_state], device=d)
-        self.stage_gaps(obj, obstacles, self.live, closing=iterations > 0)
+            if self.coupled is not None:  # fingers of one joint that close against each other: centre the wrist
+                wp.launch(kt.center_step_kernel, self.B,
+                          inputs=[self.hd, self.hl, self.coupled[0], self.coupled[1], self.link_gap, self.body_X,
+                                  cfg.contact_tolerance, _CENTER_MAX_SHIFT, moving],
+                          outputs=[self.wrist_pos, self.close_state], device=d)
+        self.stage_gaps(obj, obstacles, self.live, closing=iterations > 0 and self.coupled is None)
         wp.launch(kt.closing_restore_kernel, (self.B, self.J),
                   inputs=[self.hl, self.link_gap, cfg.contact_tolerance, self.q_before, self.live],
                   outputs=[self.q], device=d)
@@ -453,10 +490,11 @@ class Batch:
             wp.launch(kc.self_collision_kernel, (self.B, len(self.hand.self_pairs)),
                       inputs=[self.hb, self.body_X, cfg.self_collision_tolerance], outputs=[self.self_count], device=d)
         if epsilon:
+            patch = self.hold_stage.patches(obj, cfg.fc_contact_tolerance)
+            self.eps_search.torsion = cfg.torsional_friction / obj.r_max
             wp.launch(kfc.epsilon_kernel, self.B,
-                      inputs=[self.sample_gap, self.sample_index, obj.points, obj.normals, obj.center, 1.0 / obj.r_max,
-                              cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance, self.eps_starts, _EPS_REFINE,
-                              _EPS_ITERATIONS, 0.3, 0.9, 30.0, 3000.0, self.all_active],
+                      inputs=[patch, obj.points, obj.normals, obj.center, 1.0 / obj.r_max, self.eps_search,
+                              self.all_active],
                       outputs=[self.eps, self.num_contacts, self.eps_scratch], device=d)
         gap = self.link_gap.numpy().copy()  # copies: on the CPU .numpy() aliases buffers the next chunk reuses
         return {

@@ -27,7 +27,7 @@ import trimesh
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
-           "epsilon_from_contacts", "find_contacts", "friction_cone_edges", "penetration", "wrench_space_epsilon"]
+           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration", "wrench_space_epsilon"]
 
 _RANK_RTOL = 1e-9  # singular value / largest one below which the wrench set is flat (no 6-D interior)
 _OFFSET_TOL = 1e-10  # hull facets closer than this to the origin count as passing through it
@@ -75,8 +75,12 @@ def friction_cone_edges(normals_inward, mu: float = 0.5, cone_edges: int = 8) ->
     return edges / np.sqrt(1.0 + mu * mu)
 
 
-def contact_wrenches(points, normals_inward, center, r_max: float, mu: float = 0.5, cone_edges: int = 8) -> np.ndarray:
+def contact_wrenches(points, normals_inward, center, r_max: float, mu: float = 0.5, cone_edges: int = 8,
+                     torsional: float = 0.0) -> np.ndarray:
     """Edge wrenches ``(f, (p - c) x f / r_max)`` of every contact's friction cone.
+
+    With ``torsional`` > 0 (soft fingers) each contact also spans the two wrenches ``(n, ((p - c) x n +-
+    torsional n) / r_max)`` of a unit normal force with the most torsional friction about the normal.
 
     Args:
         points: (C, 3) float contact points on the object surface [m].
@@ -85,9 +89,11 @@ def contact_wrenches(points, normals_inward, center, r_max: float, mu: float = 0
         r_max: torque scale, the largest distance from c to the object's surface [m], > 0.
         mu: friction coefficient.
         cone_edges: edges per friction cone.
+        torsional: torsional friction coefficient [m] (0: hard point contacts).
 
     Returns:
-        (C * cone_edges, 6) float64 wrenches: force [unitless, unit norm] then torque / r_max.
+        (C * cone_edges, 6) float64 wrenches (C * (cone_edges + 2) with ``torsional``): force [unitless, unit
+        norm] then torque / r_max.
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     c = np.asarray(center, dtype=np.float64).reshape(-1)
@@ -99,9 +105,18 @@ def contact_wrenches(points, normals_inward, center, r_max: float, mu: float = 0
         raise ValueError(f"normals_inward must have shape {p.shape} to match points, got {np.shape(normals_inward)}")
     if not np.isfinite(p).all():
         raise ValueError("points must be finite")
+    if not (np.isfinite(torsional) and torsional >= 0):
+        raise ValueError(f"torsional must be a friction length >= 0 [m], got {torsional!r}")
     f = friction_cone_edges(normals_inward, mu, cone_edges)  # (C, K, 3)
     tau = np.cross((p - c)[:, None, :], f) / float(r_max)
-    return np.concatenate([f, tau], axis=2).reshape(-1, 6)
+    w = np.concatenate([f, tau], axis=2)
+    if torsional > 0 and len(p):
+        n = np.asarray(normals_inward, np.float64).reshape(-1, 3)
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        base = np.cross(p - c, n)
+        soft = [np.concatenate([n, (base + s * torsional * n) / float(r_max)], axis=1)[:, None] for s in (1.0, -1.0)]
+        w = np.concatenate([w] + soft, axis=1)
+    return w.reshape(-1, 6)
 
 
 def wrench_space_epsilon(wrenches) -> float:
@@ -134,7 +149,8 @@ def wrench_space_epsilon(wrenches) -> float:
     return eps if eps > _OFFSET_TOL else 0.0
 
 
-def epsilon_from_contacts(points, normals_inward, center, r_max: float, mu: float = 0.5, cone_edges: int = 8) -> float:
+def epsilon_from_contacts(points, normals_inward, center, r_max: float, mu: float = 0.5, cone_edges: int = 8,
+                          torsional: float = 0.0) -> float:
     """Ferrari-Canny epsilon (Q1) of a set of frictional point contacts, GraspIt!'s convention.
 
     Args:
@@ -144,13 +160,14 @@ def epsilon_from_contacts(points, normals_inward, center, r_max: float, mu: floa
         r_max: largest distance from ``center`` to the object's surface [m].
         mu: friction coefficient.
         cone_edges: edges per friction cone.
+        torsional: soft-finger torsional friction [m] (0: hard point contacts).
 
     Returns:
         epsilon, unitless, >= 0; 0.0 without force closure (including no or too few contacts).
     """
     if len(np.asarray(points).reshape(-1, 3)) == 0:
         return 0.0
-    return wrench_space_epsilon(contact_wrenches(points, normals_inward, center, r_max, mu, cone_edges))
+    return wrench_space_epsilon(contact_wrenches(points, normals_inward, center, r_max, mu, cone_edges, torsional))
 
 
 # --------------------------------------------------------------------------------------- object queries
@@ -352,13 +369,75 @@ def find_contacts(grasps, hand, obj, contact_tol: float = 0.005) -> Contacts:
     return out
 
 
+def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3, separation: float = 0.004) -> Contacts:
+    """Contact patches: up to ``points`` contact points per hand link, spread over its contact area.
+
+    Per link, its samples whose exact distance to the object is at most ``contact_tol`` are in contact; the
+    nearest sample's surface point comes first (the contact of :func:`find_contacts`), then each next the
+    in-contact sample whose surface point lies farthest from those chosen, at least ``separation`` away (the
+    rule of the planner's ``kernels.hold.patch_kernel``).
+
+    Args:
+        grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
+        hand: Hand with ``link_names``, ``point_link`` (P,) and ``surface_points``.
+        obj: ObjectCloud, trimesh.Trimesh or :class:`ObjectSurface`.
+        contact_tol: largest sample-to-object distance in contact [m].
+        points: most contact points per link (>= 1).
+        separation: least distance between two contact points of one link [m].
+
+    Returns:
+        :class:`Contacts` with (G, L, points) ``mask``, ``distance``, and (G, L, points, 3) ``point`` and
+        ``normal_inward`` (NaN where a slot is unused).
+    """
+    if not np.isfinite(contact_tol) or contact_tol < 0:
+        raise ValueError(f"contact_tol must be a distance >= 0 [m], got {contact_tol!r}")
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
+        raise ValueError(f"points must be a positive integer, got {points!r}")
+    surf = ObjectSurface.of(obj)
+    pose, q = _pose_arrays(grasps)
+    link_of = np.asarray(hand.point_link, np.int64)
+    L, G, M = len(hand.link_names), len(pose), int(points)
+    out = Contacts(np.zeros((G, L, M), bool), np.full((G, L, M), np.inf), np.full((G, L, M, 3), np.nan),
+                   np.full((G, L, M, 3), np.nan))
+    band = contact_tol + 2 * surf.spacing
+    for lo, pts in _hand_points(hand, pose, q):
+        s = surf.approx_signed_distance(pts.reshape(-1, 3), band).reshape(len(pts), -1)
+        rows, cols = np.nonzero(s <= band)
+        if not len(rows):
+            continue
+        d, qpt, nrm = surf.closest(pts[rows, cols])
+        for g in np.unique(rows):
+            mine = rows == g
+            for link in np.unique(link_of[cols[mine]]):
+                sel = np.flatnonzero(mine & (link_of[cols] == link) & (d <= contact_tol))
+                if not len(sel):
+                    continue
+                chosen = [sel[np.argmin(d[sel])]]
+                while len(chosen) < M:
+                    far = np.min(np.linalg.norm(qpt[sel, None] - qpt[chosen][None], axis=2), axis=1)
+                    k = int(np.argmax(far))
+                    if far[k] < separation:
+                        break
+                    chosen.append(sel[k])
+                m = len(chosen)
+                out.mask[lo + g, link, :m] = True
+                out.distance[lo + g, link, :m] = d[chosen]
+                out.point[lo + g, link, :m] = qpt[chosen]
+                out.normal_inward[lo + g, link, :m] = -nrm[chosen]
+    return out
+
+
 def contact_links(grasps, hand, obj, contact_tol: float = 0.005) -> np.ndarray:
     """Which links touch the object: (G, L) bool, link within ``contact_tol`` [m] (see :func:`find_contacts`)."""
     return find_contacts(grasps, hand, obj, contact_tol).mask
 
 
-def epsilon(grasps, hand, obj, mu: float = 0.5, cone_edges: int = 8, contact_tol: float = 0.005) -> np.ndarray:
+def epsilon(grasps, hand, obj, mu: float = 0.5, cone_edges: int = 8, contact_tol: float = 0.005,
+            patch_points: int = 1, separation: float = 0.004, torsional: float = 0.0) -> np.ndarray:
     """Ferrari-Canny epsilon (Q1) of each grasp, GraspIt!'s convention (module docstring).
+
+    With ``patch_points`` > 1 each touching link contributes up to that many contact points spread over its
+    contact area (:func:`find_patches`), and with ``torsional`` > 0 every contact is a soft finger.
 
     Args:
         grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
@@ -367,16 +446,23 @@ def epsilon(grasps, hand, obj, mu: float = 0.5, cone_edges: int = 8, contact_tol
         mu: friction coefficient.
         cone_edges: force edges per friction cone.
         contact_tol: largest link-to-object distance that counts as contact [m].
+        patch_points: contact points per touching link (1: its nearest point only).
+        separation: least distance between two contact points of one link [m].
+        torsional: soft-finger torsional friction [m] (0: hard point contacts).
 
     Returns:
         (G,) float64 epsilon, unitless; 0 for grasps without force closure.
     """
     surf = ObjectSurface.of(obj)
-    con = find_contacts(grasps, hand, surf, contact_tol)
+    if patch_points > 1:
+        con = find_patches(grasps, hand, surf, contact_tol, patch_points, separation)
+    else:
+        con = find_contacts(grasps, hand, surf, contact_tol)
     eps = np.zeros(len(con.mask))
     for g, m in enumerate(con.mask):
         if m.sum() >= 2:
-            eps[g] = epsilon_from_contacts(con.point[g, m], con.normal_inward[g, m], surf.center, surf.r_max, mu, cone_edges)
+            eps[g] = epsilon_from_contacts(con.point[g][m], con.normal_inward[g][m], surf.center, surf.r_max, mu,
+                                           cone_edges, torsional)
     return eps
 
 

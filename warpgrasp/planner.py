@@ -21,6 +21,7 @@ from . import transforms as tf
 from .config import Optimizer, PlannerConfig
 from .engine import Batch, ObjectData, farthest_point_sample
 from .grasps import GraspSet
+from .hold import HOLD_COLUMNS
 
 __all__ = ["Planner", "PlannerConfig", "Optimizer", "plan_grasps"]
 
@@ -124,7 +125,8 @@ class Planner:
             extra={"eps": cat["eps"].astype(np.float32), "converged": cat["converged"], "start_dropped": cat["dropped"],
                    "contact_links": cat["contacts"].astype(np.int32), "penetration_estimate": cat["depth"],
                    "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32),
-                   "roll_hypothesis": (pick % K).astype(np.int32), "obstacle_collision": cat["obstacle"]},
+                   "roll_hypothesis": (pick % K).astype(np.int32), "obstacle_collision": cat["obstacle"],
+                   **{k: cat[k] for k in HOLD_COLUMNS}},
         )
 
     def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
@@ -292,15 +294,40 @@ class Planner:
         if cfg.require_force_closure:
             valid &= res["eps"] > cfg.min_epsilon
         wrist, q = batch.get_state()
+        hold = self._hold(batch, odata, valid)
+        if cfg.hold and cfg.require_opposition:
+            valid &= hold["opposed"]
+        if cfg.hold and cfg.min_resist_margin > 0:
+            valid &= hold["resist_margin"] >= cfg.min_resist_margin
         blocked = np.zeros(batch.B, bool)
         if obstacles is not None:  # last: it re-matches the batch against the obstacles
             blocked = self._obstacle_hits(batch, obstacles)
             valid &= ~blocked
         return {"wrist": wrist, "q": q, "energy": energy, "valid": valid, "converged": converged, "dropped": dropped,
-                "obstacle": blocked,
+                "obstacle": blocked, **hold,
                 "collision_free": collision_free, "contacts": res["contact_links"], "depth": res["depth"], "box": res["box_points"],
                 "self": res["self_pairs"], "eps": res["eps"]}
 
+
+    def _hold(self, batch: Batch, odata: ObjectData, valid: np.ndarray) -> dict:
+        """The hold stage (``warpgrasp.hold``) on the hypotheses ``valid`` (B,) bool: pregrasp, squeeze and
+        resistance columns (the grasp's own joints and zeros elsewhere, or everywhere without ``config.hold``)."""
+        cfg, hand = self.config, self.hand
+        wrist, q = batch.get_state()
+        B, J = q.shape
+        out = {"pregrasp_pose": wrist.copy(), "pregrasp_joints": q.copy(), "squeeze_torque": np.zeros((B, J), np.float32),
+               "resist_margin": np.zeros(B, np.float32), "squeeze_imbalance": np.zeros(B, np.float32),
+               "squeeze_friction": np.zeros(B, np.float32),
+               "opposed": np.zeros(B, bool)}
+        if cfg.hold and valid.any():
+            active = wp.array(valid.astype(np.int32), dtype=int, device=self.device)
+            forces = batch.hold_stage.forces(odata, active)  # contacts of the collision test just run
+            pre_pose, pre_q = batch.hold_stage.pregrasp(odata, active, self._open_q())
+            forces.update(pregrasp_pose=pre_pose, pregrasp_joints=pre_q)
+            out.update({k: np.where(valid.reshape((B,) + (1,) * (v.ndim - 1)), v, out[k]) for k, v in forces.items()})
+        out["squeeze_joints"] = np.clip(q + out["squeeze_torque"] / cfg.squeeze_stiffness, hand.joint_lower,
+                                        hand.joint_upper).astype(np.float32)
+        return out
 
     def _obstacle_hits(self, batch: Batch, obstacles: ObjectData) -> np.ndarray:
         """(B,) bool: the batch's hands contain obstacle points or sink behind the obstacle surface."""

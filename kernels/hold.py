@@ -1,0 +1,536 @@
+"""What makes a planned grasp hold: contact patches, the contact forces of the squeeze, the wrench-resistance
+test and the pregrasp (host code in ``warpgrasp.hold``).
+
+* **Patches** (``patch_kernel``): a touching link gets up to M contact points, its samples within the contact
+  band spread over the contact area (the nearest first, then farthest-point), each an object point with its
+  inward normal. M = 1 is the single nearest contact of ``warpgrasp.metrics``.
+* **Forces** (``hold_kernel``): contact forces f_c inside the friction cones |f_t| <= mu f_n, found by
+  accelerated projected gradient (FISTA) on
+
+      Phi(f) = kappa/2 |G f + w|^2 / F0^2 + 1/2 sum_j (tau_j / tau_max_j)^2
+               + kappa/2 sum_l (1 - N_l / F0)_+^2 + t/2 sum_c |f_c,t|^2 / F0^2
+
+  with G f = (sum f_c, sum (p_c - c) x f_c / r) the net wrench on the object (torque over the object radius r),
+  tau = J^T f the joint torques of the links' Jacobians (a revolute joint with world axis a through o:
+  a . ((p - o) x f), a prismatic one a . f, mimic multipliers included) and N_l the normal force of finger
+  link l and f_c,t the tangential part of f_c (the last two sums in the squeeze only). *Squeeze*: w = 0 and
+  F0 = 1 N: every touching finger link presses with at least F0 while the forces balance (net wrench ~ 0, so
+  closing onto them does not shove the object), by opposing normals before friction (weight t): a squeeze
+  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most loaded joint carries ``squeeze_effort`` of its limit.
+  *Resistance*: for each disturbance w_d (a force of ``disturbance`` N along -x, +x, -y, +y, -z, +z of the
+  object frame, then, with ``arm`` > 0, a torque of ``disturbance * arm`` N m about each axis both ways), the
+  forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is resisted when the residual stays under
+  ``RESIDUAL_TOL`` of |w_d|, with margin tau_max / max |tau| (>= 1: the drives can hold it). A grasp's margin
+  is the least over the disturbances (0 when one cannot be balanced). Palm links (moved by no actuated joint)
+  carry any force: the wrist holds them.
+* **Pregrasp** (``pregrasp_*_kernel``): per finger (the closing joints that move the same fingertips), the
+  smallest fraction s of the way from the grasp back to the open hand at which every link the finger moves
+  clears the object by ``pregrasp_gap``, by bisection.
+
+``tests/test_hold.py`` checks the forces against an independent NumPy solver and the resistance verdict
+against a linear program (scipy) on random contact sets.
+"""
+
+import warp as wp
+
+from .fk import MAX_DEPTH, HandData, joint_lever
+
+RESIDUAL_TOL = wp.constant(0.1)  # a disturbance is balanced when the residual wrench is under this share of it
+MAX_MARGIN = wp.constant(1000.0)  # resistance margins are capped here (a disturbance the palm alone takes)
+POWER_ITERATIONS = wp.constant(12)  # power-iteration products for each grasp's curvature bounds
+GRIP_START = wp.constant(3.0)  # the resistance problems start from the squeeze grip times this times the disturbance
+
+
+@wp.struct
+class HoldLinks:
+    """Per-link and per-joint data of the hold computations (read-only)."""
+
+    link_body: wp.array(dtype=int)  # (L,) body of each URDF link
+    link_finger: wp.array(dtype=int)  # (L,) 1 where a closing joint moves the link
+    link_point_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's samples
+    effort: wp.array(dtype=float)  # (J,) drive torque (force) limit of each actuated joint [N m or N]
+
+
+@wp.struct
+class HoldParams:
+    """Settings of ``hold_kernel`` (``warpgrasp.config.PlannerConfig`` fields)."""
+
+    mu: float  # friction coefficient of the cones
+    kappa: float  # weight of the wrench residual against the torque cost
+    iterations: int  # FISTA iterations per problem
+    disturbance: float  # force of each disturbance [N]
+    arm: float  # torque of each torque disturbance over its force [m]; 0: forces only
+    squeeze_effort: float  # share of its drive limit the most loaded joint gets in the squeeze
+    opposition_cos: float  # two contact normals oppose when their dot product is at most -this
+    tangent_weight: float  # squeeze only: weight of the tangential (friction) forces, so normals balance first
+    torque_scale: float  # r, the object radius the torque residual is divided by [m]
+    center: wp.vec3  # torque origin, the object's centre [m]
+
+
+@wp.kernel(enable_backward=False)
+def patch_kernel(
+    links: HoldLinks,
+    point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (kernels.contact.point_gap_kernel)
+    nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
+    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
+    contact_tol: float,  # samples at most this far from the object are in contact [m]
+    separation: float,  # least distance between two contact points of one link [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
+):
+    """Link l of grasp b: up to M contact points, the sample nearest the object first (the link's contact of
+    ``kernels.contact.link_gap_kernel``), then each next the in-band sample whose object point lies farthest
+    from those chosen, at least ``separation`` away."""
+    b, l = wp.tid()
+    M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
+    for m in range(M):
+        out_patch[b, l * M + m] = -1
+    if active[b] == 0:
+        return
+    p0 = links.link_point_start[l]
+    p1 = links.link_point_start[l + 1]
+    best = float(1.0e30)
+    first = int(-1)
+    for p in range(p0, p1):
+        g = point_gap[b, p]
+        if g < best and g <= contact_tol and nn_index[b, p] >= 0:
+            best = g
+            first = p
+    if first < 0:
+        return
+    out_patch[b, l * M] = nn_index[b, first]
+    for m in range(1, M):
+        far = float(separation)
+        pick = int(-1)
+        for p in range(p0, p1):
+            if point_gap[b, p] > contact_tol or nn_index[b, p] < 0:
+                continue
+            x = obj_points[nn_index[b, p]]
+            d = float(1.0e30)
+            for k in range(m):
+                d = wp.min(d, wp.length(x - obj_points[out_patch[b, l * M + k]]))
+            if d >= far:
+                far = d
+                pick = p
+        if pick < 0:
+            return
+        out_patch[b, l * M + m] = nn_index[b, pick]
+
+
+@wp.func
+def cone_project(f: wp.vec3, n: wp.vec3, mu: float):
+    """Euclidean projection of force ``f`` onto the friction cone {|f_t| <= mu f_n} about the unit normal ``n``."""
+    fn = wp.dot(f, n)
+    ft = f - fn * n
+    t = wp.length(ft)
+    if t <= mu * fn:
+        return f
+    if mu * t <= -fn:
+        return wp.vec3(0.0)
+    a = (fn + mu * t) / (1.0 + mu * mu)
+    return a * n + (a * mu / wp.max(t, 1.0e-20)) * ft
+
+
+@wp.func
+def contact_data(patch: wp.array2d(dtype=int), obj_points: wp.array(dtype=wp.vec3),
+                 obj_normals: wp.array(dtype=wp.vec3), b: int, c: int):
+    """Object point (-1 if unused), its position and inward unit normal of contact slot ``c`` of grasp ``b``."""
+    i = patch[b, c]
+    if i < 0:
+        return i, wp.vec3(0.0), wp.vec3(0.0)
+    return i, obj_points[i], -wp.normalize(obj_normals[i])
+
+
+@wp.func
+def evaluate(
+    hand: HandData,
+    links: HoldLinks,
+    params: HoldParams,
+    body_X: wp.array2d(dtype=wp.transform),
+    patch: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    b: int,
+    forces: wp.array2d(dtype=wp.vec3),  # (B, C) the forces evaluated
+    w_f: wp.vec3,
+    w_t: wp.vec3,  # the disturbance's torque, already over the torque scale
+    tau: wp.array2d(dtype=float),  # (B, J) out: joint torques of ``forces``
+    normal: wp.array2d(dtype=float),  # (B, L) out: normal force of each link
+):
+    """Residual wrench (force, torque / r) of ``forces`` plus the disturbance, with the joint torques and the
+    links' normal forces written to ``tau`` and ``normal``."""
+    M = patch.shape[1] // normal.shape[1]
+    for j in range(tau.shape[1]):
+        tau[b, j] = 0.0
+    for l in range(normal.shape[1]):
+        normal[b, l] = 0.0
+    rf = w_f
+    rt = w_t
+    for c in range(patch.shape[1]):
+        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        if i < 0:
+            continue
+        f = forces[b, c]
+        rf += f
+        rt += wp.cross(p - params.center, f) / params.torque_scale
+        l = c // M
+        normal[b, l] = normal[b, l] + wp.dot(f, n)
+        k = links.link_body[l]
+        for d in range(wp.static(MAX_DEPTH)):
+            jb = hand.body_chain[k, d]
+            if jb > 0:
+                dof = hand.body_dof[jb]
+                tau[b, dof] = tau[b, dof] + wp.dot(joint_lever(hand, body_X, b, jb, p), f)
+    return rf, rt
+
+
+@wp.func
+def wrench_gradient(
+    hand: HandData,
+    links: HoldLinks,
+    params: HoldParams,
+    body_X: wp.array2d(dtype=wp.transform),
+    patch: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    b: int,
+    c: int,
+    p: wp.vec3,
+    rf: wp.vec3,
+    rt: wp.vec3,
+    scale: float,  # weight of the wrench term (kappa / F0^2; 0 leaves it out)
+    torques: float,  # weight of the torque term (1 or 0)
+    tau: wp.array2d(dtype=float),  # (B, J) joint torques of the forces the gradient is taken at
+):
+    """The quadratic part of dPhi/df_c at contact slot ``c`` (point ``p``) from the residual wrench (rf, rt)
+    and joint torques ``tau`` of the forces it is taken at: scale (rf + rt x (p - c) / r) + J_c^T-weighted
+    torques."""
+    g = scale * (rf + wp.cross(rt, p - params.center) / params.torque_scale)
+    if torques > 0.0:
+        k = links.link_body[c // (patch.shape[1] // (links.link_point_start.shape[0] - 1))]
+        for d in range(wp.static(MAX_DEPTH)):
+            jb = hand.body_chain[k, d]
+            if jb > 0:
+                dof = hand.body_dof[jb]
+                e = links.effort[dof]
+                g += (torques * tau[b, dof] / (e * e)) * joint_lever(hand, body_X, b, jb, p)
+    return g
+
+
+@wp.func
+def top_curvature(
+    hand: HandData,
+    links: HoldLinks,
+    params: HoldParams,
+    body_X: wp.array2d(dtype=wp.transform),
+    patch: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    b: int,
+    scale: float,
+    torques: float,
+    v: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: the iterate
+    hv: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: its product
+    tau: wp.array2d(dtype=float),
+    normal: wp.array2d(dtype=float),
+):
+    """Largest eigenvalue of the Hessian of ``scale`` |G f|^2 / 2 + ``torques`` |D J^T f|^2 / 2 by power
+    iteration (``POWER_ITERATIONS`` products from the contact normals), times 1.05 for safety."""
+    zero = wp.vec3(0.0)
+    for c in range(patch.shape[1]):
+        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        v[b, c] = n + 0.1 * wp.vec3(float(c % 3), float(c % 5), 1.0)
+    lam = float(0.0)
+    for _it in range(POWER_ITERATIONS):
+        norm = float(0.0)
+        for c in range(patch.shape[1]):
+            norm += wp.dot(v[b, c], v[b, c])
+        norm = wp.sqrt(wp.max(norm, 1.0e-30))
+        for c in range(patch.shape[1]):
+            v[b, c] = v[b, c] / norm
+        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, v, zero, zero, tau, normal)
+        lam = float(0.0)
+        for c in range(patch.shape[1]):
+            i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+            if i < 0:
+                hv[b, c] = zero
+                continue
+            hv[b, c] = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt,
+                                       scale, torques, tau)
+            lam += wp.dot(hv[b, c], hv[b, c])
+        lam = wp.sqrt(lam)
+        for c in range(patch.shape[1]):
+            v[b, c] = hv[b, c]
+    return 1.05 * lam
+
+
+@wp.func
+def solve_forces(
+    hand: HandData,
+    links: HoldLinks,
+    params: HoldParams,
+    body_X: wp.array2d(dtype=wp.transform),
+    patch: wp.array2d(dtype=int),
+    obj_points: wp.array(dtype=wp.vec3),
+    obj_normals: wp.array(dtype=wp.vec3),
+    b: int,
+    w_f: wp.vec3,
+    w_t: wp.vec3,
+    f0: float,  # force scale F0 [N]
+    press: int,  # 1: every touching finger link presses with at least f0 (the squeeze)
+    step: float,  # 1 / Lipschitz constant of the gradient
+    start: wp.array2d(dtype=wp.vec3),  # (B, C) forces to start from, times ``start_scale``
+    start_scale: float,
+    forces: wp.array2d(dtype=wp.vec3),  # (B, C) out: the solution
+    prev: wp.array2d(dtype=wp.vec3),  # (B, C) scratch
+    tau: wp.array2d(dtype=float),  # (B, J) out: its joint torques
+    normal: wp.array2d(dtype=float),  # (B, L) out: its links' normal forces
+):
+    """FISTA on Phi (module docstring) from ``start_scale * start``, with gradient-based restarts of the
+    momentum (O'Donoghue and Candes 2015); returns the residual wrench of the solution."""
+    M = patch.shape[1] // normal.shape[1]
+    scale = params.kappa / (f0 * f0)
+    for c in range(patch.shape[1]):
+        forces[b, c] = start_scale * start[b, c]
+        prev[b, c] = forces[b, c]
+    t = float(1.0)
+    for _it in range(params.iterations):
+        t_next = 0.5 * (1.0 + wp.sqrt(1.0 + 4.0 * t * t))
+        beta = (t - 1.0) / t_next
+        t = t_next
+        for c in range(patch.shape[1]):  # prev <- the extrapolated point y
+            y = forces[b, c] + beta * (forces[b, c] - prev[b, c])
+            prev[b, c] = y
+        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, prev, w_f, w_t, tau, normal)
+        ascent = float(0.0)
+        for c in range(patch.shape[1]):
+            i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+            if i < 0:
+                continue
+            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale, 1.0,
+                                tau)
+            l = c // M
+            if press != 0:
+                y = prev[b, c]
+                g += (params.tangent_weight / (f0 * f0)) * (y - wp.dot(y, n) * n)
+                if links.link_finger[l] != 0:
+                    short = 1.0 - normal[b, l] / f0
+                    if short > 0.0:
+                        g -= (params.kappa * short / f0) * n
+            y = prev[b, c]
+            old = forces[b, c]
+            new = cone_project(y - step * g, n, params.mu)
+            ascent += wp.dot(g, new - old)
+            prev[b, c] = old
+            forces[b, c] = new
+        if ascent > 0.0:  # the momentum points uphill: restart it
+            t = 1.0
+    rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, forces, w_f, w_t, tau, normal)
+    return rf, rt
+
+
+@wp.kernel(enable_backward=False)
+def hold_kernel(
+    hand: HandData,
+    links: HoldLinks,
+    params: HoldParams,
+    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the grasps
+    patch: wp.array2d(dtype=int),  # (B, L * M) contact points (patch_kernel), -1 = none
+    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
+    obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
+    active: wp.array(dtype=int),  # (B,)
+    # scratch
+    forces: wp.array2d(dtype=wp.vec3),  # (B, L * M)
+    prev: wp.array2d(dtype=wp.vec3),  # (B, L * M)
+    grip: wp.array2d(dtype=wp.vec3),  # (B, L * M) the squeeze's forces, where the resistance problems start
+    tau: wp.array2d(dtype=float),  # (B, J)
+    normal: wp.array2d(dtype=float),  # (B, L)
+    # outputs
+    out_squeeze: wp.array2d(dtype=float),  # (B, J) squeeze torques [N m or N]
+    out_imbalance: wp.array(dtype=float),  # (B,) |net wrench| / total normal force of the squeeze forces
+    out_resist: wp.array(dtype=float),  # (B,) resistance margin (>= 1 resists every disturbance)
+    out_opposed: wp.array(dtype=int),  # (B,) 1: a finger contact's normal opposes another contact's
+    out_friction: wp.array(dtype=float),  # (B,) friction the squeeze needs: its largest |f_t| / f_n
+):
+    b = wp.tid()
+    J = tau.shape[1]
+    for j in range(J):
+        out_squeeze[b, j] = 0.0
+    out_imbalance[b] = 0.0
+    out_resist[b] = 0.0
+    out_opposed[b] = 0
+    out_friction[b] = 0.0
+    if active[b] == 0:
+        return
+    M = patch.shape[1] // normal.shape[1]
+    # opposition of the contacts, then the curvatures of the wrench map and the torque map (the FISTA steps)
+    count = int(0)
+    opposed = int(0)
+    for c in range(patch.shape[1]):
+        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        if i < 0:
+            continue
+        count += 1
+        if links.link_finger[c // M] != 0:
+            for c2 in range(patch.shape[1]):
+                i2, p2, n2 = contact_data(patch, obj_points, obj_normals, b, c2)
+                if i2 >= 0 and c2 // M != c // M and wp.dot(n, n2) <= -params.opposition_cos:
+                    opposed = 1
+    out_opposed[b] = opposed
+    if count == 0:
+        return
+    zero = wp.vec3(0.0)
+    lw = top_curvature(hand, links, params, body_X, patch, obj_points, obj_normals, b, 1.0, 0.0, forces, prev, tau,
+                       normal)
+    lt = top_curvature(hand, links, params, body_X, patch, obj_points, obj_normals, b, 0.0, 1.0, forces, prev, tau,
+                       normal)
+
+    # the squeeze: balanced forces, every touching finger link pressing with at least 1 N
+    press_l = params.kappa * float(M) + params.tangent_weight  # curvature of the normal-force and friction terms
+    step = 1.0 / (params.kappa * lw + lt + press_l)
+    rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, zero, zero, 1.0, 1, step,
+                          grip, 0.0, forces, prev, tau, normal)
+    fmax = float(0.0)
+    for c in range(patch.shape[1]):
+        grip[b, c] = forces[b, c]
+        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        if i >= 0:
+            fmax = wp.max(fmax, wp.dot(forces[b, c], n))
+    need = float(0.0)
+    for c in range(patch.shape[1]):  # contacts carrying a twentieth of the largest normal force or more
+        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        fn = wp.dot(forces[b, c], n)
+        if i >= 0 and fn > 0.05 * fmax:
+            need = wp.max(need, wp.length(forces[b, c] - fn * n) / fn)
+    out_friction[b] = need
+    total = float(0.0)
+    for l in range(normal.shape[1]):
+        total += wp.max(normal[b, l], 0.0)
+    out_imbalance[b] = wp.sqrt(wp.dot(rf, rf) + wp.dot(rt, rt)) / wp.max(total, 1.0e-9)
+    load = float(0.0)
+    for j in range(J):
+        load = wp.max(load, wp.abs(tau[b, j]) / links.effort[j])
+    if load > 1.0e-9:
+        for j in range(J):
+            out_squeeze[b, j] = params.squeeze_effort * tau[b, j] / load
+
+    # resistance: each disturbance balanced with the least torque
+    fd = params.disturbance
+    margin = float(MAX_MARGIN)
+    n_dist = 6
+    if params.arm > 0.0:
+        n_dist = 12
+    for d in range(n_dist):
+        axis = wp.vec3(0.0)
+        axis[(d % 6) // 2] = wp.where(d % 2 == 0, -1.0, 1.0)
+        w_f = wp.vec3(0.0)
+        w_t = wp.vec3(0.0)
+        size = fd
+        if d < 6:
+            w_f = fd * axis
+        else:
+            w_t = (fd * params.arm / params.torque_scale) * axis
+            size = fd * params.arm / params.torque_scale
+        step = 1.0 / (params.kappa * lw / (size * size) + lt)
+        # from the squeeze's balanced grip scaled to the disturbance: friction needs normal force to work
+        rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, w_f, w_t, size, 0, step,
+                              grip, GRIP_START * fd, forces, prev, tau, normal)
+        if wp.sqrt(wp.dot(rf, rf) + wp.dot(rt, rt)) > RESIDUAL_TOL * size:
+            margin = 0.0
+        else:
+            load = float(0.0)
+            for j in range(J):
+                load = wp.max(load, wp.abs(tau[b, j]) / links.effort[j])
+            if load > 0.0:
+                margin = wp.min(margin, 1.0 / load)
+    out_resist[b] = margin
+
+
+@wp.kernel(enable_backward=False)
+def pregrasp_start_kernel(
+    group_links: wp.array2d(dtype=int),  # (G, L) 1 where a joint of finger g moves the link
+    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the grasp [m]
+    target: float,  # clearance of the pregrasp [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    s_lo: wp.array2d(dtype=float),  # (B, G) largest fraction known too close
+    s_hi: wp.array2d(dtype=float),  # (B, G) smallest fraction known clear (or 1)
+    s_now: wp.array2d(dtype=float),  # (B, G) fraction tried next
+):
+    """Bisection start: fingers already clear at the grasp stay (s = 0); the others try the open hand first."""
+    b, g = wp.tid()
+    gap = float(1.0e30)
+    for l in range(link_gap.shape[1]):
+        if group_links[g, l] != 0:
+            gap = wp.min(gap, link_gap[b, l])
+    if active[b] == 0 or gap >= target:
+        s_lo[b, g] = 0.0
+        s_hi[b, g] = 0.0
+        s_now[b, g] = 0.0
+    else:
+        s_lo[b, g] = 0.0
+        s_hi[b, g] = 1.0
+        s_now[b, g] = 1.0
+
+
+@wp.kernel(enable_backward=False)
+def pregrasp_set_kernel(
+    joint_group: wp.array(dtype=int),  # (J,) finger of each closing joint, -1 for the others
+    q: wp.array2d(dtype=float),  # (B, J) grasp joints
+    q_open: wp.array(dtype=float),  # (J,) open hand
+    s: wp.array2d(dtype=float),  # (B, G) fraction of the way to the open hand
+    # outputs
+    q_out: wp.array2d(dtype=float),  # (B, J)
+):
+    b, j = wp.tid()
+    g = joint_group[j]
+    v = q[b, j]
+    if g >= 0:
+        v = v + s[b, g] * (q_open[j] - v)
+    q_out[b, j] = v
+
+
+@wp.kernel(enable_backward=False)
+def pregrasp_update_kernel(
+    group_links: wp.array2d(dtype=int),  # (G, L)
+    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the fractions tried [m]
+    target: float,  # [m]
+    active: wp.array(dtype=int),  # (B,)
+    # state, updated in place
+    s_lo: wp.array2d(dtype=float),  # (B, G)
+    s_hi: wp.array2d(dtype=float),  # (B, G)
+    s_now: wp.array2d(dtype=float),  # (B, G)
+):
+    """One bisection step per finger. A finger that is not clear even when fully open keeps s = 1."""
+    b, g = wp.tid()
+    if active[b] == 0 or s_hi[b, g] == s_lo[b, g]:
+        return
+    gap = float(1.0e30)
+    for l in range(link_gap.shape[1]):
+        if group_links[g, l] != 0:
+            gap = wp.min(gap, link_gap[b, l])
+    s = s_now[b, g]
+    if gap >= target:
+        s_hi[b, g] = s
+    elif s >= 1.0:
+        s_lo[b, g] = 1.0  # not clear when open: stays open
+        s_hi[b, g] = 1.0
+    else:
+        s_lo[b, g] = s
+    s_now[b, g] = 0.5 * (s_lo[b, g] + s_hi[b, g])
+
+
+@wp.kernel(enable_backward=False)
+def backoff_kernel(
+    approach: wp.vec3,  # approach direction in the hand's root frame (unit)
+    distance: float,  # how far the wrist moves back [m]
+    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
+    active: wp.array(dtype=int),  # (B,)
+    # output, updated in place
+    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+):
+    """The pregrasp's wrist: the grasp's moved back against its approach direction by ``distance``."""
+    b = wp.tid()
+    if active[b] != 0:
+        wrist_pos[b] = wrist_pos[b] - distance * wp.quat_rotate(wp.normalize(wrist_quat[b]), approach)

@@ -1,0 +1,405 @@
+"""The hold stage (``warpgrasp.hold``, ``kernels.hold``): contact patches, the contact-force problems of the
+squeeze and the resistance test, the pregrasp, and the centring of coupled fingers; each against an independent
+NumPy or scipy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import warp as wp
+from scipy.optimize import linprog
+
+from warpgrasp import ObjectCloud, Planner, PlannerConfig, metrics
+from warpgrasp.engine import Batch, ObjectData
+from warpgrasp.hold import HoldStage, finger_groups
+from warpgrasp.kernels import hold as kh
+from warpgrasp.kernels.fk import HandData
+
+
+@wp.kernel
+def _project_kernel(f: wp.array(dtype=wp.vec3), n: wp.array(dtype=wp.vec3), mu: float, out: wp.array(dtype=wp.vec3)):
+    i = wp.tid()
+    out[i] = kh.cone_project(f[i], n[i], mu)
+
+
+def test_cone_projection_is_the_nearest_point_of_the_cone():
+    """Projected forces lie in the friction cone, forces inside stay, and no sampled cone point is nearer."""
+    rng = np.random.default_rng(0)
+    f = rng.normal(size=(400, 3))
+    n = rng.normal(size=(400, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    mu = 0.6
+    out = wp.zeros(400, dtype=wp.vec3)
+    wp.launch(_project_kernel, 400, inputs=[wp.array(f, dtype=wp.vec3), wp.array(n, dtype=wp.vec3), mu, out])
+    p = out.numpy()
+    fn = np.einsum("ij,ij->i", p, n)
+    ft = np.linalg.norm(p - fn[:, None] * n, axis=1)
+    assert (ft <= mu * fn + 1e-5).all()
+    fn0 = np.einsum("ij,ij->i", f, n)
+    inside = np.linalg.norm(f - fn0[:, None] * n, axis=1) <= mu * fn0
+    np.testing.assert_allclose(p[inside], f[inside], atol=1e-6)
+    for i in range(0, 400, 20):  # brute force: random points of the cone are never nearer
+        t1 = np.cross(n[i], [1.0, 0.0, 0.0] if abs(n[i, 0]) < 0.9 else [0.0, 1.0, 0.0])
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n[i], t1)
+        a = rng.uniform(0, 2 * np.pi, 4000)
+        s = rng.uniform(0, 3, 4000)
+        r = mu * s * np.sqrt(rng.uniform(0, 1, 4000))
+        c = s[:, None] * n[i] + r[:, None] * (np.cos(a)[:, None] * t1 + np.sin(a)[:, None] * t2)
+        assert np.linalg.norm(f[i] - p[i]) <= np.linalg.norm(f[i] - c, axis=1).min() + 1e-6
+
+
+def test_patch_kernel_matches_a_numpy_reference(barrett):
+    """Random sample gaps: each link's contact points are its nearest in-band sample, then farthest-point
+    picks at least the separation apart, as the NumPy rule of ``metrics.find_patches`` states it."""
+    rng = np.random.default_rng(1)
+    B, P, L, M, N = 24, barrett.num_points, len(barrett.link_names), 3, 500
+    gap = rng.uniform(-0.002, 0.01, (B, P)).astype(np.float32)
+    nn = rng.integers(-1, N, (B, P)).astype(np.int32)
+    pts = rng.uniform(-0.05, 0.05, (N, 3)).astype(np.float32)
+    cfg = PlannerConfig(device="cpu", patch_points=M)
+    batch = Batch(barrett, cfg, B, "cpu")
+    stage = batch.hold_stage
+    tol, sep = 0.003, 0.02
+    out = wp.full((B, L * M), -1, dtype=int)
+    wp.launch(kh.patch_kernel, (B, L), inputs=[stage.links, wp.array(gap, dtype=float), wp.array(nn, dtype=int),
+              wp.array(pts, dtype=wp.vec3), tol, sep, wp.ones(B, dtype=int)], outputs=[out])
+    got = out.numpy().reshape(B, L, M)
+    start = np.searchsorted(barrett.point_link, np.arange(L + 1))
+    for b in range(B):
+        for link in range(L):
+            cand = [p for p in range(start[link], start[link + 1]) if gap[b, p] <= tol and nn[b, p] >= 0]
+            ref = []
+            if cand:
+                ref.append(nn[b, min(cand, key=lambda p: (gap[b, p], p))])
+                while len(ref) < M:
+                    d = [min(np.linalg.norm(pts[nn[b, p]] - pts[r]) for r in ref) for p in cand]
+                    k = int(np.argmax(d))
+                    if d[k] < sep:
+                        break
+                    ref.append(nn[b, cand[k]])
+            np.testing.assert_array_equal(got[b, link], ref + [-1] * (M - len(ref)))
+
+
+# ----------------------------------------------------------------------------------- contact forces
+@wp.kernel
+def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d(dtype=wp.transform),
+                  patch: wp.array2d(dtype=int), pts: wp.array(dtype=wp.vec3), nrm: wp.array(dtype=wp.vec3),
+                  w_f: wp.array(dtype=wp.vec3), w_t: wp.array(dtype=wp.vec3), f0: float, press: int,
+                  steps: wp.array(dtype=float), start: wp.array2d(dtype=wp.vec3), forces: wp.array2d(dtype=wp.vec3),
+                  prev: wp.array2d(dtype=wp.vec3), tau: wp.array2d(dtype=float), normal: wp.array2d(dtype=float)):
+    b = wp.tid()
+    kh.solve_forces(hand, links, params, body_X, patch, pts, nrm, b, w_f[b], w_t[b], f0, press, steps[b], start, 0.0,
+                    forces, prev, tau, normal)
+
+
+def _contact_problem(hand, rng, B: int, M: int = 2):
+    """Random grasps of ``hand``: random joints, identity wrist, 2-5 touching links whose contacts are hand
+    samples (object points there, the object's outward normal against the hand's)."""
+    q = rng.uniform(hand.joint_lower, hand.joint_upper, (B, len(hand.joint_names))).astype(np.float32)
+    pose = np.tile(np.array([0, 0, 0, 0, 0, 0, 1.0], np.float32), (B, 1))
+    x, n = hand.surface_points(pose, q, dtype=np.float64)
+    L = len(hand.link_names)
+    patch = -np.ones((B, L * M), np.int32)
+    pts, nrm = [], []
+    for b in range(B):
+        for link in rng.choice(np.unique(hand.point_link), int(rng.integers(2, 6)), replace=False):
+            samples = rng.choice(np.flatnonzero(hand.point_link == link), M, replace=False)
+            for m, s in enumerate(samples):
+                patch[b, link * M + m] = len(pts)
+                pts.append(x[b, s])
+                nrm.append(-n[b, s])
+    return pose, q, patch, np.array(pts), np.array(nrm)
+
+
+def _jacobian(hand, pose, q, point, link):
+    """(3, J) d(point)/dq of a point fixed on ``link`` (host kinematics, central differences)."""
+    body = hand.tree.link_body[link]
+    X0 = hand.body_transforms(pose, q)[0, body]
+    local = np.linalg.solve(X0, np.r_[point, 1.0])
+    out = np.zeros((3, q.shape[1]))
+    for j in range(q.shape[1]):
+        h = 1e-5
+        qp, qm = q.astype(np.float64).copy(), q.astype(np.float64).copy()
+        qp[0, j] += h
+        qm[0, j] -= h
+        out[:, j] = ((hand.body_transforms(pose, qp)[0, body] @ local) - (hand.body_transforms(pose, qm)[0, body] @ local))[:3] / (2 * h)
+    return out
+
+
+def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, iterations):
+    B = len(pose)
+    d = "cpu"
+    batch = stage.batch
+    batch.set_state(pose, q)
+    batch.forward_kinematics(record=False)
+    L, J, C = len(hand.link_names), len(hand.joint_names), patch.shape[1]
+    forces, prev = wp.zeros((B, C), dtype=wp.vec3, device=d), wp.zeros((B, C), dtype=wp.vec3, device=d)
+    tau, normal = wp.zeros((B, J), dtype=float, device=d), wp.zeros((B, L), dtype=float, device=d)
+    params.iterations = iterations
+    steps = []
+    for b in range(B):  # the kernel's Lipschitz bound, from the host Jacobians
+        lw = lt = 0.0
+        for c in np.flatnonzero(patch[b] >= 0):
+            r = pts[patch[b, c]] - np.asarray(params.center)
+            lw += 1 + r @ r / params.torque_scale**2
+            Jc = _jacobian(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, c]], c // (C // L))
+            lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
+        steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
+    wp.launch(_solve_kernel, B, inputs=[batch.hd, stage.links, params, batch.body_X, wp.array(patch, dtype=int),
+              wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
+              wp.array(w_f.astype(np.float32), dtype=wp.vec3), wp.array(w_t.astype(np.float32), dtype=wp.vec3), f0,
+              press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau, normal])
+    return forces.numpy(), tau.numpy(), normal.numpy(), np.array(steps)
+
+
+def _numpy_fista(hand, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, effort, step, iterations):
+    """The same FISTA on Phi as ``kernels.hold.solve_forces`` (with its momentum restarts), written from its
+    docstring with host kinematics."""
+    L = len(hand.link_names)
+    M = patch.shape[0] // L  # patch: this grasp's (L * M,) row
+    cs = np.flatnonzero(patch >= 0)
+    P, Nn = pts[patch[cs]], nrm[patch[cs]]
+    inward = -Nn / np.linalg.norm(Nn, axis=1, keepdims=True)
+    Js = [_jacobian(hand, pose, q, P[i], c // M) for i, c in enumerate(cs)]
+    c0 = np.asarray(params.center, np.float64)
+    rho, kappa, mu = params.torque_scale, params.kappa, params.mu
+
+    def grad(f):
+        rf = w_f + f.sum(0)
+        rt = w_t + np.cross(P - c0, f).sum(0) / rho
+        tau = sum(J.T @ fi for J, fi in zip(Js, f))
+        normal = np.zeros(L)
+        for i, c in enumerate(cs):
+            normal[c // M] += f[i] @ inward[i]
+        g = kappa / f0**2 * (rf + np.cross(rt, P - c0) / rho)
+        g = g + np.array([J @ (tau / effort**2) for J in Js])
+        if press:
+            for i, c in enumerate(cs):
+                link = c // M
+                short = 1 - normal[link] / f0
+                if hand_finger[link] and short > 0:
+                    g[i] -= kappa * short / f0 * inward[i]
+        return g, tau
+
+    def project(f):
+        out = np.empty_like(f)
+        for i in range(len(f)):
+            fn = f[i] @ inward[i]
+            ft = f[i] - fn * inward[i]
+            t = np.linalg.norm(ft)
+            if t <= mu * fn:
+                out[i] = f[i]
+            elif mu * t <= -fn:
+                out[i] = 0
+            else:
+                a = (fn + mu * t) / (1 + mu * mu)
+                out[i] = a * inward[i] + a * mu / t * ft
+        return out
+
+    from warpgrasp.hand.setup import ROLE_CLOSE
+
+    hand_finger = np.asarray(hand.joint_links, bool)[np.asarray(hand.joint_role) == ROLE_CLOSE].any(0)
+    f = np.zeros((len(cs), 3))
+    prev = f.copy()
+    t = 1.0
+    for _ in range(iterations):
+        t_next = 0.5 * (1 + np.sqrt(1 + 4 * t * t))
+        y = f + (t - 1) / t_next * (f - prev)
+        t = t_next
+        g, _ = grad(y)
+        new = project(y - step * g)
+        if (g * (new - f)).sum() > 0:  # gradient-based restart of the momentum
+            t = 1.0
+        prev, f = f, new
+    return cs, f, grad(f)[1]
+
+
+def test_contact_forces_match_a_numpy_reference(barrett):
+    """The device FISTA (squeeze and resistance problems) gives the forces and joint torques of an independent
+    NumPy implementation of the same objective on random Barrett contact sets, within float rounding."""
+    rng = np.random.default_rng(2)
+    B = 6
+    pose, q, patch, pts, nrm = _contact_problem(barrett, rng, B)
+    cfg = PlannerConfig(device="cpu", patch_points=2)
+    stage = Batch(barrett, cfg, B, "cpu").hold_stage
+    params = kh.HoldParams()
+    params.mu, params.kappa, params.torque_scale = 0.5, 100.0, 0.1
+    params.center = wp.vec3(*pts.mean(0).astype(np.float32))
+    effort = stage.links.effort.numpy().astype(np.float64)
+    for press, f0, w_f in ((1, 1.0, np.zeros((B, 3))), (0, 0.5, rng.normal(size=(B, 3)))):
+        w_f = w_f / np.maximum(np.linalg.norm(w_f, axis=1, keepdims=True), 1e-9) * f0 if not press else w_f
+        w_t = np.zeros((B, 3))
+        forces, tau, _, steps = _launch_solve(barrett, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, 60)
+        for b in range(B):
+            cs, f_ref, tau_ref = _numpy_fista(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w_f[b], w_t[b],
+                                              f0, press, params, effort, steps[b], 60)
+            np.testing.assert_allclose(forces[b, cs], f_ref, atol=2e-3 * max(1.0, np.abs(f_ref).max()))
+            np.testing.assert_allclose(tau[b], tau_ref, atol=2e-3 * max(0.1, np.abs(tau_ref).max()))
+
+
+def _resist_lp(hand, pose, q, patch, pts, nrm, w, effort, mu, edges, widen):
+    """Whether the disturbance ``w`` (6,) can be balanced by forces in pyramidal friction cones (``edges``
+    edges of radius ``widen * mu``) with every joint torque within ``effort`` (a linear program)."""
+    L = len(hand.link_names)
+    M = patch.shape[0] // L  # patch: this grasp's (L * M,) row
+    cs = np.flatnonzero(patch >= 0)
+    cols, tcols = [], []
+    for c in cs:
+        p, n = pts[patch[c]], -nrm[patch[c]]
+        n = n / np.linalg.norm(n)
+        t1 = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        J = _jacobian(hand, pose, q, p, c // M)
+        for k in range(edges):
+            a = 2 * np.pi * k / edges
+            e = n + widen * mu * (np.cos(a) * t1 + np.sin(a) * t2)
+            cols.append(np.r_[e, np.cross(p, e)])
+            tcols.append(J.T @ e)
+    A, T = np.array(cols).T, np.array(tcols).T
+    free = effort < 1e5
+    res = linprog(np.zeros(A.shape[1]), A_ub=np.r_[T[free], -T[free]], b_ub=np.r_[effort[free], effort[free]],
+                  A_eq=A, b_eq=-w, bounds=(0, None), method="highs")
+    return res.status == 0
+
+
+def test_resistance_verdict_agrees_with_a_linear_program(barrett):
+    """Where the pyramids inscribed in and circumscribed about the friction cones give the same LP verdict
+    (can the contacts balance a force of F newtons with every joint torque within its limit?), the kernel's
+    margin agrees with it (>= 1 resists) on at least 85 % of random Barrett contact sets."""
+    rng = np.random.default_rng(3)
+    B = 40
+    pose, q, patch, pts, nrm = _contact_problem(barrett, rng, B)
+    center = pts.mean(0)
+    cfg = PlannerConfig(device="cpu", patch_points=2, disturbance_arm=0.0, object_mass=0.1,
+                        disturbance_per_mass=float(rng.choice([10.0, 60.0])), joint_effort=1.0)
+    batch = Batch(barrett, cfg, B, "cpu")
+    batch.set_state(pose, q)
+    stage = batch.hold_stage
+    wp.copy(stage.patch, wp.array(patch, dtype=int))
+
+    class _Obj:  # the ObjectData fields the stage reads
+        points = wp.array(pts.astype(np.float32), dtype=wp.vec3)
+        normals = wp.array(nrm.astype(np.float32), dtype=wp.vec3)
+    obj = _Obj()
+    obj.r_max, obj.center = 0.1, wp.vec3(*center.astype(np.float32))
+    out = stage.forces(obj, wp.ones(B, dtype=int))
+    effort = stage.links.effort.numpy().astype(np.float64)
+    fd = cfg.disturbance_per_mass * cfg.object_mass
+    agree = decided = 0
+    for b in range(B):
+        lp = []
+        for widen in (np.cos(np.pi / 8), 1.0 / np.cos(np.pi / 8)):  # inscribed, circumscribed
+            ok = True
+            for d in range(6):
+                w = np.zeros(6)
+                w[d // 2] = fd * (-1.0 if d % 2 == 0 else 1.0)
+                w[3:] = np.cross(center, w[:3])  # the force acts at the centre; the LP's torques are about 0
+                ok &= _resist_lp(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w, effort, 0.5, 8, widen)
+            lp.append(ok)
+        if lp[0] == lp[1]:
+            decided += 1
+            agree += (out["resist_margin"][b] >= 1.0) == lp[0]
+    assert decided >= 20, decided
+    assert agree >= 0.85 * decided, (agree, decided)
+
+
+# ----------------------------------------------------------------------------------- planned grasps
+@pytest.fixture(scope="module")
+def sphere_plan(barrett):
+    obj = ObjectCloud.from_file(_asset("sphere.obj"), num_points=4096)
+    planner = Planner(barrett, PlannerConfig(device="cpu"))
+    return obj, planner, planner.plan(obj, num_starts=8, seed=0)
+
+
+def _asset(name):
+    from warpgrasp.assets import ASSETS_DIR
+
+    return ASSETS_DIR / "objects" / name
+
+
+def test_squeeze_balances_and_presses_into_the_object(barrett, sphere_plan):
+    """Valid grasps on the sphere: the squeeze forces balance (net wrench under 5 % of the normal force), the
+    most loaded joint carries ``squeeze_effort`` of its limit, and the squeeze closes the touching fingers."""
+    obj, planner, grasps = sphere_plan
+    cfg = planner.config
+    v = grasps.valid
+    assert v.sum() >= 4
+    assert (grasps.extra["squeeze_imbalance"][v] < 0.05).all(), grasps.extra["squeeze_imbalance"][v]
+    tau = grasps.extra["squeeze_torque"][v]
+    np.testing.assert_allclose(np.abs(tau).max(1), cfg.squeeze_effort * cfg.joint_effort, rtol=1e-4)
+    closes = barrett.joint_role == 0
+    assert ((tau[:, closes] * barrett.closing_sign[closes]) > -1e-6).all(), "the squeeze never opens a finger"
+    sq = grasps.extra["squeeze_joints"][v]
+    np.testing.assert_allclose(sq, np.clip(grasps.joint_positions[v] + tau / cfg.squeeze_stiffness, barrett.joint_lower,
+                                           barrett.joint_upper), atol=1e-6)
+    assert (grasps.extra["resist_margin"][v] >= 0).all() and grasps.extra["opposed"][v].all()
+
+
+def test_pregrasp_clears_the_object(barrett, sphere_plan):
+    """The pregrasp stands back along the approach by ``pregrasp_backoff`` with each finger opened towards the
+    open hand until it clears the sphere by about ``pregrasp_gap`` (exact distances on the mesh)."""
+    obj, planner, grasps = sphere_plan
+    cfg = planner.config
+    v = np.flatnonzero(grasps.valid)
+    pre_pose, pre_q = grasps.extra["pregrasp_pose"][v], grasps.extra["pregrasp_joints"][v]
+    from scipy.spatial.transform import Rotation
+
+    back = Rotation.from_quat(grasps.wrist_pose[v, 3:]).apply(barrett.approach)
+    np.testing.assert_allclose(pre_pose[:, :3], grasps.wrist_pose[v, :3] - cfg.pregrasp_backoff * back, atol=1e-5)
+    np.testing.assert_allclose(pre_pose[:, 3:], grasps.wrist_pose[v, 3:], atol=1e-6)
+    open_q = planner._open_q()
+    q = grasps.joint_positions[v]
+    lo, hi = np.minimum(q, open_q), np.maximum(q, open_q)
+    assert ((pre_q >= lo - 1e-6) & (pre_q <= hi + 1e-6)).all(), "a pregrasp joint lies between grasp and open hand"
+    con = metrics.find_contacts((pre_pose, pre_q), barrett, metrics.ObjectSurface(obj), contact_tol=1.0)
+    group, group_links = finger_groups(barrett)
+    fingers = group_links.astype(bool).any(0)
+    gap = np.where(fingers[None], con.distance, np.inf).min(1)
+    assert (gap >= 0.5 * cfg.pregrasp_gap).all(), gap
+
+
+def test_hold_columns_are_saved_and_loaded(sphere_plan, tmp_path):
+    """Every hold column goes through GraspSet.save / load unchanged."""
+    from warpgrasp.grasps import GraspSet
+    from warpgrasp.hold import HOLD_COLUMNS
+
+    grasps = sphere_plan[2]
+    back = GraspSet.load(grasps.save(tmp_path / "g.npz"))
+    for key in HOLD_COLUMNS:
+        np.testing.assert_array_equal(back.extra[key], grasps.extra[key])
+
+
+def test_parallel_jaw_centres_on_the_box():
+    """The bundled parallel-jaw gripper on the box: the closing stage centres the wrist, so valid grasps touch
+    with both fingers, and the patches' several points per pad put them in force closure."""
+    from warpgrasp import Hand
+
+    hand = Hand.load("parallel_jaw")
+    obj = ObjectCloud.from_file(_asset("box.obj"), num_points=4096)
+    grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=12, seed=0)
+    assert grasps.num_valid >= 3, grasps.num_valid
+    batch = Batch(hand, PlannerConfig(device="cpu"), int(grasps.num_valid), "cpu")
+    batch.set_state(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
+    gap = batch.collision(ObjectData(obj, "cpu"))["link_gap"]
+    fingers = [hand.link_names.index("pj_left_finger"), hand.link_names.index("pj_right_finger")]
+    assert (gap[:, fingers] <= PlannerConfig().contact_tolerance + 1e-6).all(), gap[:, fingers]
+    assert (grasps.extra["eps"][grasps.valid] > 0).all()
+
+
+def test_hold_stage_off_fills_neutral_columns(barrett):
+    """With ``hold=False`` the columns are still there: pregrasp = grasp, zero squeeze torque and margin."""
+    obj = ObjectCloud.from_file(_asset("sphere.obj"), num_points=2048)
+    grasps = Planner(barrett, PlannerConfig(device="cpu", hold=False)).plan(obj, num_starts=2, seed=0)
+    np.testing.assert_array_equal(grasps.extra["pregrasp_joints"], grasps.joint_positions)
+    np.testing.assert_array_equal(grasps.extra["squeeze_torque"], 0)
+    np.testing.assert_array_equal(grasps.extra["resist_margin"], 0)
+
+
+def test_hold_stage_is_allocated_per_batch(barrett):
+    """The stage's buffers follow the batch and the config's patch size."""
+    cfg = PlannerConfig(device="cpu", patch_points=4)
+    stage = HoldStage(Batch(barrett, cfg, 3, "cpu"))
+    assert stage.patch.shape == (3, 4 * len(barrett.link_names))
+    assert stage.G == len(finger_groups(barrett)[1])
