@@ -32,7 +32,8 @@ __all__ = ["Hand", "HandConfig", "BUNDLED_HANDS"]
 
 PRIMITIVE_KINDS = {"box": 0, "cylinder": 1, "sphere": 2, "hull": 3}
 """Shape codes of ``Hand.box_kind`` (``kernels.contact.shape_gap_kernel``)."""
-BUNDLED_HANDS = {"barrett": "barrett/barrett.urdf", "schunk_svh": "schunk_svh/schunk_svh.urdf"}
+BUNDLED_HANDS = {"barrett": "barrett/barrett.urdf", "schunk_svh": "schunk_svh/schunk_svh.urdf",
+                 "parallel_jaw": "parallel_jaw/parallel_jaw.urdf"}
 """Names accepted by :meth:`Hand.load` and the URDF each opens under ``assets/hands``."""
 
 
