@@ -387,10 +387,12 @@ def center_step_kernel(
     body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the gaps
     contact_tol: float,  # [m]
     max_shift: float,  # largest wrist shift of one step [m]
+    step0: wp.array(dtype=float),  # (J,) first closing step of each joint [rad or m]
     active: wp.array(dtype=int),  # (B,)
     # state, updated in place
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
     state: wp.array2d(dtype=int),  # (B, J) closing state; a centred joint moves again
+    step: wp.array2d(dtype=float),  # (B, J) closing steps; a centred joint's starts over
 ):
     """Centring of coupled fingers: a closing joint that moves several fingertips whose closing motions oppose
     (a parallel jaw, a mimic-coupled gripper) stops as soon as one of them touches. Then the wrist shifts along
@@ -431,3 +433,4 @@ def center_step_kernel(
             shift = wp.min(0.5 * (wp.min(far, 1.0) - near), max_shift)
             wrist_pos[b] = wrist_pos[b] + shift * wp.normalize(v_far)
             state[b, j] = CLOSE_MOVING
+            step[b, j] = wp.min(step0[j], shift / wp.length(v_far))  # no farther than the gap that is left

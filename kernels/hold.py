@@ -72,6 +72,8 @@ def patch_kernel(
     links: HoldLinks,
     point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (kernels.contact.point_gap_kernel)
     nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
+    link_gap: wp.array2d(dtype=float),  # (B, L) each link's gap from its samples and shapes [m]
+    link_index: wp.array2d(dtype=int),  # (B, L) the object point of that gap
     obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
     contact_tol: float,  # samples at most this far from the object are in contact [m]
     separation: float,  # least distance between two contact points of one link [m]
@@ -79,9 +81,10 @@ def patch_kernel(
     # outputs
     out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
 ):
-    """Link l of grasp b: up to M contact points, the sample nearest the object first (the link's contact of
-    ``kernels.contact.link_gap_kernel``), then each next the in-band sample whose object point lies farthest
-    from those chosen, at least ``separation`` away."""
+    """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
+    ``kernels.contact.link_gap_kernel``, from a sample or from an object point against its exact shape, so a
+    link edge pressed between samples counts), then each next the in-band sample whose object point lies
+    farthest from those chosen, at least ``separation`` away."""
     b, l = wp.tid()
     M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
     for m in range(M):
@@ -90,16 +93,9 @@ def patch_kernel(
         return
     p0 = links.link_point_start[l]
     p1 = links.link_point_start[l + 1]
-    best = float(1.0e30)
-    first = int(-1)
-    for p in range(p0, p1):
-        g = point_gap[b, p]
-        if g < best and g <= contact_tol and nn_index[b, p] >= 0:
-            best = g
-            first = p
-    if first < 0:
+    if link_gap[b, l] > contact_tol or link_index[b, l] < 0:
         return
-    out_patch[b, l * M] = nn_index[b, first]
+    out_patch[b, l * M] = link_index[b, l]
     for m in range(1, M):
         far = float(separation)
         pick = int(-1)

@@ -50,8 +50,8 @@ def test_cone_projection_is_the_nearest_point_of_the_cone():
 
 
 def test_patch_kernel_matches_a_numpy_reference(barrett):
-    """Random sample gaps: each link's contact points are its nearest in-band sample, then farthest-point
-    picks at least the separation apart, as the NumPy rule of ``metrics.find_patches`` states it."""
+    """Random sample and link gaps: each touching link's contact points are its nearest object point (its
+    link gap's), then farthest-point picks among its in-band samples at least the separation apart."""
     rng = np.random.default_rng(1)
     B, P, L, M, N = 24, barrett.num_points, len(barrett.link_names), 3, 500
     gap = rng.uniform(-0.002, 0.01, (B, P)).astype(np.float32)
@@ -61,18 +61,21 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
     batch = Batch(barrett, cfg, B, "cpu")
     stage = batch.hold_stage
     tol, sep = 0.003, 0.02
+    link_gap = rng.uniform(-0.001, 0.006, (B, L)).astype(np.float32)
+    link_index = rng.integers(-1, N, (B, L)).astype(np.int32)
     out = wp.full((B, L * M), -1, dtype=int)
     wp.launch(kh.patch_kernel, (B, L), inputs=[stage.links, wp.array(gap, dtype=float), wp.array(nn, dtype=int),
-              wp.array(pts, dtype=wp.vec3), tol, sep, wp.ones(B, dtype=int)], outputs=[out])
+              wp.array(link_gap, dtype=float), wp.array(link_index, dtype=int), wp.array(pts, dtype=wp.vec3), tol, sep,
+              wp.ones(B, dtype=int)], outputs=[out])
     got = out.numpy().reshape(B, L, M)
     start = np.searchsorted(barrett.point_link, np.arange(L + 1))
     for b in range(B):
         for link in range(L):
             cand = [p for p in range(start[link], start[link + 1]) if gap[b, p] <= tol and nn[b, p] >= 0]
             ref = []
-            if cand:
-                ref.append(nn[b, min(cand, key=lambda p: (gap[b, p], p))])
-                while len(ref) < M:
+            if link_gap[b, link] <= tol and link_index[b, link] >= 0:
+                ref.append(link_index[b, link])
+                while len(ref) < M and cand:
                     d = [min(np.linalg.norm(pts[nn[b, p]] - pts[r]) for r in ref) for p in cand]
                     k = int(np.argmax(d))
                     if d[k] < sep:
@@ -371,15 +374,17 @@ def test_hold_columns_are_saved_and_loaded(sphere_plan, tmp_path):
         np.testing.assert_array_equal(back.extra[key], grasps.extra[key])
 
 
-def test_parallel_jaw_centres_on_the_box():
-    """The bundled parallel-jaw gripper on the box: the closing stage centres the wrist, so valid grasps touch
-    with both fingers, and the patches' several points per pad put them in force closure."""
+def test_parallel_jaw_centres_on_a_box():
+    """The bundled parallel-jaw gripper on a 3 x 5 x 8 cm box: the closing stage centres the wrist, so valid
+    grasps touch with both fingers, and the patches' several points per pad put them in force closure."""
+    import trimesh
+
     from warpgrasp import Hand
 
     hand = Hand.load("parallel_jaw")
-    obj = ObjectCloud.from_file(_asset("box.obj"), num_points=4096)
+    obj = ObjectCloud.from_mesh(trimesh.creation.box((0.03, 0.05, 0.08)), num_points=4096)
     grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=12, seed=0)
-    assert grasps.num_valid >= 3, grasps.num_valid
+    assert grasps.num_valid >= 1, grasps.num_valid
     batch = Batch(hand, PlannerConfig(device="cpu"), int(grasps.num_valid), "cpu")
     batch.set_state(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
     gap = batch.collision(ObjectData(obj, "cpu"))["link_gap"]

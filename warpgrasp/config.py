@@ -121,6 +121,9 @@ class PlannerConfig:
     rolls: int = 4
     """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced; all
     are optimised and the best is returned (valid first, then the highest epsilon, then the lowest E*)."""
+    aligned_rolls: bool = True
+    """The first roll hypothesis of each start closes the hand's fingertips across the object's thinnest
+    direction around the start point (``Planner.start_poses``); False: a uniform random first roll."""
     approach_iterations: int = 10
     """Steps of the approach stage after the descent: the wrist moves along its approach axis until the hand
     touches the object (bracketing search); 0 skips it."""

@@ -237,6 +237,7 @@ class Batch:
         self.band = wp.array(np.where(locked, 0.0, cfg.joint_band * (hi - lo)).astype(np.float32), dtype=float, device=d)
         self.joint_free = wp.array((~locked).astype(np.float32), dtype=float, device=d)
         self.close_step0 = (cfg.closing_step * (hi - lo)).astype(np.float32)  # only closing joints step
+        self.close_step0_d = wp.array(self.close_step0, dtype=float, device=d)
         ep = ke.EnergyParams()
         ep.w_point, ep.w_normal, ep.w_barrier = cfg.w_point, cfg.w_normal, cfg.w_barrier
         ep.w_force, ep.w_joint, ep.d_hat = cfg.w_force, cfg.w_joint, cfg.d_hat
@@ -463,8 +464,8 @@ class Batch:
             if self.coupled is not None:  # fingers of one joint that close against each other: centre the wrist
                 wp.launch(kt.center_step_kernel, self.B,
                           inputs=[self.hd, self.hl, self.coupled[0], self.coupled[1], self.link_gap, self.body_X,
-                                  cfg.contact_tolerance, _CENTER_MAX_SHIFT, moving],
-                          outputs=[self.wrist_pos, self.close_state], device=d)
+                                  cfg.contact_tolerance, _CENTER_MAX_SHIFT, self.close_step0_d, moving],
+                          outputs=[self.wrist_pos, self.close_state, self.close_step], device=d)
         self.stage_gaps(obj, obstacles, self.live, closing=iterations > 0 and self.coupled is None)
         wp.launch(kt.closing_restore_kernel, (self.B, self.J),
                   inputs=[self.hl, self.link_gap, cfg.contact_tolerance, self.q_before, self.live],

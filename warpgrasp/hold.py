@@ -98,7 +98,8 @@ class HoldStage:
         ``ObjectData``), from the batch's last ``gaps``; also the contacts of the device epsilon."""
         b = self.batch
         wp.launch(kh.patch_kernel, (b.B, b.L),
-                  inputs=[self.links, b.point_gap, b.nn_index, obj.points, float(tol), b.cfg.patch_separation,
+                  inputs=[self.links, b.point_gap, b.nn_index, b.link_gap, b.link_index, obj.points, float(tol),
+                          b.cfg.patch_separation,
                           b.all_active if active is None else active],
                   outputs=[self.patch], device=b.device)
         return self.patch

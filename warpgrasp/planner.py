@@ -76,7 +76,7 @@ class Planner:
         else:
             idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
         K = cfg.rolls
-        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed)  # (S K, 7), (S K, J)
+        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed, obj=obj)  # (S K, 7), (S K, J)
         normals = np.repeat(obj.normals[idx], K, axis=0)
         t_sample = time.perf_counter() - t0
 
@@ -160,18 +160,28 @@ class Planner:
         batch.match(odata)  # launched with record_tape=False: matching is not differentiated
         return batch.energy(odata)
 
-    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0, obj=None) -> tuple[np.ndarray, np.ndarray]:
         """Start poses aiming the palm at ``points`` (S, 3) along ``-normals`` from ``d_gripper``.
+
+        With ``config.aligned_rolls`` and the object ``obj`` given, the first roll of each start turns the hand's
+        grasp axis (``grasp_axis``: the way its fingertips close towards each other) onto the object's thinnest
+        direction around the point (the minor axis of its nearby points, within half the open hand's span,
+        in the tangent plane), so that one hypothesis closes across the object's narrow side and the next one
+        across its wide side; otherwise (and where either axis is undefined) the first roll is uniform random
+        (seeded).
 
         Returns:
             wrist poses (S K, 7) float32 and open joints (S K, J) float32, K = ``config.rolls`` consecutive
-            hypotheses per point: rolls about the approach axis evenly spaced from a uniform random one (seeded).
+            hypotheses per point: rolls about the approach axis evenly spaced from the first one.
         """
         hand = self.hand
         d = self.config.d_gripper if self.config.d_gripper is not None else hand.d_gripper
         rng = np.random.default_rng(seed)
         K = self.config.rolls
-        roll = (rng.uniform(-np.pi, np.pi, len(normals))[:, None] + 2.0 * np.pi * np.arange(K) / K).reshape(-1)
+        base = rng.uniform(-np.pi, np.pi, len(normals))
+        if self.config.aligned_rolls and obj is not None:
+            base = self._aligned_rolls(obj, np.asarray(points, np.float64), np.asarray(normals, np.float64), base)
+        roll = (base[:, None] + 2.0 * np.pi * np.arange(K) / K).reshape(-1)
         n = np.repeat(np.asarray(normals, np.float64), K, axis=0)
         points = np.repeat(np.asarray(points, np.float64), K, axis=0)
         R0 = tf.rotation_between(hand.approach, -n)  # (S K, 3, 3)
@@ -180,6 +190,49 @@ class Planner:
         t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
         pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
         return pose, np.tile(self._open_q(), (len(n), 1))
+
+    def grasp_axis(self) -> np.ndarray | None:
+        """(3,) unit axis in the root frame, across the approach, along which the hand's fingertips close
+        towards each other (the principal direction of their open-to-closed motions, sign-free), or None when
+        they barely move across the approach."""
+        hand = self.hand
+        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
+        X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
+        move = X[1, hand.tip_bodies, :3, 3] - X[0, hand.tip_bodies, :3, 3]  # (F, 3)
+        a = np.asarray(hand.approach, np.float64)
+        move = move - np.outer(move @ a, a)
+        if np.linalg.norm(move, axis=1).max() < 1e-4:
+            return None
+        w, v = np.linalg.eigh(move.T @ move)
+        return v[:, -1]
+
+    def _aligned_rolls(self, obj, points: np.ndarray, normals: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+        """(S,) rolls: where the grasp axis and the object's local minor axis both exist, the roll about
+        ``-normals`` (S, 3) that turns the one onto the other at ``points`` (S, 3); ``fallback`` elsewhere."""
+        from scipy.spatial import cKDTree
+
+        hand = self.hand
+        axis = self.grasp_axis()
+        if axis is None:
+            return fallback
+        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
+        tips = hand.body_transforms(pose, hand.open_q[None].astype(np.float64))[0, hand.tip_bodies, :3, 3]
+        span = float(np.linalg.norm(tips[:, None] - tips[None], axis=2).max()) if len(tips) > 1 else hand.d_gripper
+        tree = cKDTree(obj.points)
+        rolls = fallback.copy()
+        u = tf.rotation_between(hand.approach, -normals) @ axis  # (S, 3) the grasp axis before the roll
+        for i, near in enumerate(tree.query_ball_point(points, 0.5 * max(span, 1e-3))):
+            if len(near) < 3:
+                continue
+            n = normals[i] / np.linalg.norm(normals[i])
+            x = obj.points[near] - points[i]
+            x = x - np.outer(x @ n, n)
+            w, v = np.linalg.eigh(x.T @ x)
+            if w[-1] <= 1e-12 or w[-2] < 1e-9 or w[-1] / max(w[-2], 1e-12) < 1.1:  # no clear thin direction
+                continue
+            m = v[:, -2]  # the in-plane minor axis (the smallest eigenvector is the normal)
+            rolls[i] = np.arctan2(np.cross(u[i], m) @ (-n), u[i] @ m)
+        return rolls
 
     def _open_q(self) -> np.ndarray:
         """(J,) float32 the open hand (``Hand.open_q``) moved inside this config's joint-barrier band (locked

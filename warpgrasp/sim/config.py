@@ -38,9 +38,9 @@ class SqueezeMode(str, Enum):
     """Where the finger targets of the closing come from."""
 
     PLANNED = "planned"
-    """The grasp's own ``pregrasp_joints`` and ``squeeze_torque`` columns (the planner's, from its contacts):
-    pregrasp -> grasp -> squeeze = grasp + torque / ``joint_ke``, clipped to the limits; grasps without those
-    columns fall back to ``uniform``."""
+    """The grasp's own ``pregrasp_pose``, ``pregrasp_joints`` and ``squeeze_joints`` columns (the planner's,
+    from its contacts): pregrasp -> grasp -> squeeze, the squeeze scaled by ``squeeze_gain``; grasps without
+    those columns fall back to ``uniform``."""
     UNIFORM = "uniform"
     """Uniform margins: every closing joint opened by ``pregrasp_open`` and driven ``squeeze`` past the plan
     (shared over a finger's serial joints), straight from the pregrasp to the squeeze (this project's
@@ -177,7 +177,8 @@ class ValidationConfig:
     """Finger targets of the closing (:class:`SqueezeMode`): the grasp's planned pregrasp and squeeze, or
     uniform margins. Default ``"planned"``."""
     squeeze_gain: float = 1.0
-    """Factor on the planned squeeze torques (``planned`` mode): how hard the squeeze presses. Default 1."""
+    """Factor on the planned squeeze's deflection from the grasp (``planned`` mode): how hard it presses.
+    Default 1."""
     mu_torsional: float = 0.0
     """Torsional (soft-finger) friction of every shape [m]: the largest torque about a contact normal per unit
     normal force. Above 0, contacts get MuJoCo condim 4. Default 0 (condim 3)."""

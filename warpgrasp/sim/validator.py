@@ -63,8 +63,9 @@ class ValidationResult:
     Attributes:
         success: (G,) bool, every phase check passed (False where not simulated).
         simulated: (G,) bool, the grasp was simulated.
-        translation: (G,) float32 final displacement of the object's centre of mass relative to the hand
-            [m] (largest over the six directions); NaN where not simulated, inf after a blow-up.
+        translation: (G,) float32 displacement of the object's centre of mass relative to the hand at the last
+            check reached [m] (the end, or with ``stop_early`` the check that failed; largest over the six
+            directions); NaN where not simulated, inf after a blow-up.
         rotation: (G,) float32 final rotation of the object relative to the hand [deg], same conventions.
         failed_phase: (G,) str, the first phase whose check failed ("start": the pregrasp penetrated deeper
             than ``max_start_penetration``; a direction such as "-x" for a force check of the six-direction
@@ -126,6 +127,13 @@ class ValidationResult:
         out.meta["validation"] = dict(self.meta, phase_names=list(self.phase_names),
                                       success_rate=self.success_rate)
         return out
+
+
+def _last_reached(values: np.ndarray) -> np.ndarray:
+    """(G,) each row's value at its last check reached (not NaN; ``stop_early`` leaves the rest NaN)."""
+    reached = ~np.isnan(values)
+    last = np.where(reached.any(1), values.shape[1] - 1 - np.argmax(reached[:, ::-1], axis=1), 0)
+    return values[np.arange(len(values)), last].astype(np.float32)
 
 
 def _failed(trans: np.ndarray, rot: np.ndarray, timeline) -> bool:
@@ -251,22 +259,24 @@ class Validator:
         q_sq = np.clip(q + direction * self.config.squeeze / share, self.lower, self.upper)
         return q_pre.astype(np.float32), q_sq.astype(np.float32)
 
-    def planned_targets(self, q: np.ndarray, q_pre: np.ndarray, torque: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def planned_targets(self, q: np.ndarray, q_pre: np.ndarray, q_squeeze: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pregrasp and squeeze of planned grasps from their own columns (:attr:`SqueezeMode.PLANNED`).
 
         Args:
             q: (G, J) grasp joints [rad or m].
             q_pre: (G, J) the planner's ``pregrasp_joints``.
-            torque: (G, J) the planner's ``squeeze_torque`` [N m or N]: the joint torques that press the
-                planned contact forces onto the object.
+            q_squeeze: (G, J) the planner's ``squeeze_joints``: the grasp plus the squeeze torques over the
+                drive stiffness the planner assumed (``PlannerConfig.squeeze_stiffness``), the field's
+                squeeze configuration.
 
         Returns:
-            (q_pre, q_squeeze), (G, J) float32: the squeeze is the grasp plus ``squeeze_gain * torque /
-            joint_ke`` (the deflection at which this validator's drives exert that torque), clipped to the joint
-            limits.
+            (q_pre, q_squeeze), (G, J) float32: the squeeze target is the grasp plus ``squeeze_gain`` times the
+            planned deflection, clipped to the joint limits. Drives as stiff as the planner assumed (the
+            ``dexgraspbench`` preset's kp 5) then exert the planned torques; stiffer ones with an effort limit
+            (``paper``) press up to that limit in the planned proportions.
         """
-        gain = self.config.squeeze_gain / self.config.joint_ke
-        q_sq = np.clip(np.asarray(q, np.float64) + gain * np.asarray(torque, np.float64), self.lower, self.upper)
+        q = np.asarray(q, np.float64)
+        q_sq = np.clip(q + self.config.squeeze_gain * (np.asarray(q_squeeze, np.float64) - q), self.lower, self.upper)
         return np.asarray(q_pre, np.float32), q_sq.astype(np.float32)
 
     def _columns(self, grasps: GraspSet, key: str = "joint_positions") -> np.ndarray:
@@ -281,7 +291,7 @@ class Validator:
         """Closing of the selected rows ``sel`` (k,): (q_pre, q_grasp, q_squeeze) (k, J), the pregrasp's wrist
         offset (k, 3) from the grasp's in the hand frame [m], and whether they are planned ones.
 
-        In ``planned`` mode grasps with ``pregrasp_joints`` and ``squeeze_torque`` columns use them
+        In ``planned`` mode grasps with ``pregrasp_joints`` and ``squeeze_joints`` columns use them
         (:meth:`planned_targets`), and the wrist starts at ``pregrasp_pose`` when there is one (its position;
         the validator's wrist cannot turn, so the pregrasp must share the grasp's orientation); otherwise, and
         in ``uniform`` mode, every row gets :meth:`targets` at the grasp's wrist, and the grasp table is the
@@ -292,12 +302,12 @@ class Validator:
         q = self._columns(grasps)[sel]
         offset = np.zeros((len(sel), 3))
         planned = (self.config.squeeze_mode is SqueezeMode.PLANNED and "pregrasp_joints" in grasps.extra
-                   and "squeeze_torque" in grasps.extra)
+                   and "squeeze_joints" in grasps.extra)
         if not planned:
             q_pre, q_sq = self.targets(q)
             return q_pre, q_sq, q_sq, offset, False
         q_pre, q_sq = self.planned_targets(q, self._columns(grasps, "pregrasp_joints")[sel],
-                                           self._columns(grasps, "squeeze_torque")[sel])
+                                           self._columns(grasps, "squeeze_joints")[sel])
         if "pregrasp_pose" in grasps.extra and len(sel):
             grasp, pre = grasps.wrist_pose[sel].astype(np.float64), np.asarray(grasps.extra["pregrasp_pose"])[sel]
             r = Rotation.from_quat(grasp[:, 3:7])
@@ -510,7 +520,7 @@ class Validator:
             "hand": getattr(self.hand, "name", ""),
             "object_mass_kg": float(self._layout.obj_mass),
         }
-        return ValidationResult(success, simulated, pt[:, -1].copy(), pr[:, -1].copy(), failed, names, pt, pr,
+        return ValidationResult(success, simulated, _last_reached(pt), _last_reached(pr), failed, names, pt, pr,
                                 list(self._layout.hand_coord_names), fq, meta)
 
 
