@@ -9,7 +9,7 @@ import warp as wp
 
 from conftest import DEVICES
 from warpgrasp import transforms as tf
-from warpgrasp.collision_host import boxes_overlap_np
+from warpgrasp.collision_host import boxes_overlap_many, boxes_overlap_np
 from warpgrasp.engine import ObjectData
 from warpgrasp.kernels import collision as kc
 from warpgrasp.kernels import contact as kt
@@ -129,3 +129,32 @@ def test_self_collision_sat_matches_numpy_and_sampling(device):
         local = (pts - Tb[:3, 3]) @ Tb[:3, :3]
         if np.all(np.abs(local) < hb_, axis=1).any():
             assert ref[k], k
+
+
+def test_all_pairs_sat_gives_the_pair_by_pair_answer():
+    """boxes_overlap_many (the hand set-up's self-collision pair search) answers like boxes_overlap_np on
+    random pairs, on boxes that exactly touch face to face (margins of zero, decided pair by pair) and on
+    boxes with parallel edges (cross products of zero length), with and without a shrink."""
+    rng = np.random.default_rng(3)
+    A = [_random_box(rng) for _ in range(300)]
+    B = [_random_box(rng) for _ in range(300)]
+    for k in range(40):  # axis-aligned boxes side by side along x: touching (k even) or 1e-12 apart
+        h = rng.uniform(0.005, 0.03, 3)
+        Ta, Tb = np.eye(4), np.eye(4)
+        Tb[0, 3] = 2 * h[0] + (0.0 if k % 2 == 0 else 1e-12)
+        A.append((Ta, h))
+        B.append((Tb, h))
+    for k in range(40):  # the same rotation for both: every edge pair parallel
+        T, h = _random_box(rng)
+        T2 = T.copy()
+        T2[:3, 3] += T[:3, 0] * rng.uniform(0.0, 0.1)
+        A.append((T, h))
+        B.append((T2, rng.uniform(0.005, 0.04, 3)))
+    Ta, ha = np.stack([T for T, _ in A]), np.stack([h for _, h in A])
+    Tb, hb = np.stack([T for T, _ in B]), np.stack([h for _, h in B])
+    for tol in (0.0, 0.002):
+        ref = np.array([boxes_overlap_np(Ta[k], ha[k], Tb[k], hb[k], tol) for k in range(len(A))])
+        got = boxes_overlap_many(Ta, ha, Tb, hb, tol)
+        assert got.dtype == bool and 50 < ref.sum() < len(A) - 50
+        np.testing.assert_array_equal(got, ref)
+    assert boxes_overlap_many(np.zeros((0, 4, 4)), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros((0, 3))).shape == (0,)

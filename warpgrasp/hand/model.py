@@ -305,25 +305,25 @@ class Hand:
         return np.array([self.link_names.index(n) for n in names], np.int32)
 
     def _self_collision_pairs(self) -> np.ndarray:
-        from ..collision_host import boxes_overlap_np
+        """(NP, 2) int32 box pairs (a < c) to test for self-collision: boxes of different, non-adjacent bodies
+        that overlap in none of the open, zero and palmar-map configurations (boxes that touch there touch
+        by construction). All pairs are tested at once (``collision_host.boxes_overlap_many``)."""
+        from ..collision_host import boxes_overlap_many
 
         tree = self.tree
         k = len(self.box_link)
-        adjacent = set()
-        for b in range(1, tree.num_bodies):
-            adjacent.add((int(tree.body_parent[b]), b))
+        a, c = np.triu_indices(k, 1)
+        ba, bc = self.box_body[a], self.box_body[c]
+        adjacent = np.zeros((tree.num_bodies, tree.num_bodies), bool)
+        adjacent[tree.body_parent[1:], np.arange(1, tree.num_bodies)] = True
+        keep = (ba != bc) & ~adjacent[ba, bc] & ~adjacent[bc, ba]
+        a, c = a[keep], c[keep]
         configs = [self.open_q, np.clip(np.zeros_like(self.open_q), self.joint_lower, self.joint_upper), self.light_q]
-        boxes_at = [self.box_poses(_identity_pose(1), c[None])[0] for c in configs]
-        pairs = []
-        for a in range(k):
-            for c in range(a + 1, k):
-                ba, bc = int(self.box_body[a]), int(self.box_body[c])
-                if ba == bc or (ba, bc) in adjacent or (bc, ba) in adjacent:
-                    continue
-                if any(boxes_overlap_np(X[a], self.box_half[a], X[c], self.box_half[c], 0.0) for X in boxes_at):
-                    continue
-                pairs.append((a, c))
-        return np.array(pairs, np.int32).reshape(-1, 2)
+        for q in configs:
+            X = self.box_poses(_identity_pose(1), q[None])[0]
+            free = ~boxes_overlap_many(X[a], self.box_half[a], X[c], self.box_half[c], 0.0)
+            a, c = a[free], c[free]
+        return np.stack([a, c], 1).astype(np.int32).reshape(-1, 2)
 
     # ------------------------------------------------------------------ kinematics (NumPy reference)
     def body_transforms(self, wrist_pose: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -501,7 +501,8 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     _, group = np.unique(key, axis=0, return_inverse=True)
     group = group.reshape(-1)
     total = np.bincount(group, weights=area)
-    first = np.array([np.flatnonzero(group == g)[0] for g in range(len(total))])
+    first = np.full(len(total), len(group))  # the first facet of each group
+    np.minimum.at(first, group, np.arange(len(group)))
     keep = np.argsort(-total)[:max_planes]
     return eq[first[keep]]
 
