@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 import warp as wp
 
-wp.config.quiet = True
+wp.config.log_level = wp.LOG_WARNING  # no Warp banner or module-load lines in the test output
+
+# Hand set-ups are cached on disk (warpgrasp.hand.cache): the suite writes its entries into one folder of its
+# own, shared by every test and every CLI subprocess of this run, never into the user's cache (unless
+# WARPGRASP_CACHE_DIR is set on purpose).
+if not os.environ.get("WARPGRASP_CACHE_DIR"):
+    _SESSION_CACHE = tempfile.mkdtemp(prefix="warpgrasp-test-cache-")
+    os.environ["WARPGRASP_CACHE_DIR"] = _SESSION_CACHE
+    atexit.register(shutil.rmtree, _SESSION_CACHE, True)
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
@@ -48,6 +60,14 @@ def barrett():
 @pytest.fixture(scope="session")
 def svh():
     return bundled_hand("schunk_svh")
+
+
+@pytest.fixture
+def hand_cache_dir(tmp_path, monkeypatch):
+    """An empty hand cache of this test only; returns the folder its entries go to."""
+    monkeypatch.setenv("WARPGRASP_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("WARPGRASP_CACHE", raising=False)
+    return tmp_path / "cache" / "hands"
 
 
 def random_configurations(hand, n: int, rng: np.random.Generator) -> np.ndarray:

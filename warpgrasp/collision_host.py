@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boxes_overlap_np", "boxes_overlap_many"]
+__all__ = ["boxes_overlap_many", "boxes_overlap_np"]
 
 _CROSS_MIN = 1e-6  # cross products of nearly parallel edges shorter than this give no axis
 _TIE = 1e-9  # margins (and cross lengths near _CROSS_MIN) this close are re-tested one pair at a time

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "JOINT_FIXED", "JOINT_REVOLUTE", "JOINT_PRISMATIC"]
+__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE", "JOINT_PRISMATIC"]
 
 JOINT_FIXED = 0
 JOINT_REVOLUTE = 1
@@ -301,10 +301,8 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
 
     out = []
     for link in tree.urdf.robot.links:
-        first, second = (link.collisions, link.visuals) if prefer == "collision" else (link.visuals, link.collisions)
-        elems = first if first else second
         parts = []
-        for e in elems:
+        for e in _geometry_elements(link, prefer):
             g = e.geometry
             if g is None:
                 continue
@@ -321,19 +319,7 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
                 m = trimesh.creation.icosphere(subdivisions=2, radius=r)
                 prim = ("sphere", np.array([r, r, r]))
             elif g.mesh is not None:
-                fpath = resolve_mesh_path(g.mesh.filename, tree.path)
-                if not fpath.is_file():
-                    raise ValueError(f"link {link.name!r}: mesh file not found: {g.mesh.filename} (looked at {fpath})")
-                allowed = [tree.path.parent, *map(Path, mesh_roots)]
-                if g.mesh.filename.startswith("package://"):  # the ROS package folder the path names
-                    pkg = g.mesh.filename[len("package://"):].partition("/")[0]
-                    allowed += [p for p in (tree.path.parent, *tree.path.parents) if p.name == pkg]
-                    allowed += [p / pkg for p in (tree.path.parent, *tree.path.parents) if (p / pkg).is_dir()]
-                real = fpath.resolve()
-                if not any(real.is_relative_to(Path(a).resolve()) for a in allowed):
-                    raise ValueError(f"link {link.name!r}: mesh path {g.mesh.filename} resolves to {real}, outside the "
-                                     f"hand's folder {tree.path.parent}; name its folder in HandConfig(mesh_roots=...) "
-                                     f"to allow it")
+                fpath = _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)
                 try:
                     m = trimesh.load(str(fpath), force="mesh")
                 except Exception as exc:
@@ -354,4 +340,44 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
         out.append(trimesh.util.concatenate(parts) if parts else None)
         if parts_out is not None:
             parts_out.append(parts)
+    return out
+
+
+def _geometry_elements(link, prefer: str) -> list:
+    """The ``<collision>`` (or, ``prefer="visual"``, ``<visual>``) elements of a URDF link, the other kind
+    when it has none."""
+    first, second = (link.collisions, link.visuals) if prefer == "collision" else (link.visuals, link.collisions)
+    return first if first else second
+
+
+def _checked_mesh_path(tree: KinematicTree, link: str, filename: str, mesh_roots=()) -> Path:
+    """The file a link's ``<mesh filename>`` names, refused (ValueError naming link and file) when it is
+    missing or resolves outside the hand's folder, the ``package://`` folder and ``mesh_roots``."""
+    fpath = resolve_mesh_path(filename, tree.path)
+    if not fpath.is_file():
+        raise ValueError(f"link {link!r}: mesh file not found: {filename} (looked at {fpath})")
+    allowed = [tree.path.parent, *map(Path, mesh_roots)]
+    if filename.startswith("package://"):  # the ROS package folder the path names
+        pkg = filename[len("package://"):].partition("/")[0]
+        allowed += [p for p in (tree.path.parent, *tree.path.parents) if p.name == pkg]
+        allowed += [p / pkg for p in (tree.path.parent, *tree.path.parents) if (p / pkg).is_dir()]
+    real = fpath.resolve()
+    if not any(real.is_relative_to(Path(a).resolve()) for a in allowed):
+        raise ValueError(f"link {link!r}: mesh path {filename} resolves to {real}, outside the hand's folder "
+                         f"{tree.path.parent}; allow its folder with --mesh-root DIR (HandConfig(mesh_roots=...))")
+    return fpath
+
+
+def mesh_files(tree: KinematicTree, prefer: str = "collision", mesh_roots=()) -> list:
+    """Every mesh file :func:`load_link_meshes` reads, in its order, as (link, filename as written, Path).
+
+    Raises:
+        ValueError: as :func:`load_link_meshes` for a mesh file that is missing or outside the allowed folders.
+    """
+    out = []
+    for link in tree.urdf.robot.links:
+        for e in _geometry_elements(link, prefer):
+            g = e.geometry
+            if g is not None and g.box is None and g.cylinder is None and g.sphere is None and g.mesh is not None:
+                out.append((link.name, g.mesh.filename, _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)))
     return out

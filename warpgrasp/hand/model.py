@@ -24,11 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..urdf import KinematicTree, load_link_meshes, parse_urdf
 from .. import transforms as tf
+from ..urdf import KinematicTree, load_link_meshes, parse_urdf
+from . import cache as hand_cache
 from . import setup
 
-__all__ = ["Hand", "HandConfig", "BUNDLED_HANDS"]
+__all__ = ["BUNDLED_HANDS", "Hand", "HandConfig", "resolve_hand"]
 
 PRIMITIVE_KINDS = {"box": 0, "cylinder": 1, "sphere": 2, "hull": 3}
 """Shape codes of ``Hand.box_kind`` (``kernels.contact.shape_gap_kernel``)."""
@@ -120,7 +121,7 @@ class Hand:
         d_gripper: standoff of the palm centre from the surface at the start [m].
     """
 
-    def __init__(self, tree: KinematicTree, config: HandConfig, name: str | None = None):
+    def __init__(self, tree: KinematicTree, config: HandConfig, name: str | None = None, cache: bool | None = None):
         self.tree = tree
         self.config = config
         self.name = name or tree.name
@@ -130,38 +131,41 @@ class Hand:
         self.joint_lower = tree.joint_lower.astype(np.float32)
         self.joint_upper = tree.joint_upper.astype(np.float32)
         self.link_names = list(tree.link_names)
-        self.link_parts = []
-        self.link_meshes = load_link_meshes(tree, config.geometry, self.link_parts, config.mesh_roots)
+        self._device_cache = {}
+        use_cache = hand_cache.enabled() if cache is None else bool(cache)
+        key = hand_cache.hand_key(tree, config) if use_cache else None
+        entry = hand_cache.entry_path(tree, key) if use_cache else None
+        state = hand_cache.read(entry, key) if use_cache else None
+        if state is not None and self._restore(state):
+            return
+        parts = []
+        self.link_meshes = load_link_meshes(tree, config.geometry, parts, config.mesh_roots)
         if all(m is None for m in self.link_meshes):
             raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
         self._find_palm()
         self._sample_surface()
-        self._fit_boxes()
+        self._fit_boxes(parts)
         self._annotate()
-        self._device_cache = {}
+        state = self._derived_state() if use_cache else None
+        if state is not None:
+            hand_cache.write(entry, key, *state)
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_urdf(cls, path: str | os.PathLike, config: HandConfig | None = None, name: str | None = None) -> Hand:
-        """Load any URDF hand (see the module docstring for what is derived)."""
-        return cls(parse_urdf(path), config or HandConfig(), name=name)
+    def from_urdf(cls, path: str | os.PathLike, config: HandConfig | None = None, name: str | None = None,
+                  cache: bool | None = None) -> Hand:
+        """Load any URDF hand (see the module docstring for what is derived).
+
+        ``cache``: read and write the derived set-up in the on-disk cache (:mod:`warpgrasp.hand.cache`);
+        None follows ``WARPGRASP_CACHE`` (on unless 0).
+        """
+        return cls(parse_urdf(path), config or HandConfig(), name=name, cache=cache)
 
     @classmethod
-    def load(cls, name: str, config: HandConfig | None = None) -> Hand:
-        """Open a bundled hand ("barrett" or "schunk_svh"), a URDF path, or a folder holding one URDF."""
-        if name in BUNDLED_HANDS:
-            from ..assets import ASSETS_DIR
-
-            return cls.from_urdf(ASSETS_DIR / "hands" / BUNDLED_HANDS[name], config, name=name)
-        if name.endswith(".urdf") or Path(name).is_file():
-            return cls.from_urdf(name, config)
-        if Path(name).is_dir():
-            urdfs = sorted(Path(name).glob("*.urdf"))
-            if len(urdfs) != 1:
-                raise ValueError(f"hand folder {name} must hold exactly one .urdf, found {[u.name for u in urdfs]}")
-            return cls.from_urdf(urdfs[0], config)
-        raise ValueError(f"unknown hand {name!r}: use one of {sorted(BUNDLED_HANDS)}, a .urdf file or a folder "
-                         f"holding one")
+    def load(cls, name: str, config: HandConfig | None = None, cache: bool | None = None) -> Hand:
+        """Open a bundled hand ("barrett" or "schunk_svh", ".urdf" optional), a URDF path, or a folder holding
+        one URDF; ``cache`` as in :meth:`from_urdf`."""
+        return cls.from_urdf(resolve_hand(name), config, name=_bundled(name), cache=cache)
 
     def _find_palm(self):
         """Fingertip bodies and the palm body from which links carry geometry (HandConfig overrides)."""
@@ -204,13 +208,13 @@ class Hand:
         self.point_link = np.concatenate(lnk).astype(np.int32)
         self.point_body = tree.link_body[self.point_link].astype(np.int32)
 
-    def _fit_boxes(self):
+    def _fit_boxes(self, link_parts: list):
         tree = self.tree
         # one oriented box per geometry element of each link (a link built from several primitives gets
         # several tight boxes instead of one loose one); URDF boxes, cylinders and spheres keep their exact
         # shape for the containment test (a cylinder's box reaches 0.41 r beyond it at the corners)
         box_link, box_T, box_half, box_kind, planes = [], [], [], [], []
-        for li, parts in enumerate(self.link_parts):
+        for li, parts in enumerate(link_parts):
             for m in parts:
                 prim = m.metadata.get("primitive")
                 if prim is not None:
@@ -296,6 +300,59 @@ class Hand:
         self.palm_link = int(palm_links[int(np.argmax(score))]) if len(palm_links) else 0
         self.d_gripper = float(cfg.d_gripper) if cfg.d_gripper is not None else setup.standoff(self, self.open_q, centre, on_tip)
         self.self_pairs = self._self_collision_pairs()
+
+    # ------------------------------------------------------------------ on-disk cache (hand/cache.py)
+    _INPUTS = frozenset({"tree", "config", "name", "urdf_path", "urdf_sha256", "joint_names", "joint_lower",
+                         "joint_upper", "link_names", "link_meshes", "_device_cache"})
+    """Attributes set from the URDF and the arguments, never cached; every other one is derived."""
+
+    def _derived_state(self) -> tuple[dict, dict] | None:
+        """(arrays, scalars) of everything the set-up derived, the repaired link meshes as flat arrays; None
+        when an attribute is of a kind an entry cannot hold (then nothing is cached)."""
+        arrays, scalars = {}, {}
+        for k, v in vars(self).items():
+            if k in self._INPUTS:
+                continue
+            if isinstance(v, np.ndarray) and v.dtype != object:
+                arrays[k] = v
+            elif isinstance(v, np.generic):
+                arrays["scalar__" + k] = np.asarray(v)
+            elif isinstance(v, (bool, int, float)):
+                scalars[k] = v
+            else:
+                return None
+        meshes = [m for m in self.link_meshes if m is not None]
+        arrays["mesh__has"] = np.array([m is not None for m in self.link_meshes], bool)
+        arrays["mesh__vertices"] = np.concatenate([np.asarray(m.vertices) for m in meshes])
+        arrays["mesh__faces"] = np.concatenate([np.asarray(m.faces) for m in meshes])
+        arrays["mesh__vertex_count"] = np.array([len(m.vertices) for m in meshes], np.int64)
+        arrays["mesh__face_count"] = np.array([len(m.faces) for m in meshes], np.int64)
+        return arrays, scalars
+
+    def _restore(self, state: dict) -> bool:
+        """Set the attributes of :meth:`_derived_state` from a cache entry; False (nothing set) when the entry
+        does not fit this URDF."""
+        import trimesh
+
+        try:
+            arrays = dict(state["arrays"])
+            have = arrays.pop("mesh__has")
+            vertices = np.split(arrays.pop("mesh__vertices"), np.cumsum(arrays.pop("mesh__vertex_count"))[:-1])
+            faces = np.split(arrays.pop("mesh__faces"), np.cumsum(arrays.pop("mesh__face_count"))[:-1])
+            if len(have) != len(self.link_names) or have.sum() != len(vertices) or len(vertices) != len(faces):
+                return False
+        except (KeyError, ValueError):
+            return False
+        it = iter(zip(vertices, faces))
+        self.link_meshes = [trimesh.Trimesh(*next(it), process=False) if h else None for h in have]
+        for k, v in arrays.items():
+            if k.startswith("scalar__"):
+                setattr(self, k[len("scalar__"):], v[()])
+            else:
+                setattr(self, k, v)
+        for k, v in state["scalars"].items():
+            setattr(self, k, v)
+        return True
 
     def link_index(self, names) -> np.ndarray:
         """Indices of the URDF links ``names``; unknown names raise ValueError."""
@@ -476,6 +533,40 @@ class Hand:
     def __repr__(self) -> str:
         return (f"Hand({self.name!r}, joints={len(self.joint_names)}, links={len(self.link_names)}, "
                 f"points={self.num_points}, palmar={int(self.palmar.sum())}, d_gripper={self.d_gripper:.3f} m)")
+
+
+def _bundled(name: str) -> str | None:
+    """The bundled hand ``name`` names ("barrett", "barrett.urdf"), or None."""
+    name = str(name)
+    stem = name[: -len(".urdf")] if name.endswith(".urdf") else name
+    return stem if stem in BUNDLED_HANDS and (name == stem or not Path(name).exists()) else None
+
+
+def resolve_hand(name: str | os.PathLike) -> Path:
+    """The URDF ``--hand`` / :meth:`Hand.load` means: a bundled hand's ("barrett", "schunk_svh", ".urdf"
+    optional), a URDF path, or the one URDF of a folder.
+
+    Raises:
+        ValueError: an unknown name, or a folder without exactly one URDF (the message names it).
+        FileNotFoundError: a ``.urdf`` path that does not exist.
+    """
+    bundled = _bundled(name)
+    if bundled is not None:
+        from ..assets import ASSETS_DIR
+
+        return ASSETS_DIR / "hands" / BUNDLED_HANDS[bundled]
+    p = Path(name).expanduser()
+    if p.is_dir():
+        urdfs = sorted(p.glob("*.urdf"))
+        if len(urdfs) != 1:
+            raise ValueError(f"hand folder {name} must hold exactly one .urdf, found {[u.name for u in urdfs]}")
+        return urdfs[0]
+    if p.is_file():
+        return p
+    if str(name).endswith(".urdf"):
+        raise FileNotFoundError(f"URDF file not found: {p.resolve()}")
+    raise ValueError(f"unknown hand {str(name)!r}: use one of {sorted(BUNDLED_HANDS)}, a .urdf file or a folder "
+                     f"holding one")
 
 
 def _identity_pose(g: int) -> np.ndarray:
