@@ -317,3 +317,29 @@ def test_with_noise_keeps_normals_consistent():
 
     mesh_cloud = ObjectCloud.from_mesh(trimesh.creation.box(extents=(0.05, 0.05, 0.05)), num_points=500)
     assert mesh_cloud.with_noise(1e-4).mesh is mesh_cloud.mesh
+
+
+@pytest.mark.parametrize("name, content, message", [
+    ("empty.npy", b"", "empty.npy is empty (0 bytes), not a NumPy .npy file"),
+    ("empty.npz", b"", "empty.npz is empty (0 bytes), not a NumPy .npz file"),
+    ("picture.npy", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.npy is not a NumPy .npy file (it looks like a PNG image)"),
+    ("picture.npz", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.npz is not a NumPy .npz file (it looks like a PNG image)"),
+    ("picture.obj", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.obj is not a mesh (it looks like a PNG image)"),
+    ("empty.stl", b"", "empty.stl is empty (0 bytes), not a mesh"),
+    ("truncated.npz", b"PK\x03\x04" + bytes(20), "truncated.npz as a NumPy .npz file"),
+])
+def test_files_of_the_wrong_kind_name_the_file(tmp_path, name, content, message):
+    """Empty files, images under a cloud or mesh extension and truncated archives: one line naming the file."""
+    (tmp_path / name).write_bytes(content)
+    with pytest.raises(ValueError) as exc:
+        ObjectCloud.from_file(tmp_path / name)
+    assert message in str(exc.value) and str(tmp_path) in str(exc.value)
+    assert "\n" not in str(exc.value) and "allow_pickle" not in str(exc.value)
+
+
+def test_a_truncated_npy_names_the_file(tmp_path):
+    np.save(tmp_path / "cloud.npy", np.random.default_rng(0).normal(size=(100, 3)))
+    data = (tmp_path / "cloud.npy").read_bytes()
+    (tmp_path / "cloud.npy").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match=r"cannot read .*cloud\.npy as a NumPy \.npy file"):
+        ObjectCloud.from_file(tmp_path / "cloud.npy")

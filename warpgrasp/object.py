@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import warnings
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -174,6 +175,58 @@ def _ply_header(path: Path) -> tuple[int, list[str]]:
     raise ValueError(f"PLY header of {path} has no end_header line")
 
 
+_SIGNATURES = ((b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"), (b"GIF8", "a GIF image"),
+               (b"%PDF", "a PDF document"), (b"PK", "a zip archive (.npz?)"), (b"\x93NUMPY", "a NumPy .npy array"),
+               (b"\x1f\x8b", "a gzip archive"), (b"ply", "a PLY file"), (b"glTF", "a binary glTF (.glb) file"),
+               (b"\x7fELF", "a program"))
+
+
+def _looks_like(head: bytes) -> str:
+    """' (it looks like a PNG image)' for a file starting with a known signature, else ''."""
+    for magic, kind in _SIGNATURES:
+        if head.startswith(magic):
+            return f" (it looks like {kind})"
+    return ""
+
+
+def _read_numpy(path: Path, magic: bytes, kind: str, read):
+    """``read(path)`` of a NumPy file whose first bytes must be ``magic``; a one-line ValueError naming the
+    file when it is empty, of another kind, or cannot be read."""
+    with open(path, "rb") as f:
+        head = f.read(16)
+    if not head:
+        raise ValueError(f"{path} is empty (0 bytes), not a {kind} file")
+    if not head.startswith(magic):
+        raise ValueError(f"{path} is not a {kind} file{_looks_like(head)}")
+    try:
+        return read(path)
+    except ValueError as exc:
+        if str(path) in str(exc):
+            raise
+        raise ValueError(f"cannot read {path} as a {kind} file: {str(exc).splitlines()[0]}") from None
+    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        raise ValueError(f"cannot read {path} as a {kind} file ({type(exc).__name__}: {exc}); is it truncated?") from None
+
+
+def _read_mesh(path: Path) -> trimesh.Trimesh:
+    """The mesh in ``path`` (trimesh, scenes concatenated); a one-line ValueError naming the file when it is
+    empty, cannot be parsed, or holds no triangles (a file of another kind under a mesh extension)."""
+    with open(path, "rb") as f:
+        head = f.read(16)
+    if not head:
+        raise ValueError(f"{path} is empty (0 bytes), not a mesh")
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as exc:  # trimesh's loaders raise many kinds
+        raise ValueError(f"{path} is not a mesh trimesh can read{_looks_like(head)}: {type(exc).__name__}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else ''}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0 or len(mesh.vertices) == 0:
+        if _looks_like(head) or not isinstance(mesh, trimesh.Trimesh):
+            raise ValueError(f"{path} is not a mesh{_looks_like(head)}: trimesh read no triangles from it")
+        raise ValueError(f"mesh {path} is empty: trimesh read {len(mesh.vertices)} vertices, {len(mesh.faces)} faces")
+    return mesh
+
+
 @dataclass(eq=False, repr=False)
 class ObjectCloud:
     """Surface points and outward unit normals of one object, in the object frame.
@@ -223,7 +276,7 @@ class ObjectCloud:
             path = Path(mesh_or_path)
             if not path.is_file():
                 raise FileNotFoundError(f"object file not found: {path}")
-            mesh, source = trimesh.load(path, force="mesh"), str(path)
+            mesh, source = _read_mesh(path), str(path)
         elif isinstance(mesh_or_path, trimesh.Scene):
             mesh, source = mesh_or_path.to_mesh(), "mesh"
         else:
@@ -342,17 +395,19 @@ class ObjectCloud:
             raise FileNotFoundError(f"object file not found: {path}")
         ext, source = path.suffix.lower(), str(path)
         if ext == ".npy":
-            arr = np.load(path, allow_pickle=False)
+            arr = _read_numpy(path, b"\x93NUMPY", "NumPy .npy", lambda f: np.load(f, allow_pickle=False))
             if arr.ndim != 2 or arr.shape[1] not in (3, 6):
                 raise ValueError(f"{path} must hold an (N, 3) or (N, 6) array, got shape {arr.shape}")
             normals = arr[:, 3:] if arr.shape[1] == 6 else None
             return cls.from_points(arr[:, :3], normals, source=source, **kw)
         if ext == ".npz":
-            with np.load(path, allow_pickle=False) as data:
-                if "points" not in data.files:
-                    raise ValueError(f"{path} must have key 'points' (and optional 'normals'), got {data.files}")
-                points = data["points"]
-                normals = data["normals"] if "normals" in data.files else None
+            def read(f):
+                with np.load(f, allow_pickle=False) as data:
+                    if "points" not in data.files:
+                        raise ValueError(f"{path} must have key 'points' (and optional 'normals'), got {data.files}")
+                    return data["points"], data["normals"] if "normals" in data.files else None
+
+            points, normals = _read_numpy(path, b"PK", "NumPy .npz", read)
             return cls.from_points(points, normals, source=source, **kw)
         if ext == ".ply":
             faces, vertex_props = _ply_header(path)
