@@ -264,6 +264,6 @@ def test_describe_and_render(tmp_path):
     from warpgrasp.render import read_png
 
     img = read_png(hand.render(tmp_path / "claw.png", size=96))
-    assert img.shape == (3 * 96 + 4, 4 * 96 + 6, 3)
+    assert img.shape[0] > 3 * 96 + 4 and img.shape[1] > 4 * 96 + 6  # the grid with a title, legend and labels
     assert (img < 200).any(axis=-1).mean() > 0.05  # the hand is drawn, not a blank canvas
     assert ((img[..., 0] > 180) & (img[..., 1] < 80)).any()  # palmar samples in red

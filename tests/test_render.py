@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from warpgrasp.render import read_png, render_grid, render_views, write_png
+from warpgrasp.render import annotate, arrow_mesh, read_png, render_grid, render_views, write_png
 
 RED = (0.9, 0.15, 0.1)
 BLUE = (0.1, 0.25, 0.9)
@@ -108,3 +108,26 @@ def test_bad_arguments():
         render_views([_box((0, 0, 0))], [RED], views=("back-left",))
     with pytest.raises(ValueError):
         render_views([(np.zeros((0, 3)), np.zeros((0, 3), dtype=int))], [RED])
+
+
+def test_annotate_adds_title_legend_and_labels():
+    grid = np.full((2 * 40 + 2, 3 * 50 + 4, 3), 255, np.uint8)
+    legend = [((1.0, 0.0, 0.0), "contacts"), ((0.0, 0.0, 1.0), "hand")]
+    out = annotate(grid, "barrett on can.obj", legend, row_labels=["#1\neps 0.2", "#2"], col_labels=["a", "b", "c"],
+                   tile=(40, 50))
+    assert out.dtype == np.uint8 and out.shape[0] > grid.shape[0] and out.shape[1] > grid.shape[1]
+    band = out[: out.shape[0] - grid.shape[0]]
+    assert (band.max(axis=-1) < 80).any(), "the title is drawn"
+    for color in ((255, 0, 0), (0, 0, 255)):
+        assert (band == color).all(axis=-1).sum() >= 100, f"a legend swatch of {color}"
+    assert (out[-grid.shape[0]:, : out.shape[1] - grid.shape[1]].max(axis=-1) < 80).any(), "row labels are drawn"
+    with pytest.raises(ValueError, match="tile size"):
+        annotate(grid, "t", row_labels=["x"])
+
+
+def test_arrow_mesh_spans_start_to_end():
+    arrow = arrow_mesh((0.0, 0.0, 0.0), (0.0, 0.1, 0.0), 0.004)
+    assert arrow.bounds[0][1] == pytest.approx(0.0, abs=1e-9) and arrow.bounds[1][1] == pytest.approx(0.1)
+    assert np.abs(arrow.vertices[:, [0, 2]]).max() <= 2.5 * 0.004 + 1e-9
+    with pytest.raises(ValueError):
+        arrow_mesh((0, 0, 0), (0, 0, 0), 0.01)

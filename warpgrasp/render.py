@@ -1,4 +1,4 @@
-"""Headless previews of grasp scenes: Warp ray casting to RGB arrays, and a pure-Python PNG writer.
+"""Headless previews of grasp scenes: Warp ray casting to RGB arrays, titles and legends, PNG files (Pillow).
 
 All meshes of a scene are merged into one :class:`warp.Mesh`; every pixel of every view casts one ray
 (:func:`warpgrasp.kernels.render.render_kernel`) and is shaded with its hit face's mesh colour. Cameras are placed
@@ -22,8 +22,6 @@ Example::
 from __future__ import annotations
 
 import os
-import struct
-import zlib
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +29,8 @@ import warp as wp
 
 from warpgrasp.kernels import render as _kernels
 
-__all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "instance_palette", "look_at", "pinhole_intrinsics", "write_png", "read_png"]
+__all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "instance_palette", "look_at", "pinhole_intrinsics",
+           "annotate", "arrow_mesh", "write_png", "read_png"]
 
 # name -> (direction from the scene centre towards the camera, up hint)
 VIEWS = {
@@ -343,13 +342,95 @@ def render_grid(
     return grid
 
 
-def _chunk(tag: bytes, data: bytes) -> bytes:
-    """One PNG chunk: length, tag, data, CRC-32 of tag and data."""
-    return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+def _font(size: int):
+    """Pillow's default font at ``size`` px (the scalable one of Pillow >= 10.1, else its bitmap font)."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1: one bitmap size
+        return ImageFont.load_default()
+
+
+def annotate(image: np.ndarray, title: str, legend=(), row_labels=(), col_labels=(), tile=None,
+             separator: int = 2) -> np.ndarray:
+    """Add a title, a legend and row / column labels around a :func:`render_grid` image.
+
+    Args:
+        image: (H, W, 3) uint8 grid of S rows x V columns of tiles.
+        title: one line above everything.
+        legend: (RGB in [0, 1], text) pairs drawn as colour swatches under the title.
+        row_labels: S strings (lines separated by ``\n``) drawn in a column left of each row.
+        col_labels: V strings drawn above each column.
+        tile: (height, width) of one tile [px]; needed for row and column labels.
+        separator: width of the lines between tiles [px], as given to :func:`render_grid`.
+
+    Returns:
+        (H', W', 3) uint8: the grid with a white band above (title, legend, column labels) and, with row labels,
+        one on the left.
+    """
+    from PIL import Image, ImageDraw
+
+    image = np.asarray(image, np.uint8)
+    big, small = _font(16), _font(12)
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+
+    def text_width(text, font):
+        return max((probe.textlength(line, font=font) for line in str(text).split("\n")), default=0.0)
+
+    left = int(max((text_width(t, small) for t in row_labels), default=0.0)) + 14 if row_labels else 0
+    legend_w = [int(text_width(t, small)) + 30 for _, t in legend]
+    width = max(image.shape[1] + left, int(text_width(title, big)) + 16, sum(legend_w) + 16)
+    lines_of_legend, x = 1 if legend else 0, 8
+    for w in legend_w:  # wrap the legend onto more lines when it is wider than the picture
+        if x + w > width - 8:
+            lines_of_legend, x = lines_of_legend + 1, 8
+        x += w
+    top = 28 + 18 * lines_of_legend + (18 if col_labels else 0) + 4
+    canvas = Image.new("RGB", (width, top + image.shape[0]), (255, 255, 255))
+    canvas.paste(Image.fromarray(image), (left, top))
+    draw = ImageDraw.Draw(canvas)
+    draw.text((8, 6), title, fill=(0, 0, 0), font=big)
+    x, y = 8, 30
+    for (color, text), w in zip(legend, legend_w):
+        if x + w > width - 8:
+            x, y = 8, y + 18
+        rgb = tuple(int(round(255 * float(c))) for c in color)
+        draw.rectangle((x, y + 2, x + 18, y + 14), fill=rgb, outline=(60, 60, 60))
+        draw.text((x + 24, y + 1), text, fill=(0, 0, 0), font=small)
+        x += w
+    if (row_labels or col_labels) and tile is None:
+        raise ValueError("annotate needs the tile size for row and column labels")
+    for c, text in enumerate(col_labels):
+        xc = left + c * (tile[1] + separator) + tile[1] / 2
+        draw.text((xc - text_width(text, small) / 2, top - 18), text, fill=(60, 60, 60), font=small)
+    for r, text in enumerate(row_labels):
+        draw.multiline_text((6, top + r * (tile[0] + separator) + 6), str(text), fill=(0, 0, 0), font=small, spacing=3)
+    return np.asarray(canvas, np.uint8)
+
+
+def arrow_mesh(start, end, radius: float):
+    """A solid arrow (cylinder shaft and cone head) from ``start`` to ``end`` (3,) [m], shaft ``radius`` [m]."""
+    import trimesh
+
+    start, end = np.asarray(start, np.float64), np.asarray(end, np.float64)
+    v = end - start
+    length = float(np.linalg.norm(v))
+    if length <= 0:
+        raise ValueError("arrow_mesh needs start != end")
+    head = min(0.35 * length, 6.0 * radius)
+    shaft = trimesh.creation.cylinder(radius=radius, height=length - head, sections=16)
+    shaft.apply_translation((0.0, 0.0, 0.5 * (length - head)))
+    cone = trimesh.creation.cone(radius=2.5 * radius, height=head, sections=16)
+    cone.apply_translation((0.0, 0.0, length - head))
+    arrow = trimesh.util.concatenate([shaft, cone])
+    T = trimesh.geometry.align_vectors((0.0, 0.0, 1.0), v / length)
+    T[:3, 3] = start
+    return arrow.apply_transform(T)
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
-    """Write an RGB image as an 8-bit PNG (no external libraries), atomically (temporary file and rename).
+    """Write an RGB image as an 8-bit PNG (Pillow), atomically (temporary file and rename).
 
     Args:
         path: destination file.
@@ -358,56 +439,33 @@ def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
     Returns:
         The path written.
     """
+    from PIL import Image
+
     image = np.asarray(image)
     if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3 or 0 in image.shape:
         raise ValueError(f"expected a non-empty (H, W, 3) uint8 image, got {image.shape} {image.dtype}")
-    height, width = image.shape[:2]
-    raw = np.zeros((height, 1 + 3 * width), dtype=np.uint8)  # filter byte 0 (None) at the start of every row
-    raw[:, 1:] = image.reshape(height, 3 * width)
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8 bit, truecolour, deflate, no interlace
-    data = _PNG_SIGNATURE + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
-    data += _chunk(b"IEND", b"")
     from .grasps import atomic_write
 
-    def _write(tmp):
-        with open(tmp, "wb") as f:
-            f.write(data)
-
-    return atomic_write(path, _write)
+    picture = Image.fromarray(np.ascontiguousarray(image), "RGB")
+    return atomic_write(path, lambda tmp: picture.save(tmp, format="PNG", optimize=False))
 
 
 def read_png(path: str | os.PathLike) -> np.ndarray:
-    """Read an 8-bit RGB, non-interlaced PNG whose rows all use filter 0, as :func:`write_png` writes them.
+    """Read a PNG file as RGB (Pillow).
 
     Returns:
         (H, W, 3) uint8.
 
     Raises:
-        ValueError: not a PNG, bad CRC, or a format this minimal reader does not handle.
+        ValueError: not a PNG file, or one Pillow cannot decode.
     """
-    data = Path(path).read_bytes()
-    if not data.startswith(_PNG_SIGNATURE):
-        raise ValueError(f"{path} is not a PNG file")
-    pos, header, idat = len(_PNG_SIGNATURE), None, []
-    while pos + 12 <= len(data):
-        (length,) = struct.unpack(">I", data[pos : pos + 4])
-        tag, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]
-        (crc,) = struct.unpack(">I", data[pos + 8 + length : pos + 12 + length])
-        if zlib.crc32(tag + body) & 0xFFFFFFFF != crc:
-            raise ValueError(f"bad CRC in {tag!r} chunk of {path}")
-        if tag == b"IHDR":
-            header = struct.unpack(">IIBBBBB", body)
-        elif tag == b"IDAT":
-            idat.append(body)
-        elif tag == b"IEND":
-            break
-        pos += 12 + length
-    if header is None or not idat:
-        raise ValueError(f"{path} has no IHDR or IDAT chunk")
-    width, height, depth, ctype, _, _, interlace = header
-    if (depth, ctype, interlace) != (8, 2, 0):
-        raise ValueError(f"unsupported PNG format (bit depth {depth}, colour type {ctype}, interlace {interlace})")
-    raw = np.frombuffer(zlib.decompress(b"".join(idat)), dtype=np.uint8).reshape(height, 1 + 3 * width)
-    if raw[:, 0].any():
-        raise ValueError("only PNG filter type 0 is supported")
-    return raw[:, 1:].reshape(height, width, 3).copy()
+    from PIL import Image, UnidentifiedImageError
+
+    with open(path, "rb") as f:
+        if f.read(len(_PNG_SIGNATURE)) != _PNG_SIGNATURE:
+            raise ValueError(f"{path} is not a PNG file")
+    try:
+        with Image.open(path) as picture:
+            return np.asarray(picture.convert("RGB"), np.uint8).copy()
+    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
+        raise ValueError(f"cannot read PNG {path}: {exc}") from None

@@ -61,26 +61,41 @@ def _views(approach: np.ndarray) -> list:
     return [tuple(a), tuple(side), tuple(-a), tuple(a + side + up)]
 
 
+VIEW_NAMES = ("along the approach", "side", "back", "oblique")
+ROWS = (("open", "open hand\n(start pose)"), ("light", "half-closed\n(palmar-map pose)"), ("closed", "closed hand"))
+PALMAR, TIP, DORSAL, APPROACH, LIGHT, LINK = ((0.95, 0.1, 0.1), (0.55, 0.0, 0.0), (0.25, 0.25, 0.25), (0.0, 0.7, 0.1),
+                                             (1.0, 0.85, 0.0), (0.62, 0.64, 0.9))
+
+
 def render(hand, path, size: int = 260, device=None) -> Path:
-    """Write the set-up picture (module docstring) to ``path`` (PNG) and return the path."""
+    """Write the set-up picture (module docstring) to ``path`` (PNG), with a title, a legend and the names of
+    the rows and views, and return the path."""
     from ..evaluate import _markers
-    from ..render import render_grid, write_png
+    from ..render import annotate, arrow_mesh, render_grid, write_png
 
     identity = np.array([0.0, 0, 0, 0, 0, 0, 1])
     on_tip = hand.leaf_body[hand.point_body]
     scale = float(np.ptp(hand.points, axis=0).max())
     s = 0.012 * scale
-    arrow = hand.palm_center + np.linspace(0.0, 0.35 * scale, 14)[:, None] * hand.approach
+    arrow = arrow_mesh(hand.palm_center, hand.palm_center + 0.4 * scale * hand.approach, 0.012 * scale)
     scenes = []
-    for name, q in (("open", hand.open_q), ("light", hand.light_q), ("closed", hand.closed_q)):
+    for name, _ in ROWS:
+        q = getattr(hand, f"{name}_q")
         meshes = [m for m in hand.link_meshes_world(identity, q) if m is not None]
         x = hand.surface_points(identity[None], np.asarray(q)[None])[0][0]
-        extra = [(x[hand.palmar & ~on_tip], s, (0.95, 0.1, 0.1)), (x[hand.palmar & on_tip], s, (0.55, 0.0, 0.0)),
-                 (x[~hand.palmar], 0.6 * s, (0.25, 0.25, 0.25)), (arrow, 1.6 * s, (0.0, 0.75, 0.0))]
+        extra = [(x[hand.palmar & ~on_tip], s, PALMAR), (x[hand.palmar & on_tip], s, TIP),
+                 (x[~hand.palmar], 0.6 * s, DORSAL)]
         if name == "light":
-            extra.append((hand.lights, 1.2 * s, (1.0, 0.85, 0.0)))
+            extra.append((hand.lights, 1.2 * s, LIGHT))
         extra = [(p, z, c) for p, z, c in extra if len(p)]
-        scenes.append((meshes + [_markers(p, z) for p, z, _ in extra],
-                       [(0.62, 0.64, 0.9)] * len(meshes) + [c for _, _, c in extra]))
+        scenes.append((meshes + [_markers(p, z) for p, z, _ in extra] + [arrow],
+                       [LINK] * len(meshes) + [c for _, _, c in extra] + [APPROACH]))
     image = render_grid(scenes, views=_views(hand.approach), size=(size, size), device=device)
+    palm = hand.link_names[hand.palm_link]
+    title = (f"hand {hand.name}: palm {palm}, {len(hand.joint_names)} joints, {int(hand.palmar.sum())} of "
+             f"{hand.num_points} samples palmar, d_gripper {hand.d_gripper * 1000:.0f} mm")
+    legend = [(LINK, "links"), (PALMAR, "palmar samples"), (TIP, "palmar fingertip samples"), (DORSAL, "dorsal samples"),
+              (APPROACH, "approach from the palm centre"), (LIGHT, "palmar-map lights")]
+    image = annotate(image, title, legend, row_labels=[label for _, label in ROWS], col_labels=VIEW_NAMES,
+                     tile=(size, size))
     return write_png(path, image)
