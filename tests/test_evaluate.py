@@ -224,7 +224,7 @@ def test_cli_parses_and_runs(objects, tmp_path, monkeypatch, capsys):
     args = parser.parse_args(["eval", "--hand", "sixpoint", "--objects", str(objects), "--starts", "4",
                               "--device", "cpu", "--seed", "3", "--noise-std", "0", "--out", str(out),
                               "--no-png", "--num-points", "512"])
-    monkeypatch.setattr(ev, "_load_hand", lambda name: SixPointHand())
+    monkeypatch.setattr(ev, "_load_hand", lambda name, mesh_roots=(): SixPointHand())
     monkeypatch.setattr(ev, "_make_planner", lambda hand, device: FakePlanner())
     assert ev.run_eval(args) == 0
     text = capsys.readouterr().out

@@ -219,9 +219,10 @@ def test_cli_validate(designed, tmp_path, capsys):
     assert loaded.extra["sim_success"].tolist() == [False] and loaded.meta["validation"]["protocol"] == "paper"
     assert loaded.meta["validation"]["config"]["dt"] == 0.004
     assert loaded.meta["validation"]["config"]["object_collision"] == "convex_hull"
-    with pytest.raises(SystemExit, match="no_such_field"):
-        main(["validate", str(src), "--hand", str(BARRETT), "--object", str(tmp_path / "box.obj"),
-              "--out", str(tmp_path / "o2.npz"), "--set", "no_such_field=1"])
+    capsys.readouterr()
+    assert main(["validate", str(src), "--hand", str(BARRETT), "--object", str(tmp_path / "box.obj"),
+                 "--out", str(tmp_path / "o2.npz"), "--set", "no_such_field=1"]) == 2
+    assert "no_such_field" in capsys.readouterr().err
 
 
 def test_config_rejects_bad_values():

@@ -1,8 +1,10 @@
 """The ``warpgrasp`` command line: ``plan``, ``demo``, ``eval``, ``validate``, ``hand``, ``show``, ``dataset``,
 ``scenes`` and ``view``.
 
-Every sub-command prints a one-line summary; bad input exits with status 2 and a one-line ``error:``
-message, and never leaves a partial output file (results are written atomically).
+Every sub-command checks its arguments (flags, input files, whether the output can be written) before it loads
+a hand or compiles a kernel; bad input exits with status 2 and one ``error:`` line on stderr naming the flag or
+file, and never leaves a partial output file (results are written atomically). Warp's banner and module-load
+lines are shown only with ``--verbose``.
 """
 
 from __future__ import annotations
@@ -13,118 +15,156 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["main"]
+from .cli_args import (Parser, add_device_argument, add_hand_arguments, check_hand, check_output,
+                       check_output_folder, load_hand, positive_int, quiet_warp, resolve_device, resolve_object)
+
+__all__ = ["main", "build_parser"]
 
 DEMO_HAND = "barrett"
-DEMO_OBJECT = "can.obj"
+DEMO_OBJECT = "can"
 
 
 def _progress_printer(label: str):
+    """A ``progress(done, total)`` that redraws one line on an interactive stderr and erases it when done
+    (nothing when stderr is not a terminal, so logs and pipes hold only the result line)."""
+    if not sys.stderr.isatty():
+        return None
     state = {"last": -1.0}
 
     def report(done: float, total: int):
         pct = 100.0 * done / max(total, 1)
-        if pct - state["last"] >= 10.0 or done >= total:
+        if done >= total:
+            print("\r\033[K", end="", file=sys.stderr, flush=True)
+        elif pct - state["last"] >= 5.0:
             state["last"] = pct
-            print(f"\r{label}: {pct:5.1f}% of {total} starts", end="\n" if done >= total else "", file=sys.stderr, flush=True)
+            print(f"\r{label}: {pct:5.1f}% of {total} starts", end="", file=sys.stderr, flush=True)
 
     return report
 
 
-def _load_object(path: str, num_points: int, seed: int):
+def _load_object(path, num_points: int, seed: int):
+    """The ObjectCloud of a file or a bundled object's name (``can``, ``can.obj``); FileNotFoundError for
+    neither."""
+    from .cli_args import BUNDLED_OBJECTS
     from .object import ObjectCloud
 
-    p = Path(path)
-    if not p.is_file():
-        from .assets import ASSETS_DIR
-
-        bundled = ASSETS_DIR / "objects" / path
-        if bundled.is_file():
-            p = bundled
-    return ObjectCloud.from_file(p, num_points=num_points, seed=seed)
+    stem = str(path)[:-4] if str(path).endswith(".obj") else str(path)
+    found = resolve_object(path) if Path(path).exists() or stem in BUNDLED_OBJECTS else Path(path)
+    return ObjectCloud.from_file(found, num_points=num_points, seed=seed)
 
 
-def _plan(args, out: Path):
-    import warp as wp
+def _check_plan_args(args) -> Path:
+    """Everything ``plan`` / ``demo`` read, found before any work: the hand's URDF, the object file, the device."""
+    check_hand(args)
+    obj = resolve_object(args.object)
+    args.device = resolve_device(args.device)
+    return obj
 
-    from .hand import Hand
+
+def _plan(args, obj_path: Path):
+    from .object import ObjectCloud
     from .planner import Planner, PlannerConfig
 
-    wp.config.quiet = True
-    hand = Hand.load(args.hand)
-    obj = _load_object(args.object, args.object_points, args.seed)
+    obj = ObjectCloud.from_file(obj_path, num_points=args.object_points, seed=args.seed)  # bad files fail first
+    hand = load_hand(args)
     planner = Planner(hand, PlannerConfig(device=args.device), progress=_progress_printer("planning"))
     t0 = time.perf_counter()
     grasps = planner.plan(obj, num_starts=args.starts, seed=args.seed)
-    seconds = time.perf_counter() - t0
-    grasps.save(out)
+    return hand, obj, grasps, time.perf_counter() - t0
+
+
+def _plan_line(hand, obj, grasps, seconds: float, device: str, out: Path) -> str:
     n = grasps.num_valid
     ms = 1000.0 * seconds / n if n else float("inf")
-    print(f"{hand.name} on {Path(obj.source).name}: {len(grasps)} starts, {n} valid "
-          f"({100 * grasps.valid_fraction:.1f}%), {seconds:.2f} s, {ms:.1f} ms per valid grasp -> {out}")
-    return hand, obj, grasps
+    return (f"{hand.name} on {Path(obj.source).name}: {len(grasps)} starts, {n} valid "
+            f"({100 * grasps.valid_fraction:.1f}%), {seconds:.2f} s on {device}, {ms:.1f} ms per valid grasp -> {out}")
 
 
 def cmd_plan(args) -> int:
     """``warpgrasp plan``: plan one hand on one object and write a GraspSet ``.npz``."""
-    out = Path(args.out)
-    if out.suffix != ".npz":
-        raise ValueError(f"--out must end in .npz, got {out}")
-    _plan(args, out)
+    out = check_output(args.out, "--out", ".npz")
+    obj_path = _check_plan_args(args)
+    hand, obj, grasps, seconds = _plan(args, obj_path)
+    grasps.save(out)
+    print(_plan_line(hand, obj, grasps, seconds, args.device, out))
     return 0
 
 
 def cmd_demo(args) -> int:
     """``warpgrasp demo``: bundled Barrett on the bundled can; writes grasps.npz, summary.json, grasps.png."""
-    outdir = Path(args.out_dir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    args.hand, args.object = DEMO_HAND, DEMO_OBJECT
-    hand, obj, grasps = _plan(args, outdir / "grasps.npz")
+    outdir = check_output_folder(args.out_dir, "--out-dir")
+    args.hand, args.object, args.mesh_roots = DEMO_HAND, DEMO_OBJECT, []
+    obj_path = _check_plan_args(args)
+    hand, obj, grasps, seconds = _plan(args, obj_path)
+    grasps.save(outdir / "grasps.npz")
+    print(_plan_line(hand, obj, grasps, seconds, args.device, outdir / "grasps.npz"))
     from .show_cli import render_grasps
 
     if not grasps.num_valid:
-        print("no valid grasp to draw", file=sys.stderr)
+        print("error: no valid grasp to draw (try more --starts)", file=sys.stderr)
         return 1
     png, best = render_grasps(grasps, hand, obj, outdir / "grasps.png", args.show, size=240)
     summary = {"grasps": str(outdir / "grasps.npz"), "picture": str(png), "starts": len(grasps),
-               "valid": grasps.num_valid, "timings": grasps.meta["timings"]}
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(f"picture of the {len(best)} best grasps (highest epsilon, contacts in red) -> {png}")
+               "valid": grasps.num_valid, "device": args.device, "timings": grasps.meta["timings"]}
+    from .grasps import atomic_write
+
+    atomic_write(outdir / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
+    print(f"picture of the {len(best)} best grasps (highest epsilon first, contacts in red) -> {png}")
     return 0
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    from . import __version__
+
+    try:
+        warp = version("warp-lang")
+    except PackageNotFoundError:  # pragma: no cover
+        warp = "?"
+    return f"warpgrasp {__version__} (Warp {warp})"
+
+
+def _add_verbose(p: argparse.ArgumentParser, default=argparse.SUPPRESS) -> None:
+    p.add_argument("--verbose", action="store_true", default=default,
+                   help="show Warp's banner, module-load lines and native warnings")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The ``warpgrasp`` argument parser with every sub-command."""
-    parser = argparse.ArgumentParser(prog="warpgrasp", description="Fast differentiable dexterous grasp planning (DiPGrasp) on Warp.")
-    sub = parser.add_subparsers(dest="command", required=True)
+    """The ``warpgrasp`` argument parser with every sub-command (importing none of the heavy modules)."""
+    parser = Parser(prog="warpgrasp", description="Fast differentiable dexterous grasp planning (DiPGrasp) on Warp.")
+    parser.add_argument("--version", action="version", version=_version())
+    _add_verbose(parser, default=False)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def common(p, starts):
-        p.add_argument("--starts", type=int, default=starts, help="start poses (farthest-point sampled)")
-        p.add_argument("--device", default="cpu", help="Warp device: cpu, cuda, cuda:0 (default cpu)")
-        p.add_argument("--seed", type=int, default=0)
-        p.add_argument("--object-points", type=int, default=4096, help="surface samples when the object is a mesh")
+        p.add_argument("--starts", type=positive_int, default=starts, help="start poses (farthest-point sampled)")
+        add_device_argument(p)
+        p.add_argument("--seed", type=int, default=0, help="seed of the start poses and of the object's surface samples")
+        p.add_argument("--object-points", type=positive_int, default=4096, help="surface samples when the object is a mesh")
 
-    p = sub.add_parser("plan", help="plan grasps of a hand on an object")
-    p.add_argument("--hand", default=DEMO_HAND, help="barrett, schunk_svh, or a path to a URDF")
-    p.add_argument("--object", required=True, help="mesh (.obj/.stl/.ply/...) or cloud (.ply/.npy/.npz); bundled names work too")
+    p = sub.add_parser("plan", help="plan grasps of a hand on an object",
+                       description="Plan grasps of one hand on one object and write them as a GraspSet .npz; "
+                                   "prints one line: starts, valid, seconds, device, ms per valid grasp.")
+    add_hand_arguments(p, default=DEMO_HAND)
+    p.add_argument("--object", required=True, help="mesh (.obj/.stl/.ply/...) or cloud (.ply/.npy/.npz) file, or a "
+                                                   "bundled object: box, bottle, can, mug, sphere (.obj optional)")
     p.add_argument("--out", required=True, help="output .npz (GraspSet format)")
     common(p, 256)
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("demo", help="plan with the bundled Barrett hand on a bundled can and draw the best grasps")
-    p.add_argument("--out-dir", default="warpgrasp-demo")
-    p.add_argument("--show", type=int, default=4, help="grasps drawn")
+    p = sub.add_parser("demo", help="plan with the bundled Barrett hand on a bundled can and draw the best grasps",
+                       description="Plan the bundled Barrett hand on the bundled can and write grasps.npz, "
+                                   "summary.json and grasps.png (the best grasps, four views each) to --out-dir.")
+    p.add_argument("--out-dir", default="warpgrasp-demo", help="output folder (created if missing)")
+    p.add_argument("--show", type=positive_int, default=4, help="grasps drawn")
     common(p, 64)
     p.set_defaults(func=cmd_demo)
 
-    try:
-        from .evaluate import add_eval_parser, run_eval
-
-        add_eval_parser(sub).set_defaults(func=run_eval)
-    except ImportError:  # pragma: no cover - the harness is optional at import
-        pass
+    from .eval_cli import add_eval_parser
     from .show_cli import add_hand_parser, add_show_parser
 
+    add_eval_parser(sub)
     add_hand_parser(sub)
     add_show_parser(sub)
     from .data.cli import add_dataset_parser, add_scenes_parser
@@ -134,13 +174,21 @@ def build_parser() -> argparse.ArgumentParser:
     from .viewer import add_view_parser  # viser itself is imported only when the viewer starts
 
     add_view_parser(sub)
-    try:
-        from .sim.cli import add_validate_parser, run_validate
+    from .sim.cli import add_validate_parser
 
-        add_validate_parser(sub).set_defaults(func=run_validate)
-    except ImportError:  # pragma: no cover
-        pass
+    add_validate_parser(sub)
+    for p in sub.choices.values():
+        _add_verbose(p)
     return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    """The message of a user error as one line (an operating-system error as 'file: reason')."""
+    if isinstance(exc, OSError) and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
 
 
 def main(argv=None) -> int:
@@ -148,9 +196,10 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        quiet_warp(getattr(args, "verbose", False))
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, MemoryError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except (ValueError, OSError, MemoryError) as exc:
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -25,7 +25,6 @@ re-estimated, no mesh); metrics are still measured on the clean object.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -445,27 +444,7 @@ def render_starts(path, obj, grasps: GraspSet, device=None, size=(240, 240)) -> 
 
 
 # ------------------------------------------------------------------------------------------- CLI
-def add_eval_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``warpgrasp eval`` on an ``argparse`` subparsers object; returns its parser."""
-    p = subparsers.add_parser("eval", help="plan objects and report grasp quality (paper Table I)",
-                              description=__doc__.split("\n\n")[0])
-    p.add_argument("--hand", required=True, help="bundled hand name (barrett, schunk_svh) or a URDF path")
-    p.add_argument("--objects", required=True, nargs="+", help="object files and/or folders of them")
-    p.add_argument("--starts", type=int, default=2000, help="start poses per object (default 2000)")
-    p.add_argument("--device", default=None, help="Warp device: cpu, cuda, cuda:0 (default: Warp's default)")
-    p.add_argument("--seed", type=int, default=0, help="seed of starts, sampling and noise (default 0)")
-    p.add_argument("--noise-std", type=float, default=0.0, help="Gaussian point noise for the planner [m]")
-    p.add_argument("--num-points", type=int, default=4096, help="surface samples per mesh object (default 4096)")
-    p.add_argument("--mu", type=float, default=0.5, help="friction coefficient of epsilon (default 0.5)")
-    p.add_argument("--cone-edges", type=int, default=8, help="friction cone edges of epsilon (default 8)")
-    p.add_argument("--contact-tol", type=float, default=0.005, help="contact distance of epsilon [m]")
-    p.add_argument("--out", default="report.json", help="report path; per-object .npz/.png go beside it")
-    p.add_argument("--overwrite", action="store_true", help="re-plan objects whose complete .npz exists")
-    p.add_argument("--no-png", action="store_true", help="skip the start-location images")
-    p.add_argument("--validate", action="store_true",
-                   help="also simulate every valid grasp in Newton (paper protocol) and report sim_success_fraction")
-    return p
-
+from .eval_cli import add_eval_parser  # noqa: E402  (the parser lives in the light eval_cli module)
 
 def _make_planner(hand, device):
     from .planner import Planner, PlannerConfig
@@ -473,10 +452,10 @@ def _make_planner(hand, device):
     return Planner(hand, PlannerConfig(device=None if device is None else str(device)))
 
 
-def _load_hand(name: str):
-    from .hand import Hand
+def _load_hand(name: str, mesh_roots=()):
+    from .hand import Hand, HandConfig
 
-    return Hand.load(name)
+    return Hand.load(name, HandConfig(mesh_roots=tuple(mesh_roots)) if mesh_roots else None)
 
 
 def run_eval(args, validate: Validate | None = None) -> int:
@@ -499,14 +478,16 @@ def run_eval(args, validate: Validate | None = None) -> int:
                             contact_tol=args.contact_tol, render=not args.no_png, overwrite=args.overwrite)
         files = find_objects(args.objects)
     except (ValueError, FileNotFoundError) as exc:
-        print(f"warpgrasp eval: {exc}", file=sys.stderr)
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     if not files:
-        print(f"warpgrasp eval: no object files found in {args.objects}", file=sys.stderr)
+        print(f"error: no object files found in {' '.join(map(str, args.objects))}", file=sys.stderr)
         return 2
-    device = wp.get_device(args.device)
+    from .cli_args import resolve_device
+
+    device = wp.get_device(resolve_device(args.device))
     with wp.ScopedDevice(device):
-        hand = _load_hand(args.hand)
+        hand = _load_hand(args.hand, mesh_roots=getattr(args, "mesh_roots", ()))
         print(f"warpgrasp eval: {hand.name} on {len(files)} objects, {config.starts} starts each, device {device}")
         report = evaluate(hand, files, args.out, config, device=device, validate=validate)
     print(format_table([report]))

@@ -443,11 +443,14 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
                               description="Serve an interactive view of grasps (a GraspSet .npz, a dataset folder "
                                           "or a scene folder) and block until Ctrl-C.")
     p.add_argument("grasps", help="GraspSet .npz, dataset folder (index.json) or scene folder (scene_*.npz)")
-    p.add_argument("--hand", default=None, help="bundled hand name or URDF path (default: the one the input names)")
-    p.add_argument("--object", default=None, help="object mesh or cloud of a GraspSet file (default: from its meta)")
+    from .cli_args import HAND_HELP
+
+    p.add_argument("--hand", default=None, help=HAND_HELP + " (default: the one the input names)")
+    p.add_argument("--object", default=None, help="object mesh or cloud of a GraspSet file, or a bundled object "
+                                                  "(can, can.obj) (default: from its meta)")
     p.add_argument("--all", action="store_true", help="list invalid grasps too")
-    p.add_argument("--host", default="127.0.0.1", help="interface to serve on (default 127.0.0.1; 0.0.0.0 for all)")
-    p.add_argument("--port", type=int, default=8080, help="TCP port (default 8080; the next free one if busy)")
+    p.add_argument("--host", default="127.0.0.1", help="interface to serve on (0.0.0.0 for all)")
+    p.add_argument("--port", type=int, default=8080, help="TCP port (the next free one if busy)")
     p.add_argument("--contact-tol", type=float, default=0.005, help="link-object distance drawn as contact [m]")
     p.add_argument("--plain-lights", action="store_true", help="no environment map (fast on software WebGL)")
     p.set_defaults(func=run_view)

@@ -47,7 +47,7 @@ def _task(hand_spec: tuple, pcfg_dict: dict, cfg_dict: dict, path: str, sha: str
 
     from .dataset import DatasetConfig, MeshError, plan_object, shard_bytes
 
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING  # no Warp banner or module-load lines in the workers
     cfg = DatasetConfig(**cfg_dict)
     device = "cuda:0" if cfg.device.startswith("cuda") and wp.is_cuda_available() else cfg.device
     planner = _planner(hand_spec, pcfg_dict, device)

@@ -193,6 +193,8 @@ class Validator:
         self.timeline = make_timeline(self.config)
         self._sim = None
         self._layout = self._builder = self._world_cap = self._tiler = None
+        self.progress = None
+        """Optional ``progress(done, total)`` called after every batch of worlds (worlds simulated so far, of all)."""
 
     # ------------------------------------------------------------------------------------------ tables
     def targets(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -309,6 +311,8 @@ class Validator:
             pad = np.concatenate([idx, np.full(w - len(idx), idx[0])])
             t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_sq[pad], lift[pad], forces[pad])
             trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
+            if self.progress is not None:
+                self.progress(int(idx[-1]) + 1, n)
         self._sim_s = time.perf_counter() - t0 - self._build_s
         return trans, rots, final_q
 
