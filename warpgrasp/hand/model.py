@@ -12,12 +12,16 @@ opens a bundled one. Everything the planner needs is derived automatically, each
   higher), one collision shape per geometry element (URDF primitives exactly, meshes as convex hulls);
 * the standoff distance d_gripper.
 
+The derived set-up is cached on disk (:mod:`warpgrasp.hand.cache`, keyed by the URDF's and meshes' bytes,
+the ``HandConfig`` and the set-up code), so a hand is set up once per machine.
+
 Conventions are those of ``warpgrasp.kernels.math``: wrist pose = pose of the root link, (x, y, z, w)
 quaternions, metres and radians.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,7 +59,8 @@ class HandConfig:
     """Which URDF geometry to sample: "collision" (visual as fallback) or "visual"."""
     mesh_roots: tuple = ()
     """Folders besides the URDF's own (and a ``package://`` path's package folder) that its mesh files may be
-    read from; a mesh path resolving elsewhere (``../../etc/...``) is refused."""
+    read from; a mesh path resolving elsewhere (``../../etc/...``) is refused. ``--mesh-root DIR`` on the
+    command line."""
     d_gripper: float | None = None
     """Standoff of the palm centre from the surface at the start [m]; None derives it from the hand size."""
     open_beyond_zero: float = 0.3
@@ -138,14 +143,15 @@ class Hand:
         state = hand_cache.read(entry, key) if use_cache else None
         if state is not None and self._restore(state):
             return
-        parts = []
-        self.link_meshes = load_link_meshes(tree, config.geometry, parts, config.mesh_roots)
-        if all(m is None for m in self.link_meshes):
-            raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
-        self._find_palm()
-        self._sample_surface()
-        self._fit_boxes(parts)
-        self._annotate()
+        with _one_blas_thread():
+            parts = []
+            self.link_meshes = load_link_meshes(tree, config.geometry, parts, config.mesh_roots)
+            if all(m is None for m in self.link_meshes):
+                raise ValueError(f"URDF {tree.path.name} has no link geometry to sample")
+            self._find_palm()
+            self._sample_surface()
+            self._fit_boxes(parts)
+            self._annotate()
         state = self._derived_state() if use_cache else None
         if state is not None:
             hand_cache.write(entry, key, *state)
@@ -533,6 +539,21 @@ class Hand:
     def __repr__(self) -> str:
         return (f"Hand({self.name!r}, joints={len(self.joint_names)}, links={len(self.link_names)}, "
                 f"points={self.num_points}, palmar={int(self.palmar.sum())}, d_gripper={self.d_gripper:.3f} m)")
+
+
+def _one_blas_thread():
+    """A context in which BLAS / LAPACK run on one thread (``threadpoolctl``; no-op without it).
+
+    The set-up makes thousands of tiny LAPACK calls (SciPy's Delaunay barycentric transforms in the cavity
+    search, trimesh's oriented bounds); with OpenBLAS threads competing for a busy CPU each call can wait on
+    thread hand-offs, and a set-up of 0.4 s took 5-50 s on a 2-core machine running anything else. The results
+    are the same on one thread.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a declared dependency
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _bundled(name: str) -> str | None:
