@@ -111,7 +111,7 @@ def plan_object(planner, path, cfg: DatasetConfig, settings_sha256: str = "", va
         if grasps.num_valid:
             from ..sim import ValidationConfig, validate
 
-            vcfg = validation_config or ValidationConfig(protocol=cfg.protocol)
+            vcfg = validation_config or ValidationConfig.preset(cfg.protocol)
             _add_sim_columns(grasps, validate(grasps.subset(grasps.valid), planner.hand, obj, vcfg, device=planner.device))
     grasps.meta["dataset"] = {"settings_sha256": settings_sha256, "mesh": str(path.resolve()),
                               "seconds": time.perf_counter() - tic}
@@ -208,7 +208,7 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
         ray_options: extra ``ray.remote`` options (``num_gpus``, ``num_cpus``, ``max_retries``) and
             ``init`` kwargs under the key ``"init"`` (e.g. ``{"num_cpus": 2}``).
         progress: a tqdm progress bar on stderr.
-        validation_config: a ``warpgrasp.sim.ValidationConfig`` (default: ``ValidationConfig(protocol=...)``).
+        validation_config: a ``warpgrasp.sim.ValidationConfig`` (default: ``ValidationConfig.preset(protocol)``).
 
     Returns:
         the summary dict (also written to ``out/summary.json``).

@@ -224,6 +224,8 @@ class Validator:
         self.timeline = make_timeline(self.config)
         self._sim = None
         self._layout = self._builder = self._world_cap = self._tiler = None
+        self.progress = None
+        """Optional ``progress(done, total)`` called after every batch of worlds (worlds simulated so far, of all)."""
 
     # ------------------------------------------------------------------------------------------ tables
     def targets(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -433,6 +435,8 @@ class Validator:
             if w == 1 and self.config.stop_early and repeat > 1 and _failed(t[0], r[0], self.timeline):
                 first = start - start % repeat
                 skip[start + 1 : first + repeat] = True
+            if self.progress is not None:
+                self.progress(int(idx[-1]) + 1, n)
         self._sim_s = time.perf_counter() - t0 - self._build_s
         return trans, rots, final_q
 
