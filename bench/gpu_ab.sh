@@ -4,6 +4,9 @@
 #   bash bench/gpu_ab.sh valid BASE_DIR   # validate_speed of the base checkout, then of this one (same card)
 #   bash bench/gpu_ab.sh agree BASE_DIR   # planned grasps validated by both checkouts, per-grasp agreement
 #   bash bench/gpu_ab.sh sim DEV_OBJECTS  # the 12-object dataset, 2,000 starts each, validated (issue 10 target)
+#   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
+#                                         # DATA/objects/dev, before/after planner x dexgraspbench/paper/six-direction
+#                                         # (planned and uniform closing); resumes from /tmp/hold across calls
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -41,5 +44,19 @@ sim)
   end=$(date +%s.%N)
   tail -3 "$OUT/dataset.txt"
   python -c "print('dataset wall s', round($end - $start, 1))"
+  ;;
+hold)
+  data=$2
+  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
+  hands="$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"
+  before='{"contact_tolerance": 0.003, "fc_contact_tolerance": 0.005, "stage_overlap": 0.001, "patch_points": 1, "aligned_rolls": false}'
+  timeout "${HOLD_TIMEOUT:-500}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
+     --starts "${STARTS:-32}" --planner after='{}' before="$before" \
+     --validate dgb='{"protocol": "dexgraspbench"}' dgb_uniform='{"protocol": "dexgraspbench", "squeeze_mode": "uniform"}' \
+                paper='{"protocol": "paper"}' paper_uniform='{"protocol": "paper", "squeeze_mode": "uniform"}' \
+                six='{"protocol": "six-direction"}' six_uniform='{"protocol": "six-direction", "squeeze_mode": "uniform"}' \
+     --out /tmp/hold > /tmp/hold_log.txt 2>&1
+  echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
+  wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
   ;;
 esac

@@ -165,6 +165,14 @@ def collision_urdf(urdf_path, out_dir) -> Path:
     return out
 
 
+def _coacd_cache() -> str | None:
+    """Folder of Newton's on-disk CoACD cache (``coacd/`` beside the hand cache, keyed by Newton on the mesh and
+    the settings), so each object is decomposed once per machine; None when ``WARPGRASP_CACHE`` is off."""
+    from ..hand import cache
+
+    return str(cache.cache_dir().parent / "coacd") if cache.enabled() else None
+
+
 def _solref_gains(timeconst: float, dt: float) -> tuple[float, float]:
     """Newton's (ke, kd) for MuJoCo solref (timeconst, damping ratio 1): timeconst = 2 / kd and dampratio =
     kd / 2 / sqrt(ke); the time constant is raised to 2 x dt when smaller (MuJoCo's own stability limit)."""
@@ -295,7 +303,7 @@ def build_template(hand, mesh, cfg):
         # MuJoCo collides a mesh as its convex hull: decompose a non-convex object into convex parts first
         # (should CoACD fail on a mesh, Newton warns and falls back to the hull: the run goes on)
         builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=False,
-                                   threshold=cfg.coacd_threshold)
+                                   threshold=cfg.coacd_threshold, cache_dir=_coacd_cache())
     set_contact_properties(builder, hand_shapes, cfg)
     obj_joint = len(builder.joint_type) - 1
     layout = SceneLayout(
