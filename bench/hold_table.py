@@ -109,17 +109,18 @@ def summary(rows: list[dict]) -> list[dict]:
 
 
 def margin_table(rows: list[dict]) -> list[dict]:
-    """Held per valid grasp by resistance-margin bin, per validation variant, pooled over hands and objects."""
+    """Held per valid grasp by resistance-margin bin, per planner and validation variant, pooled over hands
+    and objects."""
     out = []
-    for validate in sorted({r["validate"] for r in rows}):
-        mine = [r for r in rows if r["validate"] == validate and r["valid"]]
+    for planner, validate in sorted({(r["planner"], r["validate"]) for r in rows}):
+        mine = [r for r in rows if (r["planner"], r["validate"]) == (planner, validate) and r["valid"]]
         if not mine:
             continue
         m = np.concatenate([r["resist_margin"] for r in mine])
         held = np.concatenate([r["held"] for r in mine]).astype(bool)
         for lo, hi in MARGIN_BINS:
             sel = (m >= lo) & (m < hi)
-            out.append({"validate": validate, "margin": f"[{lo:g}, {hi:g})", "grasps": int(sel.sum()),
+            out.append({"planner": planner, "validate": validate, "margin": f"[{lo:g}, {hi:g})", "grasps": int(sel.sum()),
                         "held_fraction": float(held[sel].mean()) if sel.any() else None})
     return out
 
@@ -137,7 +138,8 @@ def print_tables(lines: list[dict], margins: list[dict], device: str) -> None:
     print("\nheld per valid grasp by the planner's resist_margin (pooled)")
     for r in margins:
         frac = "-" if r["held_fraction"] is None else f"{r['held_fraction']:.2f}"
-        print(f"  {r['validate'][:14]:14s} margin {r['margin']:12s} grasps {r['grasps']:5d} held {frac}")
+        print(f"  {r['planner'][:10]:10s} {r['validate'][:14]:14s} margin {r['margin']:12s} grasps {r['grasps']:5d} "
+              f"held {frac}")
 
 
 def main(argv=None) -> int:
