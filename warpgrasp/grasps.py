@@ -19,6 +19,11 @@ key                 shape, dtype    meaning
                                     seed, device, config, timings
 ``eps``             (G,) float32    Ferrari-Canny epsilon of the planned contacts (device estimate, an
                                     upper bound within a few % of the exact value), 0 without closure
+``pregrasp_pose``   (G, 7) float32  the pregrasp's wrist: the grasp's backed off along its approach [m]
+``pregrasp_joints`` (G, J) float32  the pregrasp's joints: each finger opened until it clears the object
+``squeeze_joints``  (G, J) float32  the squeeze: grasp + ``squeeze_torque`` / ``squeeze_stiffness``
+``squeeze_torque``  (G, J) float32  joint torques pressing the squeeze's balanced contact forces [N m or N]
+``resist_margin``   (G,) float32    drive headroom against the resistance test's pushes (>= 1 resists)
 (extra columns)     (G, ...)        any further per-grasp arrays, e.g. ``bsm``, ``sim_success``
 =================== =============== ====================================================================
 """
