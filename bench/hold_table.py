@@ -50,6 +50,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="planner variants: PlannerConfig overrides")
     p.add_argument("--validate", nargs="*", default=['dexgraspbench={"protocol": "dexgraspbench"}'],
                    metavar="NAME=JSON", help="validation variants: protocol and ValidationConfig overrides")
+    p.add_argument("--pairs", nargs="*", default=None, metavar="PLANNER:VALIDATE",
+                   help="only these planner x validation pairs (default: every planner with every validation)")
     p.add_argument("--out", type=Path, default=Path("warpgrasp-bench") / "hold")
     return p.parse_args(argv)
 
@@ -156,6 +158,7 @@ def main(argv=None) -> int:
     objects = sorted(p for p in args.objects.iterdir() if p.suffix.lower() in (".obj", ".stl", ".ply"))
     objects = objects[: args.max_objects] if args.max_objects else objects
     planners, validations = named(args.planner), named(args.validate)
+    pairs = None if args.pairs is None else {tuple(p.split(":", 1)) for p in args.pairs}
     args.out.mkdir(parents=True, exist_ok=True)
     rows_path = args.out / "rows.jsonl"
     rows = [json.loads(line) for line in rows_path.read_text().splitlines()] if rows_path.is_file() else []
@@ -163,7 +166,8 @@ def main(argv=None) -> int:
     for hand_name in hand_names(args.hands):
         hand = Hand.load(hand_name)
         for obj_path in objects:
-            todo = [(p, v) for p in planners for v in validations if (hand_name, p, v, obj_path.stem) not in done]
+            todo = [(p, v) for p in planners for v in validations if (hand_name, p, v, obj_path.stem) not in done
+                    and (pairs is None or (p, v) in pairs)]
             if not todo:
                 continue
             # every planner variant's grasps in one set, so each validation variant simulates them in one run

@@ -130,7 +130,7 @@ class HoldStage:
                 "resist_margin": self.resist.numpy().copy(), "opposed": self.opposed.numpy().astype(bool),
                 "squeeze_friction": self.friction.numpy().copy()}
 
-    def pregrasp(self, obj, active, open_q: np.ndarray, iterations: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    def pregrasp(self, obj, active, open_q: np.ndarray, iterations: int = 5) -> tuple[np.ndarray, np.ndarray]:
         """Pregrasps of the grasps ``active`` (B,) int: the wrist moved back along its approach axis by
         ``config.pregrasp_backoff``, and there each finger opened the least fraction of the way to ``open_q``
         (J,) at which every link it moves clears ``obj`` by ``config.pregrasp_gap``, to 1/2**(``iterations``
@@ -152,7 +152,7 @@ class HoldStage:
         for _ in range(iterations):
             wp.launch(kh.pregrasp_set_kernel, (b.B, b.J), inputs=[self.joint_group, self.q_grasp, q_open, self.s_now],
                       outputs=[b.q], device=d)
-            b.gaps(obj, active)
+            b.gaps(obj, active, closing=True)  # only the fingers move: the rest keeps its gaps of the backed-off wrist
             wp.launch(kh.pregrasp_update_kernel, (b.B, self.G), inputs=[self.group_links, b.link_gap, target, active],
                       outputs=[self.s_lo, self.s_hi, self.s_now], device=d)
         wp.launch(kh.pregrasp_set_kernel, (b.B, b.J), inputs=[self.joint_group, self.q_grasp, q_open, self.s_hi],
