@@ -33,6 +33,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
 SHARED_HANDS = REPO.parent / "shared" / "hands"
@@ -53,7 +55,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--validate", action="store_true", help="simulate every valid grasp in Newton")
     p.add_argument("--metric-sample", type=int, default=None,
                    help="measure eps and penetration on at most this many valid grasps per object (default all)")
-    p.add_argument("--protocol", default="paper", help="validation protocol: paper or six-direction")
+    p.add_argument("--protocol", nargs="+", default=["paper"],
+                   help="validation protocols (ValidationConfig.preset names: paper, six-direction, dexgraspbench) or "
+                        "'all' for the three; the first fills the sim column, each gets a sim/start column")
     p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
                    help="PlannerConfig field override, value as JSON (repeatable)")
     p.add_argument("--out", type=Path, default=Path("warpgrasp-bench") / "table1")
@@ -154,13 +158,17 @@ def main(argv=None) -> int:
     config = ev.EvalConfig(starts=args.starts, seed=args.seed, render=not args.no_png, overwrite=args.overwrite,
                            metric_sample=args.metric_sample)
     hook = None
+    protocols = ["paper", "six-direction", "dexgraspbench"] if args.protocol == ["all"] else list(args.protocol)
     if args.validate:
         from warpgrasp.sim import ValidationConfig, validate as physics
 
-        vcfg = ValidationConfig(protocol=args.protocol)
-
-        def simulate(grasps, hand, obj):
-            return physics(grasps, hand, obj, vcfg, device=device)
+        def simulate(grasps, hand, obj):  # the first protocol's sim_* columns, and each one's sim_success_<name>
+            out = None
+            for name in protocols:
+                checked = physics(grasps, hand, obj, ValidationConfig.preset(name), device=device)
+                out = checked if out is None else out
+                out.extra[f"sim_success_{name}"] = checked.extra["sim_success"]
+            return out
 
         hook = simulate
 
@@ -174,10 +182,20 @@ def main(argv=None) -> int:
                                  device=device, validate=hook)
             check(report, [f.stem for f in files])
             rows.append(row(report))
+            if args.validate:  # held per start under every protocol, from the objects' saved columns
+                from warpgrasp.grasps import GraspSet
+
+                sets = [GraspSet.load(args.out / hand.name / f"{f.stem}.npz") for f in files]
+                starts = sum(len(g) for g in sets)
+                rows[-1]["sim_by_protocol"] = {p: sum(int(np.sum(g.extra.get(f"sim_success_{p}", 0))) for g in sets)
+                                               / max(starts, 1) for p in protocols}
     print()
     print(table(rows, ev))
     print("\nvalid = planner-valid per start; FC = host force closure among valid; sim = simulated successes "
-          f"per start ({args.protocol} protocol)" if args.validate else "\n(no --validate: sim column empty)")
+          f"per start ({protocols[0]} protocol)" if args.validate else "\n(no --validate: sim column empty)")
+    if args.validate:
+        print("\nheld per start by protocol: " + "; ".join(
+            f"{r['hand']}: " + ", ".join(f"{p} {100 * v:.1f} %" for p, v in r["sim_by_protocol"].items()) for r in rows))
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table.json").write_text(json.dumps(rows, indent=1))
     return 0

@@ -83,8 +83,8 @@ def patch_kernel(
 ):
     """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
     ``kernels.contact.link_gap_kernel``, from a sample or from an object point against its exact shape, so a
-    link edge pressed between samples counts), then each next the in-band sample whose object point lies
-    farthest from those chosen, at least ``separation`` away."""
+    link edge pressed between samples counts; ``warpgrasp.metrics.find_patches`` is the host rule), then each
+    next the in-band sample whose object point lies farthest from those chosen, at least ``separation`` away."""
     b, l = wp.tid()
     M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
     for m in range(M):

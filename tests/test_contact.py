@@ -12,6 +12,7 @@ from conftest import DEVICES
 from warpgrasp import metrics
 from warpgrasp import transforms as tf
 from warpgrasp.engine import Batch, ObjectData, _epsilon_starts
+from warpgrasp.collision_host import shape_signed_distance_np
 from warpgrasp.hand.model import _hull_planes
 from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import force_closure as kfc
@@ -26,14 +27,9 @@ def _sd_kernel(kind: int, X: wp.transform, half: wp.vec3, x: wp.array(dtype=wp.v
 
 
 def _sd_reference(kind, T, half, x):
-    p = (x - T[:3, 3]) @ T[:3, :3]
-    if kind == 2:
-        return np.linalg.norm(p, axis=1) - half[0]
-    if kind == 1:
-        dr, dz = np.hypot(p[:, 0], p[:, 1]) - half[0], np.abs(p[:, 2]) - half[2]
-        return np.hypot(np.maximum(dr, 0), np.maximum(dz, 0)) + np.minimum(np.maximum(dr, dz), 0)
-    q = np.abs(p) - half
-    return np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(1), 0)
+    """The host reference (``collision_host.shape_signed_distance_np``, which the host metric's shape contacts
+    use) of points ``x`` (n, 3) in the world, the shape at ``T``."""
+    return shape_signed_distance_np(kind, half, np.zeros((0, 4)), (x - T[:3, 3]) @ T[:3, :3])
 
 
 @pytest.mark.parametrize("device", DEVICES)

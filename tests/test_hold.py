@@ -408,3 +408,26 @@ def test_hold_stage_is_allocated_per_batch(barrett):
     stage = HoldStage(Batch(barrett, cfg, 3, "cpu"))
     assert stage.patch.shape == (3, 4 * len(barrett.link_names))
     assert stage.G == len(finger_groups(barrett)[1])
+
+
+def test_host_patches_follow_the_device_rule(barrett, sphere_plan):
+    """``metrics.find_patches`` with one point and no shape contacts is ``find_contacts``; with shapes a link's
+    first contact is never farther than its nearest sample's; on the planner's own cloud the host epsilon over the
+    host patches agrees with the device's force-closure verdict on the valid sphere grasps."""
+    obj, planner, grasps = sphere_plan
+    cfg = planner.config
+    valid = grasps.subset(grasps.valid)
+    cloud = metrics.ObjectSurface(ObjectCloud(obj.points, obj.normals))
+    one = metrics.find_patches(valid, barrett, cloud, 0.005, points=1, shapes=False)
+    ref = metrics.find_contacts(valid, barrett, cloud, 0.005)
+    np.testing.assert_array_equal(one.mask[..., 0], ref.mask)
+    np.testing.assert_allclose(one.point[:, :, 0][ref.mask], ref.point[ref.mask])
+    full = metrics.find_patches(valid, barrett, cloud, cfg.fc_contact_tolerance, cfg.patch_points, cfg.patch_separation)
+    samples = metrics.find_patches(valid, barrett, cloud, cfg.fc_contact_tolerance, cfg.patch_points,
+                                   cfg.patch_separation, shapes=False)
+    both = samples.mask[..., 0]
+    assert (full.distance[..., 0][both] <= samples.distance[..., 0][both] + 1e-12).all()
+    assert full.mask[..., 0].sum() >= both.sum()
+    eps = metrics.epsilon(valid, barrett, cloud, cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance,
+                          patch_points=cfg.patch_points, separation=cfg.patch_separation)
+    assert (eps > 0).mean() >= 0.9, eps

@@ -65,3 +65,31 @@ def boxes_overlap_many(Ta: np.ndarray, ha: np.ndarray, Tb: np.ndarray, hb: np.nd
     for k in np.flatnonzero(tie):
         overlap[k] = boxes_overlap_np(Ta[k], ha_raw[k], Tb[k], hb_raw[k], tol)
     return overlap
+
+
+def shape_signed_distance_np(kind: int, half: np.ndarray, planes: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Signed distance [m] of points ``p`` (n, 3) in a shape's frame to that shape, negative inside: the NumPy
+    reference of ``kernels.contact.shape_signed_distance`` / ``hull_signed_distance``.
+
+    Args:
+        kind: ``Hand.box_kind`` code (0 box of half extents ``half``, 1 z-axis cylinder of radius ``half[0]`` and
+            half length ``half[2]``, 2 sphere of radius ``half[0]``, 3 convex hull of ``planes``).
+        half: (3,) half extents [m].
+        planes: (F, 4) hull planes (n, d) with n . x + d <= 0 inside (kind 3 only): the largest plane offset, exact
+            inside and where a face is nearest, a lower bound near edges and corners outside.
+        p: (n, 3) points [m].
+
+    Returns:
+        (n,) float64 signed distances [m].
+    """
+    p = np.asarray(p, np.float64).reshape(-1, 3)
+    if kind == 3:
+        return (p @ planes[:, :3].T + planes[:, 3]).max(axis=1) if len(planes) else np.full(len(p), np.inf)
+    if kind == 2:
+        return np.linalg.norm(p, axis=1) - half[0]
+    if kind == 1:
+        dr = np.linalg.norm(p[:, :2], axis=1) - half[0]
+        dz = np.abs(p[:, 2]) - half[2]
+        return np.hypot(np.maximum(dr, 0), np.maximum(dz, 0)) + np.minimum(np.maximum(dr, dz), 0)
+    q = np.abs(p) - np.asarray(half, np.float64)
+    return np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(axis=1), 0)

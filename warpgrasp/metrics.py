@@ -369,13 +369,16 @@ def find_contacts(grasps, hand, obj, contact_tol: float = 0.005) -> Contacts:
     return out
 
 
-def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3, separation: float = 0.004) -> Contacts:
+def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3, separation: float = 0.004,
+                 shapes: bool = True) -> Contacts:
     """Contact patches: up to ``points`` contact points per hand link, spread over its contact area.
 
-    Per link, its samples whose exact distance to the object is at most ``contact_tol`` are in contact; the
-    nearest sample's surface point comes first (the contact of :func:`find_contacts`), then each next the
-    in-contact sample whose surface point lies farthest from those chosen, at least ``separation`` away (the
-    rule of the planner's ``kernels.hold.patch_kernel``).
+    Per link, its samples whose exact distance to the object is at most ``contact_tol`` are in contact. The
+    first contact is the link's nearest object point: its nearest sample's surface point or, with ``shapes``
+    and where nearer, the dense object surface sample nearest to one of the link's collision shapes (URDF
+    primitives exactly, mesh elements as their convex hulls, ``Hand.box_*``: so a link edge pressed between two
+    samples counts). Then each next is the in-contact sample whose surface point lies farthest from those
+    chosen, at least ``separation`` away (the rule of the planner's ``kernels.hold.patch_kernel``).
 
     Args:
         grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
@@ -403,27 +406,54 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
     for lo, pts in _hand_points(hand, pose, q):
         s = surf.approx_signed_distance(pts.reshape(-1, 3), band).reshape(len(pts), -1)
         rows, cols = np.nonzero(s <= band)
-        if not len(rows):
-            continue
-        d, qpt, nrm = surf.closest(pts[rows, cols])
-        for g in np.unique(rows):
+        d, qpt, nrm = surf.closest(pts[rows, cols]) if len(rows) else (np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
+        near = _shape_contacts(hand, surf, pose[lo : lo + len(pts)], q[lo : lo + len(pts)], contact_tol) if shapes else {}
+        for g in range(len(pts)):
             mine = rows == g
-            for link in np.unique(link_of[cols[mine]]):
+            for link in set(np.unique(link_of[cols[mine]]).tolist()) | {k[1] for k in near if k[0] == g}:
                 sel = np.flatnonzero(mine & (link_of[cols] == link) & (d <= contact_tol))
-                if not len(sel):
+                first = (d[sel].min(), qpt[sel[np.argmin(d[sel])]], nrm[sel[np.argmin(d[sel])]]) if len(sel) else None
+                if (g, link) in near and (first is None or near[(g, link)][0] < first[0]):
+                    first = near[(g, link)]
+                if first is None:
                     continue
-                chosen = [sel[np.argmin(d[sel])]]
-                while len(chosen) < M:
-                    far = np.min(np.linalg.norm(qpt[sel, None] - qpt[chosen][None], axis=2), axis=1)
+                chosen = [first]
+                while len(chosen) < M and len(sel):
+                    far = np.min(np.linalg.norm(qpt[sel, None] - np.array([c[1] for c in chosen])[None], axis=2), axis=1)
                     k = int(np.argmax(far))
                     if far[k] < separation:
                         break
-                    chosen.append(sel[k])
+                    chosen.append((d[sel[k]], qpt[sel[k]], nrm[sel[k]]))
                 m = len(chosen)
                 out.mask[lo + g, link, :m] = True
-                out.distance[lo + g, link, :m] = d[chosen]
-                out.point[lo + g, link, :m] = qpt[chosen]
-                out.normal_inward[lo + g, link, :m] = -nrm[chosen]
+                out.distance[lo + g, link, :m] = [c[0] for c in chosen]
+                out.point[lo + g, link, :m] = [c[1] for c in chosen]
+                out.normal_inward[lo + g, link, :m] = [-c[2] for c in chosen]
+    return out
+
+
+def _shape_contacts(hand, surf: ObjectSurface, pose: np.ndarray, q: np.ndarray, contact_tol: float) -> dict:
+    """{(grasp row, link): (distance, surface point, outward normal)} of the dense object surface sample nearest
+    to each link's collision shapes (``Hand.box_*``), where within ``contact_tol`` [m]."""
+    from .collision_host import shape_signed_distance_np
+
+    out = {}
+    frames = hand.box_poses(pose, q)  # (g, K, 4, 4)
+    for k in range(len(hand.box_link)):
+        planes = hand.hull_planes[hand.hull_start[k] : hand.hull_start[k + 1]].astype(np.float64)
+        half = hand.box_half[k].astype(np.float64)
+        reach = float(np.linalg.norm(half)) + contact_tol
+        for g in range(len(pose)):
+            T = frames[g, k]
+            idx = surf.tree.query_ball_point(T[:3, 3], reach)
+            if not idx:
+                continue
+            local = (surf.points[idx] - T[:3, 3]) @ T[:3, :3]
+            sd = shape_signed_distance_np(int(hand.box_kind[k]), half, planes, local)
+            i = int(np.argmin(sd))
+            key = (g, int(hand.box_link[k]))
+            if sd[i] <= contact_tol and (key not in out or sd[i] < out[key][0]):
+                out[key] = (float(sd[i]), surf.points[idx[i]], surf.normals[idx[i]])
     return out
 
 
