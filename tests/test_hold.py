@@ -115,19 +115,20 @@ def _contact_problem(hand, rng, B: int, M: int = 2):
     return pose, q, patch, np.array(pts), np.array(nrm)
 
 
-def _jacobian(hand, pose, q, point, link):
-    """(3, J) d(point)/dq of a point fixed on ``link`` (host kinematics, central differences)."""
-    body = hand.tree.link_body[link]
-    X0 = hand.body_transforms(pose, q)[0, body]
-    local = np.linalg.solve(X0, np.r_[point, 1.0])
-    out = np.zeros((3, q.shape[1]))
-    for j in range(q.shape[1]):
-        h = 1e-5
-        qp, qm = q.astype(np.float64).copy(), q.astype(np.float64).copy()
-        qp[0, j] += h
-        qm[0, j] -= h
-        out[:, j] = ((hand.body_transforms(pose, qp)[0, body] @ local) - (hand.body_transforms(pose, qm)[0, body] @ local))[:3] / (2 * h)
-    return out
+def _jacobians(hand, pose, q, points, links):
+    """(C, 3, J) d(point)/dq of points (C, 3) fixed on ``links`` (C,) (host kinematics, central differences:
+    2 J forward-kinematics calls for all the points)."""
+    bodies = hand.tree.link_body[np.asarray(links)]
+    X0 = hand.body_transforms(pose, q)[0, bodies]  # (C, 4, 4)
+    local = np.einsum("cij,cj->ci", np.linalg.inv(X0), np.c_[points, np.ones(len(points))])
+    J = q.shape[1]
+    steps = np.repeat(q.astype(np.float64), 2 * J, 0)
+    h = 1e-5
+    steps[np.arange(J), np.arange(J)] += h
+    steps[J + np.arange(J), np.arange(J)] -= h
+    X = hand.body_transforms(np.repeat(pose, 2 * J, 0), steps)[:, bodies]  # (2J, C, 4, 4)
+    moved = np.einsum("kcij,cj->kci", X, local)[..., :3]
+    return np.transpose((moved[:J] - moved[J:]) / (2 * h), (1, 2, 0))
 
 
 def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, iterations):
@@ -143,10 +144,10 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
     steps = []
     for b in range(B):  # the kernel's Lipschitz bound, from the host Jacobians
         lw = lt = 0.0
-        for c in np.flatnonzero(patch[b] >= 0):
+        cs = np.flatnonzero(patch[b] >= 0)
+        for c, Jc in zip(cs, _jacobians(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, cs]], cs // (C // L))):
             r = pts[patch[b, c]] - np.asarray(params.center)
             lw += 1 + r @ r / params.torque_scale**2
-            Jc = _jacobian(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, c]], c // (C // L))
             lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
         steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
     wp.launch(_solve_kernel, B, inputs=[batch.hd, stage.links, params, batch.body_X, wp.array(patch, dtype=int),
@@ -164,7 +165,7 @@ def _numpy_fista(hand, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, ef
     cs = np.flatnonzero(patch >= 0)
     P, Nn = pts[patch[cs]], nrm[patch[cs]]
     inward = -Nn / np.linalg.norm(Nn, axis=1, keepdims=True)
-    Js = [_jacobian(hand, pose, q, P[i], c // M) for i, c in enumerate(cs)]
+    Js = list(_jacobians(hand, pose, q, P, cs // M))
     c0 = np.asarray(params.center, np.float64)
     rho, kappa, mu = params.torque_scale, params.kappa, params.mu
 
@@ -241,26 +242,31 @@ def test_contact_forces_match_a_numpy_reference(barrett):
             np.testing.assert_allclose(tau[b], tau_ref, atol=2e-3 * max(0.1, np.abs(tau_ref).max()))
 
 
-def _resist_lp(hand, pose, q, patch, pts, nrm, w, effort, mu, edges, widen):
-    """Whether the disturbance ``w`` (6,) can be balanced by forces in pyramidal friction cones (``edges``
-    edges of radius ``widen * mu``) with every joint torque within ``effort`` (a linear program)."""
+def _resist_columns(hand, pose, q, patch, pts, nrm, mu, edges, widen):
+    """Wrench columns (6, E) of every pyramidal cone edge (``edges`` edges of radius ``widen * mu`` per
+    contact, torques about the origin) and their joint torques (J, E)."""
     L = len(hand.link_names)
     M = patch.shape[0] // L  # patch: this grasp's (L * M,) row
     cs = np.flatnonzero(patch >= 0)
+    Js = _jacobians(hand, pose, q, pts[patch[cs]], cs // M)
     cols, tcols = [], []
-    for c in cs:
+    for c, J in zip(cs, Js):
         p, n = pts[patch[c]], -nrm[patch[c]]
         n = n / np.linalg.norm(n)
         t1 = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
         t1 /= np.linalg.norm(t1)
         t2 = np.cross(n, t1)
-        J = _jacobian(hand, pose, q, p, c // M)
         for k in range(edges):
             a = 2 * np.pi * k / edges
             e = n + widen * mu * (np.cos(a) * t1 + np.sin(a) * t2)
             cols.append(np.r_[e, np.cross(p, e)])
             tcols.append(J.T @ e)
-    A, T = np.array(cols).T, np.array(tcols).T
+    return np.array(cols).T, np.array(tcols).T
+
+
+def _resist_lp(A, T, w, effort):
+    """Whether the disturbance ``w`` (6,) can be balanced by non-negative combinations of the columns ``A``
+    with every joint torque ``T`` within ``effort`` (a linear program)."""
     free = effort < 1e5
     res = linprog(np.zeros(A.shape[1]), A_ub=np.r_[T[free], -T[free]], b_ub=np.r_[effort[free], effort[free]],
                   A_eq=A, b_eq=-w, bounds=(0, None), method="highs")
@@ -294,12 +300,13 @@ def test_resistance_verdict_agrees_with_a_linear_program(barrett):
     for b in range(B):
         lp = []
         for widen in (np.cos(np.pi / 8), 1.0 / np.cos(np.pi / 8)):  # inscribed, circumscribed
+            A, T = _resist_columns(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, 0.5, 8, widen)
             ok = True
             for d in range(6):
                 w = np.zeros(6)
                 w[d // 2] = fd * (-1.0 if d % 2 == 0 else 1.0)
                 w[3:] = np.cross(center, w[:3])  # the force acts at the centre; the LP's torques are about 0
-                ok &= _resist_lp(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w, effort, 0.5, 8, widen)
+                ok = ok and _resist_lp(A, T, w, effort)
             lp.append(ok)
         if lp[0] == lp[1]:
             decided += 1
