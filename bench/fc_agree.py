@@ -25,7 +25,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "bench"))
-from hold_table import DEFAULT_OBJECTS, hand_names  # noqa: E402  (same hand and object discovery)
+from table1 import DEFAULT_OBJECTS, hand_names  # noqa: E402  (same hand and object discovery)
 
 _DEVICE_FC = 1e-3  # the device estimate's force-closure verdict (as tests/test_contact.py): eps above this
 

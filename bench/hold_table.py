@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
-SHARED_HANDS = REPO.parent / "shared" / "hands"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from table1 import DEFAULT_OBJECTS, hand_names  # noqa: E402  (the same hands, 'shared' expanded, and objects)
+
 MARGIN_BINS = ((0.0, 1e-9), (1e-9, 1.0), (1.0, 3.0), (3.0, np.inf))
 
 
@@ -64,17 +64,6 @@ def named(items) -> dict:
         if not sep:
             raise SystemExit(f"expected NAME=JSON, got {item!r}")
         out[name] = json.loads(text)
-    return out
-
-
-def hand_names(names) -> list[str]:
-    """``names`` with ``shared`` expanded to the folders of ../shared/hands (none when absent)."""
-    out = []
-    for n in names:
-        if n == "shared":
-            out += [str(d) for d in sorted(SHARED_HANDS.iterdir()) if d.is_dir()] if SHARED_HANDS.is_dir() else []
-        else:
-            out.append(n)
     return out
 
 
