@@ -4,6 +4,10 @@
 #   bash bench/gpu_ab.sh valid BASE_DIR   # validate_speed of the base checkout, then of this one (same card)
 #   bash bench/gpu_ab.sh agree BASE_DIR   # planned grasps validated by both checkouts, per-grasp agreement
 #   bash bench/gpu_ab.sh sim DEV_OBJECTS  # the 12-object dataset, 2,000 starts each, validated (issue 10 target)
+#   bash bench/gpu_ab.sh speed            # issue 22 item 1: plan_speed (Barrett, SVH, 2,000 and 8,000 starts, the
+#                                         # PyTorch reference at 2,000, per-kernel profile) and refine_speed
+#   bash bench/gpu_ab.sh protocols DATA   # validate_speed at 2,000 and 8,000 worlds for paper, six-direction and
+#                                         # dexgraspbench, then the sim mode on DATA/objects/dev
 #   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
 #                                         # DATA/objects/dev, before/after planner x dexgraspbench/paper/six-direction
 #                                         # (planned and uniform closing); resumes from /tmp/hold across calls
@@ -44,6 +48,27 @@ sim)
   end=$(date +%s.%N)
   tail -3 "$OUT/dataset.txt"
   python -c "print('dataset wall s', round($end - $start, 1))"
+  ;;
+speed)
+  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
+  timeout "${PLAN_TIMEOUT:-360}" python bench/plan_speed.py --device cuda:0 --objects can.obj --starts 2000 8000 \
+     --repeats 3 --torch-max-starts 2000 --no-record --out "$OUT/plan.json" > "$OUT/plan.txt" 2>&1
+  echo "plan exit $?"
+  timeout "${REFINE_TIMEOUT:-180}" python bench/refine_speed.py --device cuda:0 --out "$OUT/refine.json" \
+     > "$OUT/refine.txt" 2>&1
+  echo "refine exit $?"
+  echo "== plan"; grep -A24 "kernel time" "$OUT/plan.txt" | head -30; tail -12 "$OUT/plan.txt"
+  echo "== refine"; tail -8 "$OUT/refine.txt"
+  ;;
+protocols)
+  data=$2
+  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
+  for p in paper six-direction dexgraspbench; do
+    timeout "${VALID_TIMEOUT:-100}" python bench/validate_speed.py --device cuda:0 --worlds 2000,8000 --protocol $p \
+       --json "$OUT/validate_$p.json" > "$OUT/validate_$p.txt" 2>&1
+    echo "== $p exit $?"; grep "worlds:" "$OUT/validate_$p.txt"; tail -2 "$OUT/validate_$p.txt"
+  done
+  bash "$0" sim "$data/objects/dev"
   ;;
 hold)
   data=$2

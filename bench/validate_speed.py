@@ -173,7 +173,7 @@ def main(argv=None) -> int:
     ap.add_argument("--worlds", default="256,2000,8000", help="comma-separated batch sizes")
     ap.add_argument("--hands", default="barrett,schunk_svh",
                     help="comma-separated bundled hand names, or NAME=URDF to time another URDF of that hand")
-    ap.add_argument("--protocol", default="paper", choices=["paper", "six-direction"])
+    ap.add_argument("--protocol", default="paper", choices=["paper", "six-direction", "dexgraspbench"])
     ap.add_argument("--quick", action="store_true", help="2 worlds, Barrett only, shortened phases (CPU smoke run)")
     ap.add_argument("--json", default=None, help="write the results to this JSON file")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
@@ -199,9 +199,9 @@ def main(argv=None) -> int:
         kind, size = OBJECTS[name]
         mesh = _object_mesh(kind, size)
         pose, q = design_grasp(hand, kind, size, PRESET.get(name))
-        cfg = ValidationConfig(protocol=args.protocol, **extra)
+        cfg = ValidationConfig.preset(args.protocol, **extra)
         t = time.perf_counter()
-        Validator(hand, mesh, ValidationConfig(protocol=args.protocol, **QUICK), device=device).run(
+        Validator(hand, mesh, ValidationConfig.preset(args.protocol, **QUICK), device=device).run(
             jittered(pose, q, hand.joint_names, 2 if device.is_cpu else 8))
         print(f"[{name}] warm-up (compile) {time.perf_counter() - t:.1f} s", flush=True)
         for n in sizes:

@@ -257,5 +257,6 @@ def test_planned_grasps_close_every_finger_onto_the_object(barrett, sphere, name
     assert every.mean() >= (1.0 if name == "sphere" else 0.85), every
     assert (valid.extra["eps"] > PlannerConfig().min_epsilon).all()
     assert metrics.penetration(valid, barrett, surf).depth.max() <= 0.002
-    eps = metrics.epsilon(valid, barrett, surf)
+    cfg = PlannerConfig()  # the host metric with the planner's contact rule: patches of a few points per link
+    eps = metrics.epsilon(valid, barrett, surf, patch_points=cfg.patch_points, separation=cfg.patch_separation)
     assert (eps > 0).mean() >= (0.9 if name == "sphere" else 0.5), eps

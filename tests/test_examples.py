@@ -21,7 +21,8 @@ def object_pose_run():
 def test_object_pose_example_seats_the_can(object_pose_run):
     example = object_pose_run
     energies = [row[0] for row in example.log]
-    assert len(energies) == 25 and energies[-1] < 0.6 * energies[0]
+    ep = example.energy_planned  # E* closes most of the gap to the planned pose's, and ends no higher than it
+    assert len(energies) == 25 and energies[-1] - ep < 0.4 * (energies[0] - ep) and energies[-1] <= 1.05 * ep
 
 
 def test_object_pose_gradient_through_newton_matches_finite_differences(object_pose_run, frozen_matches):
@@ -30,6 +31,9 @@ def test_object_pose_gradient_through_newton_matches_finite_differences(object_p
     samples, eps 1e-4: rounding ~1e-5 against gradients of 1e-2..0.3; at eps 1e-5 a near-zero component's
     difference was rounding noise of 5e-4)."""
     example = object_pose_run
+    # one smooth piece of E* (as test_refine.smooth_planner: the barrier's edge switch is a jump by design,
+    # which a finite difference may straddle)
+    example.planner._object_data(example.obj).spacing = 10.0
     pose = example.estimate.astype(np.float32)
     example.model.joint_q.assign(pose)
     tape = wp.Tape()

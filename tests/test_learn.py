@@ -29,9 +29,9 @@ def planner(barrett):
 
 @pytest.fixture(scope="module")
 def samples(barrett, tmp_path_factory):
-    """Valid grasps of the bundled can and box: 8 starts each, 1024-point clouds, 2 rolls per start."""
+    """Valid grasps of the bundled can and box: 8 starts each, 2048-point clouds, 2 rolls per start."""
     out = tmp_path_factory.mktemp("learn") / "dataset"
-    build_dataset(barrett, OBJECTS, out, DatasetConfig(starts=8, object_points=1024, device="cpu"),
+    build_dataset(barrett, OBJECTS, out, DatasetConfig(starts=8, object_points=2048, device="cpu"),
                   PlannerConfig(rolls=2), progress=False)
     s = samples_from_dataset(out)
     assert len(s) >= 4 and s.names == ["box", "can"]

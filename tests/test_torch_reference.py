@@ -115,7 +115,9 @@ def test_optimisation_follows_warpgrasp(barrett, can):
 
 def test_short_plan_energies_correlate(barrett, can):
     # the reference is the paper's descent: one roll per start, no approach or closing stage after it
-    cfg = PlannerConfig(device="cpu", outer_iterations=3, rolls=1, approach_iterations=0, closing_iterations=0)
+    # (the paper's roll is the sampled one: no roll aligned to the object's minor axis)
+    cfg = PlannerConfig(device="cpu", outer_iterations=3, rolls=1, approach_iterations=0, closing_iterations=0,
+                        aligned_rolls=False)
     grasps = Planner(barrett, cfg).plan(can, 8, seed=0)
     ref = TorchPlanner(barrett, cfg, device="cpu", batch_size=4)  # two batches
     starts = warp_starts(barrett, can, 8, seed=0, config=cfg)

@@ -16,8 +16,8 @@ grasp fits, not necessarily back at the planned pose.
 
     python -m warpgrasp.examples.object_pose [--device cpu] [--iterations 40]
 
-Success criteria (``Example.check``, asserted by tests/test_examples.py): E* falls below 60 % of its start
-value and ends no higher than 1.05 times E* at the planned pose.
+Success criteria (``Example.check``, asserted by tests/test_examples.py): E* closes more than 60 % of the gap
+between its start value and E* at the planned pose, and ends no higher than 1.05 times the latter.
 """
 
 from __future__ import annotations
@@ -178,8 +178,8 @@ class Example:
 
     def check(self):
         """The success criteria of the module docstring (AssertionError otherwise)."""
-        e0, e1 = self.log[0][0], self.log[-1][0]
-        assert e1 < 0.6 * e0, f"E* fell only from {e0:.4g} to {e1:.4g}"
+        e0, e1, ep = self.log[0][0], self.log[-1][0], self.energy_planned
+        assert e1 - ep < 0.4 * (e0 - ep), f"E* fell only from {e0:.4g} to {e1:.4g} (planned pose {ep:.4g})"
         assert e1 <= 1.05 * self.energy_planned, f"E* {e1:.4g} above the planned pose's {self.energy_planned:.4g}"
 
 
