@@ -118,14 +118,12 @@ def kernel_profile(planner, obj, starts):
 def torch_valid(planner, obj, wrist, q):
     """Count valid grasps of final poses with warpgrasp's own test (collision free, touching, in force
     closure when the config asks for it; convergence is not required)."""
-    from warpgrasp.engine import Batch
-
-    batch = Batch(planner.hand, planner.config, len(wrist), planner.device)
-    batch.set_state(wrist, q)
-    res = planner._finalise(batch, planner._object_data(obj), np.zeros(len(wrist), bool))
-    ok = res["collision_free"] & (res["contacts"] >= planner.config.min_contact_links)
+    stages = planner.stages(len(wrist))
+    stages.state.load(wrist, q)
+    res = stages.check.collisions(planner.object_data(obj))
+    ok = res.collision_free & (res.contact_links >= planner.config.min_contact_links)
     if planner.config.require_force_closure:
-        ok &= res["eps"] > planner.config.min_epsilon
+        ok &= res.eps > planner.config.min_epsilon
     return int(ok.sum())
 
 

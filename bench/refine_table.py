@@ -75,7 +75,7 @@ def _metrics(planner, hand, obj, pose, q, gs=None, no_convergence=False) -> dict
 
     cfg = planner.config
     valid = np.asarray(gs.valid, bool)
-    if no_convergence:  # the validity test of Planner._finalise without "converged"
+    if no_convergence:  # the validity test (stages.Check) without "converged"
         valid = ((gs.extra["box_points"] == 0) & (gs.extra["self_collisions"] == 0)
                  & (gs.extra["penetration_estimate"] <= cfg.penetration_tolerance)
                  & (gs.extra["contact_links"] >= cfg.min_contact_links))

@@ -53,7 +53,7 @@ _BISECTION_STEPS = 24  # as select_contacts_kernel
 
 
 def _spacing(points: np.ndarray) -> float:
-    """Mean distance between neighbouring object points [m], as ``warpgrasp.engine.ObjectData.spacing``."""
+    """Mean distance between neighbouring object points [m], as ``warpgrasp.stages.ObjectData.spacing``."""
     from scipy.spatial import cKDTree
 
     sub = points[np.linspace(0, len(points) - 1, min(len(points), 2000)).astype(int)]
@@ -431,18 +431,17 @@ def warp_starts(hand, obj, num_starts: int, seed: int = 0, config: PlannerConfig
     Runs warpgrasp (Warp, on ``config.device``) for the push-back; pass the result as ``TorchPlanner.plan(...,
     starts=...)`` so both planners optimise exactly the same problem (dropped starts are inactive).
     """
-    from warpgrasp.engine import Batch
-    from warpgrasp.planner import Planner
-
     from dataclasses import replace
 
+    from warpgrasp.planner import Planner
+
     planner = Planner(hand, replace(config or PlannerConfig(), rolls=1))  # one start pose per point, as the paper
-    odata = planner._object_data(obj)
+    odata = planner.object_data(obj)
     idx = obj.farthest_point_sample(int(num_starts), seed=seed)
     wrist, q = planner.start_poses(obj.points[idx], obj.normals[idx], seed)
-    batch = Batch(hand, planner.config, len(idx), planner.device)
-    dropped = planner._resolve_start_collisions(batch, odata, wrist, q, obj.normals[idx])
-    w_, q_ = batch.get_state()
+    stages = planner.stages(len(idx))
+    dropped = planner.sampling.place(stages.state, stages.check, odata, wrist, q, obj.normals[idx])
+    w_, q_ = stages.state.pose()
     return w_, q_, ~dropped
 
 
@@ -483,23 +482,23 @@ def main(argv=None):
     ref = TorchPlanner(hand, cfg, device=args.device)
     wpl = Planner(hand, cfg)
 
-    from warpgrasp.engine import Batch, ObjectData
+    from warpgrasp.stages import ObjectData
 
     pose, q = _near_poses(wpl, obj, 8)
-    batch = Batch(hand, wpl.config, len(pose), wpl.device)
-    batch.set_state(pose, q)
-    batch.match(wpl._object_data(obj))
+    stages = wpl.stages(len(pose))
+    stages.state.load(pose, q)
+    stages.measure.match(wpl.object_data(obj))
     e_w = wpl.energy(obj, pose, q)
-    e_f = ref.energy(obj, pose, q, matches=(batch.nn_index.numpy(), batch.contacts.numpy()))
+    e_f = ref.energy(obj, pose, q, matches=(stages.measure.nn_index.numpy(), stages.measure.contacts.numpy()))
     exact = ObjectData(obj, wpl.device, cfg.nn_max_radius, r_exact=1.0)  # exact NN for every hand point
-    batch.match(exact)
-    e_x = batch.energy(exact).numpy()
+    stages.measure.match(exact)
+    e_x = stages.energy.evaluate(exact).numpy()
     e_t = ref.energy(obj, pose, q)
     print(f"E* at 8 near-surface poses (warpgrasp {np.array2string(e_w, precision=4)}), max |relative difference|:")
     print(f"  warpgrasp's own matches forced       {np.max(np.abs(e_f / e_w - 1)):.2e}")
     print(f"  dense cdist vs exact warpgrasp NN    {np.max(np.abs(e_t / e_x - 1)):.2e}")
     print(f"  dense cdist vs default warpgrasp NN  {np.max(np.abs(e_t / e_w - 1)):.2e} "
-          f"(warpgrasp's NN is approximate beyond ~{wpl._object_data(obj).field.r_exact * 100:.1f} cm)")
+          f"(warpgrasp's NN is approximate beyond ~{wpl.object_data(obj).field.r_exact * 100:.1f} cm)")
 
     wpl.plan(obj, 2, seed=0)  # compile / warm up both
     ref.plan(obj, 2, seed=0)

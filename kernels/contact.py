@@ -1,4 +1,5 @@
-"""Hand-object gaps per link, the closing stage (auto-grasp) and the contacts the force-closure test uses.
+"""Hand-object gaps per link and the contact patches the force-closure test and the hold stage use (the
+approach and closing stages step on these gaps: ``kernels.approach``, ``kernels.closing``).
 
 A link's *gap* is the smallest signed distance between it and the object [m], negative when they overlap,
 from two sides that catch different misses:
@@ -11,14 +12,16 @@ from two sides that catch different misses:
 
 Per link the smaller wins, with the object point it was measured against. The contacts of the
 force-closure test are those of the samples alone (a link's sample nearest the surface and the object point
-nearest it, whose normal is the contact normal), the convention of ``warpgrasp.metrics``. Links are contiguous in the hand's sample and shape arrays (``link_point_start``
+nearest it, whose normal is the contact normal), the convention of ``warpgrasp.metrics``; a touching link's
+*patch* (``patch_kernel``) adds up to M - 1 more of its in-band samples, spread over the contact area (the
+nearest first, then farthest-point), each an object point with its inward normal (M = 1: the single nearest
+contact of ``warpgrasp.metrics``). Links are contiguous in the hand's sample and shape arrays (``link_point_start``
 and ``link_shape_start`` are CSR offsets). None of this is differentiated.
 """
 
 import warp as wp
 
 from .collision import HandBoxes
-from .fk import MAX_DEPTH, HandData, joint_lever
 
 NO_GAP = wp.constant(1.0e6)  # gap of a link with nothing near it [m]
 
@@ -33,9 +36,10 @@ class HandLinks:
     sign: wp.array(dtype=float)  # (J,) +1 / -1: the direction that closes each joint
 
 
-CLOSE_MOVING = wp.constant(0)
-CLOSE_TOUCHING = wp.constant(1)
-CLOSE_LIMIT = wp.constant(2)
+# states of the approach (per hypothesis) and of the closing stage (per joint)
+CLOSE_MOVING = wp.constant(0)  # still moving
+CLOSE_TOUCHING = wp.constant(1)  # stopped: touches the object
+CLOSE_LIMIT = wp.constant(2)  # stopped: reached a joint limit (closing only)
 
 
 @wp.func
@@ -187,140 +191,61 @@ def link_gap_kernel(
     out_index[b, l] = best_i
 
 
+@wp.kernel(enable_backward=False)
+def patch_kernel(
+    links: HandLinks,
+    point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (point_gap_kernel)
+    nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
+    link_gap: wp.array2d(dtype=float),  # (B, L) each link's gap from its samples and shapes [m]
+    link_index: wp.array2d(dtype=int),  # (B, L) the object point of that gap
+    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
+    contact_tol: float,  # samples at most this far from the object are in contact [m]
+    separation: float,  # least distance between two contact points of one link [m]
+    active: wp.array(dtype=int),  # (B,)
+    # outputs
+    out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
+):
+    """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
+    ``link_gap_kernel``, from a sample or from an object point against its exact shape, so a
+    link edge pressed between samples counts), then each next the in-band sample whose object point lies
+    farthest from those chosen, at least ``separation`` away."""
+    b, l = wp.tid()
+    M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
+    for m in range(M):
+        out_patch[b, l * M + m] = -1
+    if active[b] == 0:
+        return
+    p0 = links.link_point_start[l]
+    p1 = links.link_point_start[l + 1]
+    if link_gap[b, l] > contact_tol or link_index[b, l] < 0:
+        return
+    out_patch[b, l * M] = link_index[b, l]
+    for m in range(1, M):
+        far = float(separation)
+        pick = int(-1)
+        for p in range(p0, p1):
+            if point_gap[b, p] > contact_tol or nn_index[b, p] < 0:
+                continue
+            x = obj_points[nn_index[b, p]]
+            d = float(1.0e30)
+            for k in range(m):
+                d = wp.min(d, wp.length(x - obj_points[out_patch[b, l * M + k]]))
+            if d >= far:
+                far = d
+                pick = p
+        if pick < 0:
+            return
+        out_patch[b, l * M + m] = nn_index[b, pick]
+
+
 @wp.func
-def _joint_gap(links: HandLinks, link_gap: wp.array2d(dtype=float), b: int, j: int):
+def joint_gap(links: HandLinks, link_gap: wp.array2d(dtype=float), b: int, j: int):
     """Smallest gap of the links joint ``j`` moves."""
     g = float(NO_GAP)
     for l in range(link_gap.shape[1]):
         if links.joint_links[j, l] != 0:
             g = wp.min(g, link_gap[b, l])
     return g
-
-
-@wp.kernel(enable_backward=False)
-def closing_step_kernel(
-    links: HandLinks,
-    link_gap: wp.array2d(dtype=float),  # (B, L)
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
-    contact_tol: float,  # a link this close to the object touches it [m]
-    penetration_tol: float,  # a link this deep in the object overshot [m]
-    active: wp.array(dtype=int),  # (B,)
-    # state, updated in place
-    q: wp.array2d(dtype=float),  # (B, J)
-    step: wp.array2d(dtype=float),  # (B, J) current step of each joint [rad or m], halved on overshoot
-    state: wp.array2d(dtype=int),  # (B, J) CLOSE_MOVING, CLOSE_TOUCHING or CLOSE_LIMIT
-):
-    """One step of the auto-grasp: every moving joint whose links are all clear of the object advances by
-    its step; a joint whose links touch stops; one whose links overshot into the object backs off by half
-    its last step and halves it. Proximal joints stop when any link below them touches, distal ones go on,
-    so fingers wrap."""
-    b, j = wp.tid()
-    if active[b] == 0 or links.closes[j] == 0 or state[b, j] != CLOSE_MOVING:
-        return
-    g = _joint_gap(links, link_gap, b, j)
-    s = step[b, j]
-    v = q[b, j]
-    if g < -penetration_tol:
-        s = 0.5 * s
-        v = v - links.sign[j] * s
-        step[b, j] = s
-    elif g <= contact_tol:
-        state[b, j] = CLOSE_TOUCHING
-        return
-    else:
-        v = v + links.sign[j] * s
-    if v >= upper[j] or v <= lower[j]:
-        state[b, j] = CLOSE_LIMIT
-    q[b, j] = wp.clamp(v, lower[j], upper[j])
-
-
-@wp.kernel(enable_backward=False)
-def closing_restore_kernel(
-    links: HandLinks,
-    link_gap: wp.array2d(dtype=float),  # (B, L)
-    contact_tol: float,  # [m]
-    q_before: wp.array2d(dtype=float),  # (B, J) joints before the closing stage
-    active: wp.array(dtype=int),  # (B,)
-    # outputs
-    q: wp.array2d(dtype=float),  # (B, J) closing joints none of whose links touch go back to q_before
-):
-    b, j = wp.tid()
-    if active[b] == 0 or links.closes[j] == 0:
-        return
-    if _joint_gap(links, link_gap, b, j) > contact_tol:
-        q[b, j] = q_before[b, j]
-
-
-@wp.kernel(enable_backward=False)
-def approach_step_kernel(
-    link_gap: wp.array2d(dtype=float),  # (B, L)
-    approach: wp.vec3,  # approach direction in the hand's root frame (unit)
-    contact_tol: float,  # the hand touches when its nearest link is this close [m]
-    penetration_tol: float,  # and overshot when a link is this deep [m]
-    active: wp.array(dtype=int),  # (B,)
-    hold: wp.array(dtype=int),  # (B,) 1: the fingers were just pre-shaped, skip this step
-    # state, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
-    step: wp.array(dtype=float),  # (B,) current step along the approach [m], > 0
-    state: wp.array(dtype=int),  # (B,) CLOSE_MOVING until the hand touches (CLOSE_TOUCHING)
-    last: wp.array(dtype=int),  # (B,) last move: +1 forward, -1 back, 0 none yet
-):
-    """One step of the approach: the wrist moves along its approach axis until its nearest link touches the
-    object. An overlap moves it back; each reversal of direction halves the step (a bracketing search), so
-    a hand that starts overlapping backs out by whole steps first."""
-    b = wp.tid()
-    if active[b] == 0 or state[b] != CLOSE_MOVING or hold[b] != 0:
-        return
-    g = float(NO_GAP)
-    for l in range(link_gap.shape[1]):
-        g = wp.min(g, link_gap[b, l])
-    s = step[b]
-    d = wp.quat_rotate(wp.normalize(wrist_quat[b]), approach)
-    if g < -penetration_tol:
-        if last[b] == 1:
-            s = 0.5 * s
-        wrist_pos[b] = wrist_pos[b] - d * s
-        last[b] = -1
-    elif g <= contact_tol:
-        state[b] = CLOSE_TOUCHING
-    else:
-        if last[b] == -1:
-            s = 0.5 * s
-        wrist_pos[b] = wrist_pos[b] + d * s
-        last[b] = 1
-    step[b] = s
-
-
-@wp.kernel(enable_backward=False)
-def approach_moving_kernel(
-    live: wp.array(dtype=int),  # (B,)
-    state: wp.array(dtype=int),  # (B,) approach state
-    # output
-    moving: wp.array(dtype=int),  # (B,) 1: live and still approaching
-):
-    """The approach's active mask: live starts that have not touched yet."""
-    b = wp.tid()
-    moving[b] = wp.where(live[b] != 0 and state[b] == CLOSE_MOVING, 1, 0)
-
-
-@wp.kernel(enable_backward=False)
-def closing_moving_kernel(
-    links: HandLinks,
-    live: wp.array(dtype=int),  # (B,)
-    state: wp.array2d(dtype=int),  # (B, J) closing state per joint
-    # output
-    moving: wp.array(dtype=int),  # (B,) 1: live and some closing joint still moving
-):
-    """The closing stage's active mask: live starts with a closing joint still moving."""
-    b = wp.tid()
-    m = int(0)
-    if live[b] != 0:
-        for j in range(state.shape[1]):
-            if links.closes[j] != 0 and state[b, j] == CLOSE_MOVING:
-                m = 1
-    moving[b] = m
 
 
 @wp.kernel(enable_backward=False)
@@ -335,102 +260,3 @@ def min_gap_kernel(
     if active[b] == 0:
         return
     gap[b, l] = wp.min(gap[b, l], other[b, l])
-
-
-@wp.kernel(enable_backward=False)
-def preshape_step_kernel(
-    links: HandLinks,
-    object_gap: wp.array2d(dtype=float),  # (B, L) gaps to the object [m]
-    obstacle_gap: wp.array2d(dtype=float),  # (B, L) gaps to the obstacles [m]
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
-    contact_tol: float,  # [m]
-    step: wp.array(dtype=float),  # (J,) joint step of one pre-shaping move [rad or m]
-    active: wp.array(dtype=int),  # (B,)
-    # state, updated in place
-    q: wp.array2d(dtype=float),  # (B, J)
-    approach_state: wp.array(dtype=int),  # (B,) set back to CLOSE_MOVING when a joint curled
-    curled: wp.array(dtype=int),  # (B,) 1 when this call curled a joint (the approach holds still this step)
-):
-    """Pre-shaping during the approach among obstacles: while the hand does not touch the object, every
-    closing joint whose links touch an obstacle (a table under a small object) closes by one step, so the
-    fingers curl over the obstacle instead of stopping the approach there."""
-    b = wp.tid()
-    curled[b] = 0
-    if active[b] == 0:
-        return
-    g_obj = float(NO_GAP)
-    for l in range(object_gap.shape[1]):
-        g_obj = wp.min(g_obj, object_gap[b, l])
-    if g_obj <= contact_tol:
-        return
-    moved = int(0)
-    for j in range(q.shape[1]):
-        if links.closes[j] == 0 or _joint_gap(links, obstacle_gap, b, j) > contact_tol:
-            continue
-        v = wp.clamp(q[b, j] + links.sign[j] * step[j], lower[j], upper[j])
-        if v != q[b, j]:
-            q[b, j] = v
-            moved = 1
-    if moved == 1:
-        curled[b] = 1
-        approach_state[b] = CLOSE_MOVING
-
-
-@wp.kernel(enable_backward=False)
-def center_step_kernel(
-    hand: HandData,
-    links: HandLinks,
-    tip_body: wp.array(dtype=int),  # (T,) fingertip bodies
-    tip_links: wp.array2d(dtype=int),  # (T, L) 1 for the links on the chain from the palm to fingertip t
-    link_gap: wp.array2d(dtype=float),  # (B, L) [m]
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the gaps
-    contact_tol: float,  # [m]
-    max_shift: float,  # largest wrist shift of one step [m]
-    step0: wp.array(dtype=float),  # (J,) first closing step of each joint [rad or m]
-    active: wp.array(dtype=int),  # (B,)
-    # state, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
-    state: wp.array2d(dtype=int),  # (B, J) closing state; a centred joint moves again
-    step: wp.array2d(dtype=float),  # (B, J) closing steps; a centred joint's starts over
-):
-    """Centring of coupled fingers: a closing joint that moves several fingertips whose closing motions oppose
-    (a parallel jaw, a mimic-coupled gripper) stops as soon as one of them touches. Then the wrist shifts along
-    the far finger's closing motion by half the difference of the two fingers' gaps, so both reach the object
-    together, and the joint closes on."""
-    b = wp.tid()
-    if active[b] == 0:
-        return
-    for j in range(state.shape[1]):
-        if links.closes[j] == 0 or state[b, j] != CLOSE_TOUCHING:
-            continue
-        near = float(NO_GAP)
-        far = float(-1.0)
-        v_near = wp.vec3(0.0)
-        v_far = wp.vec3(0.0)
-        for t in range(tip_body.shape[0]):
-            k = tip_body[t]
-            g = float(NO_GAP)
-            moved = int(0)
-            for l in range(link_gap.shape[1]):
-                if tip_links[t, l] != 0 and links.joint_links[j, l] != 0:
-                    g = wp.min(g, link_gap[b, l])
-                    moved = 1
-            if moved == 0:
-                continue
-            v = wp.vec3(0.0)  # closing velocity of the fingertip's origin per unit joint motion
-            for d in range(wp.static(MAX_DEPTH)):
-                jb = hand.body_chain[k, d]
-                if jb > 0 and hand.body_dof[jb] == j:
-                    v += links.sign[j] * joint_lever(hand, body_X, b, jb, wp.transform_get_translation(body_X[b, k]))
-            if g < near:
-                near = g
-                v_near = v
-            if g > far:
-                far = g
-                v_far = v
-        if near <= contact_tol and far > contact_tol and wp.dot(v_near, v_far) < 0.0 and wp.length(v_far) > 0.0:
-            shift = wp.min(0.5 * (wp.min(far, 1.0) - near), max_shift)
-            wrist_pos[b] = wrist_pos[b] + shift * wp.normalize(v_far)
-            state[b, j] = CLOSE_MOVING
-            step[b, j] = wp.min(step0[j], shift / wp.length(v_far))  # no farther than the gap that is left

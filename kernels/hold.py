@@ -1,9 +1,8 @@
 """What makes a planned grasp hold: contact patches, the contact forces of the squeeze, the wrench-resistance
-test and the pregrasp (host code in ``warpgrasp.hold``).
+test and the pregrasp (host code in ``warpgrasp.stages.hold``).
 
-* **Patches** (``patch_kernel``): a touching link gets up to M contact points, its samples within the contact
-  band spread over the contact area (the nearest first, then farthest-point), each an object point with its
-  inward normal. M = 1 is the single nearest contact of ``warpgrasp.metrics``.
+* **Patches**: the contact points every force computation here takes, up to M per touching link
+  (``kernels.contact.patch_kernel``).
 * **Forces** (``hold_kernel``): contact forces f_c inside the friction cones |f_t| <= mu f_n, found by
   accelerated projected gradient (FISTA) on
 
@@ -65,53 +64,6 @@ class HoldParams:
     tangent_weight: float  # squeeze only: weight of the tangential (friction) forces, so normals balance first
     torque_scale: float  # r, the object radius the torque residual is divided by [m]
     center: wp.vec3  # torque origin, the object's centre [m]
-
-
-@wp.kernel(enable_backward=False)
-def patch_kernel(
-    links: HoldLinks,
-    point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (kernels.contact.point_gap_kernel)
-    nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
-    link_gap: wp.array2d(dtype=float),  # (B, L) each link's gap from its samples and shapes [m]
-    link_index: wp.array2d(dtype=int),  # (B, L) the object point of that gap
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
-    contact_tol: float,  # samples at most this far from the object are in contact [m]
-    separation: float,  # least distance between two contact points of one link [m]
-    active: wp.array(dtype=int),  # (B,)
-    # outputs
-    out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
-):
-    """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
-    ``kernels.contact.link_gap_kernel``, from a sample or from an object point against its exact shape, so a
-    link edge pressed between samples counts), then each next the in-band sample whose object point lies
-    farthest from those chosen, at least ``separation`` away."""
-    b, l = wp.tid()
-    M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
-    for m in range(M):
-        out_patch[b, l * M + m] = -1
-    if active[b] == 0:
-        return
-    p0 = links.link_point_start[l]
-    p1 = links.link_point_start[l + 1]
-    if link_gap[b, l] > contact_tol or link_index[b, l] < 0:
-        return
-    out_patch[b, l * M] = link_index[b, l]
-    for m in range(1, M):
-        far = float(separation)
-        pick = int(-1)
-        for p in range(p0, p1):
-            if point_gap[b, p] > contact_tol or nn_index[b, p] < 0:
-                continue
-            x = obj_points[nn_index[b, p]]
-            d = float(1.0e30)
-            for k in range(m):
-                d = wp.min(d, wp.length(x - obj_points[out_patch[b, l * M + k]]))
-            if d >= far:
-                far = d
-                pick = p
-        if pick < 0:
-            return
-        out_patch[b, l * M + m] = nn_index[b, pick]
 
 
 @wp.func

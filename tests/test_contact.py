@@ -1,5 +1,5 @@
-"""Gaps, the approach and closing stages (kernels.contact) and the device epsilon (kernels.force_closure)
-against NumPy / trimesh / qhull references."""
+"""Gaps (kernels.contact), the approach and closing stages (kernels.approach, kernels.closing) and the device
+epsilon (kernels.force_closure) against NumPy / trimesh / qhull references."""
 
 from __future__ import annotations
 
@@ -11,12 +11,13 @@ import warp as wp
 from conftest import DEVICES
 from warpgrasp import metrics
 from warpgrasp import transforms as tf
-from warpgrasp.engine import Batch, ObjectData, _epsilon_starts
 from warpgrasp.hand.model import _hull_planes
 from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import force_closure as kfc
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
+from warpgrasp.stages import ObjectData
+from warpgrasp.stages import check as stage_check
 
 
 @wp.kernel
@@ -99,10 +100,10 @@ def test_link_gaps_match_a_brute_force_reference(barrett, sphere, device):
     pose, q = _near_sphere(planner, sphere, 8, push=0.85)
     q = np.random.default_rng(1).uniform(barrett.joint_lower, 0.6 * barrett.joint_upper, q.shape).astype(np.float32)
     odata = ObjectData(sphere, device)
-    batch = Batch(barrett, planner.config, len(pose), device)
-    batch.set_state(pose, q)
-    batch.gaps(odata)
-    got = batch.link_gap.numpy()
+    stages = planner.stages(len(pose))
+    stages.state.load(pose, q)
+    stages.measure.gaps(odata)
+    got = stages.measure.link_gap.numpy()
     cfg = planner.config
     x, _ = barrett.surface_points(pose, q, dtype=np.float64)
     frames = barrett.box_poses(pose, q)
@@ -132,30 +133,30 @@ def test_link_gaps_match_a_brute_force_reference(barrett, sphere, device):
 def test_approach_then_close_touches_without_penetrating(barrett, sphere):
     """From poses pulled back from a sphere, the approach stage stops at first contact and the closing stage
     brings fingers onto the sphere; neither leaves a link deeper than the penetration tolerance."""
-    cfg = PlannerConfig(device="cpu", rolls=1)
+    cfg = PlannerConfig(device="cpu", rolls=1, approach_iterations=16, approach_step=0.01, closing_iterations=24)
     planner = Planner(barrett, cfg)
     pose, q = _near_sphere(planner, sphere, 8, push=0.3)
     odata = ObjectData(sphere, "cpu")
-    batch = Batch(barrett, planner.config, len(pose), "cpu")
-    batch.set_state(pose, q)
-    batch.gaps(odata)
-    assert (batch.link_gap.numpy().min(1) > cfg.contact_tolerance).all(), "the hands must start clear"
-    batch.approach(odata, 16, 0.01, planner._open_q())
-    assert (batch.approach_state.numpy() == 1).all()
-    batch.gaps(odata)
-    g = batch.link_gap.numpy().min(1)
+    stages = planner.stages(len(pose))
+    measure = stages.measure
+    stages.state.load(pose, q)
+    measure.gaps(odata)
+    assert (measure.link_gap.numpy().min(1) > cfg.contact_tolerance).all(), "the hands must start clear"
+    assert stages.approach.run(odata).all()
+    measure.gaps(odata)
+    g = measure.link_gap.numpy().min(1)
     assert (g <= cfg.contact_tolerance).all() and (g >= -cfg.penetration_tolerance).all()
-    before = (batch.link_gap.numpy() <= cfg.contact_tolerance).sum(1)
-    depth_before = batch.depth.numpy().copy()
-    batch.close(odata, 24)
-    batch.gaps(odata)
-    gap = batch.link_gap.numpy()
+    before = (measure.link_gap.numpy() <= cfg.contact_tolerance).sum(1)
+    depth_before = measure.depth.numpy().copy()
+    stages.closing.run(odata)
+    measure.gaps(odata)
+    gap = measure.link_gap.numpy()
     assert (gap.min(1) >= -cfg.penetration_tolerance).all()
     # closing never deepens a penetration beyond the tolerance
-    assert (batch.depth.numpy() <= np.maximum(depth_before, cfg.penetration_tolerance) + 1e-6).all()
+    assert (measure.depth.numpy() <= np.maximum(depth_before, cfg.penetration_tolerance) + 1e-6).all()
     touching = (gap <= cfg.contact_tolerance).sum(1)
     assert (touching >= before).all() and (touching >= 3).mean() >= 0.75, touching
-    state = batch.close_state.numpy()[:, barrett.joint_role == 0]
+    state = stages.closing.status.numpy()[:, barrett.joint_role == 0]
     assert (state != 0).all(), "a closing joint was still moving after 24 steps"
 
 
@@ -176,13 +177,13 @@ def _contact_sets(rng, B, L, N=2000):
 
 
 def _epsilon_search(device, torsion: float = 0.0):
-    from warpgrasp.engine import _EPS_BETA0, _EPS_BETA1, _EPS_DECAY, _EPS_ITERATIONS, _EPS_REFINE, _EPS_STEP0
-
+    c = stage_check
     search = kfc.EpsilonSearch()
     search.mu, search.edges, search.torsion = 0.5, 8, torsion
-    search.starts = wp.array(_epsilon_starts(), dtype=wp.spatial_vector, device=device)
-    search.refine, search.iterations, search.step0, search.decay = _EPS_REFINE, _EPS_ITERATIONS, _EPS_STEP0, _EPS_DECAY
-    search.beta0, search.beta1 = _EPS_BETA0, _EPS_BETA1
+    search.starts = wp.array(c.EPSILON_STARTS, dtype=wp.spatial_vector, device=device)
+    search.refine, search.iterations, search.step0, search.decay = (c.EPSILON_REFINE, c.EPSILON_ITERATIONS,
+                                                                    c.EPSILON_STEP0, c.EPSILON_DECAY)
+    search.beta0, search.beta1 = c.EPSILON_BETA0, c.EPSILON_BETA1
     return search
 
 
@@ -193,7 +194,7 @@ def _device_epsilon(device, pts, idx, torsion: float = 0.0):
         wp.array(idx, dtype=int, device=device), wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
         wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
         _epsilon_search(device, torsion / 0.05), wp.ones(B, dtype=int, device=device)],
-        outputs=[out, count, wp.zeros((B, len(_epsilon_starts())), dtype=float, device=device)], device=device)
+        outputs=[out, count, wp.zeros((B, len(stage_check.EPSILON_STARTS)), dtype=float, device=device)], device=device)
     return out.numpy(), count.numpy()
 
 

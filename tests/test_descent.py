@@ -16,10 +16,10 @@ import warp as wp
 
 from test_hand_setup import _box, _joint, _write
 from warpgrasp import Hand
-from warpgrasp.engine import Batch, ObjectData
 from warpgrasp.hand import HandConfig
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
+from warpgrasp.stages import ObjectData
 
 
 @pytest.fixture(scope="module")
@@ -51,21 +51,22 @@ def _states(planner, obj, n, rng):
 
 def _gradients(hand, cfg, obj, pose, q, taped):
     odata = ObjectData(obj, "cpu")
-    batch = Batch(hand, replace(cfg, taped_descent=taped), len(pose), "cpu")
-    batch.set_state(pose, q)
-    batch.match(odata)
+    stages = Planner(hand, replace(cfg, taped_descent=taped)).stages(len(pose))
+    state, descent = stages.state, stages.descent
+    state.load(pose, q)
+    stages.measure.match(odata)
     if taped:
         tape = wp.Tape()
         with tape:
-            batch.energy(odata)
-        tape.backward(grads={batch.energy_out: batch.ones})
-        return (batch.energy_out.numpy().copy(), batch.wrist_pos.grad.numpy().copy(),
-                batch.wrist_dw.grad.numpy().copy(), batch.q.grad.numpy().copy())
-    batch.step(odata)  # the gradients are taken at the state before the update
-    F = batch.body_force.numpy().astype(np.float64).sum(1)
-    T = batch.body_torque.numpy().astype(np.float64).sum(1)
-    return (batch.energy_out.numpy().copy(), F, T - np.cross(pose[:, :3].astype(np.float64), F),
-            batch.grad_q.numpy().copy())
+            stages.energy.evaluate(odata)
+        tape.backward(grads={state.energy: descent.ones})
+        return (state.energy.numpy().copy(), state.wrist_pos.grad.numpy().copy(),
+                state.wrist_dw.grad.numpy().copy(), state.q.grad.numpy().copy())
+    descent.step(odata)  # the gradients are taken at the state before the update
+    F = descent.body_force.numpy().astype(np.float64).sum(1)
+    T = descent.body_torque.numpy().astype(np.float64).sum(1)
+    return (state.energy.numpy().copy(), F, T - np.cross(pose[:, :3].astype(np.float64), F),
+            descent.grad_q.numpy().copy())
 
 
 @pytest.mark.parametrize("squared", [True, False])

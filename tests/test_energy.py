@@ -10,10 +10,10 @@ import trimesh
 import warp as wp
 
 from conftest import DEVICES
-from warpgrasp.engine import Batch, ObjectData
 from warpgrasp.object import ObjectCloud
 from warpgrasp import transforms as tf
 from warpgrasp.planner import Planner, PlannerConfig
+from warpgrasp.stages import ObjectData
 
 TERMS = {
     "point": dict(w_point=2.0, w_normal=0.0, w_barrier=0.0, w_force=0.0, w_joint=0.0),
@@ -90,22 +90,23 @@ def test_energy_term_value_and_gradient(barrett, sphere_cloud, term, device):
     B = 4
     pose, q = _near_starts(planner, obj, B, rng)
     odata = ObjectData(obj, device, cfg.nn_max_radius)
-    batch = Batch(hand, cfg, B, device)
-    batch.set_state(pose, q)
-    batch.match(odata)
-    nn, contacts = batch.nn_index.numpy(), batch.contacts.numpy()
+    stages = planner.stages(B)
+    state, measure = stages.state, stages.measure
+    state.load(pose, q)
+    measure.match(odata)
+    nn, contacts = measure.nn_index.numpy(), measure.contacts.numpy()
     assert (nn >= 0).mean() > 0.5
 
-    e = batch.energy(odata).numpy().astype(np.float64)
+    e = stages.energy.evaluate(odata).numpy().astype(np.float64)
     ref = _reference_energy(hand, cfg, obj, pose, q, nn, contacts)
     assert np.abs(ref).max() > 0, f"term {term} is zero on the test inputs"
     np.testing.assert_allclose(e, ref, rtol=2e-3, atol=1e-8)
 
     tape = wp.Tape()
     with tape:
-        batch.energy(odata)
-    tape.backward(grads={batch.energy_out: batch.ones})
-    g_t, g_w, g_q = batch.wrist_pos.grad.numpy(), batch.wrist_dw.grad.numpy(), batch.q.grad.numpy()
+        stages.energy.evaluate(odata)
+    tape.backward(grads={state.energy: stages.descent.ones})
+    g_t, g_w, g_q = state.wrist_pos.grad.numpy(), state.wrist_dw.grad.numpy(), state.q.grad.numpy()
 
     def energy_at(pose_, q_, dw=None):
         """Float64 finite differences of the independent NumPy E* (same matches and contacts)."""

@@ -1,4 +1,4 @@
-"""The hold stage (``warpgrasp.hold``, ``kernels.hold``): contact patches, the contact-force problems of the
+"""The hold stage (``warpgrasp.stages.hold``, ``kernels.hold``): contact patches (``kernels.contact``), the contact-force problems of the
 squeeze and the resistance test, the pregrasp, and the centring of coupled fingers; each against an independent
 NumPy or scipy reference."""
 
@@ -10,9 +10,9 @@ import warp as wp
 from scipy.optimize import linprog
 
 from warpgrasp import ObjectCloud, Planner, PlannerConfig, metrics
-from warpgrasp.engine import Batch, ObjectData
-from warpgrasp.hold import HoldStage, finger_groups
+from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import hold as kh
+from warpgrasp.stages import HOLD_COLUMNS, ObjectData, finger_groups
 from warpgrasp.kernels.fk import HandData
 
 
@@ -57,14 +57,11 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
     gap = rng.uniform(-0.002, 0.01, (B, P)).astype(np.float32)
     nn = rng.integers(-1, N, (B, P)).astype(np.int32)
     pts = rng.uniform(-0.05, 0.05, (N, 3)).astype(np.float32)
-    cfg = PlannerConfig(device="cpu", patch_points=M)
-    batch = Batch(barrett, cfg, B, "cpu")
-    stage = batch.hold_stage
     tol, sep = 0.003, 0.02
     link_gap = rng.uniform(-0.001, 0.006, (B, L)).astype(np.float32)
     link_index = rng.integers(-1, N, (B, L)).astype(np.int32)
     out = wp.full((B, L * M), -1, dtype=int)
-    wp.launch(kh.patch_kernel, (B, L), inputs=[stage.links, wp.array(gap, dtype=float), wp.array(nn, dtype=int),
+    wp.launch(kt.patch_kernel, (B, L), inputs=[barrett.link_data("cpu"), wp.array(gap, dtype=float), wp.array(nn, dtype=int),
               wp.array(link_gap, dtype=float), wp.array(link_index, dtype=int), wp.array(pts, dtype=wp.vec3), tol, sep,
               wp.ones(B, dtype=int)], outputs=[out])
     got = out.numpy().reshape(B, L, M)
@@ -133,9 +130,8 @@ def _jacobian(hand, pose, q, point, link):
 def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, iterations):
     B = len(pose)
     d = "cpu"
-    batch = stage.batch
-    batch.set_state(pose, q)
-    batch.forward_kinematics(record=False)
+    stage.state.load(pose, q)
+    stage.measure.forward_kinematics(record=False)
     L, J, C = len(hand.link_names), len(hand.joint_names), patch.shape[1]
     forces, prev = wp.zeros((B, C), dtype=wp.vec3, device=d), wp.zeros((B, C), dtype=wp.vec3, device=d)
     tau, normal = wp.zeros((B, J), dtype=float, device=d), wp.zeros((B, L), dtype=float, device=d)
@@ -149,7 +145,7 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
             Jc = _jacobian(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, c]], c // (C // L))
             lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
         steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
-    wp.launch(_solve_kernel, B, inputs=[batch.hd, stage.links, params, batch.body_X, wp.array(patch, dtype=int),
+    wp.launch(_solve_kernel, B, inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
               wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
               wp.array(w_f.astype(np.float32), dtype=wp.vec3), wp.array(w_t.astype(np.float32), dtype=wp.vec3), f0,
               press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau, normal])
@@ -225,7 +221,7 @@ def test_contact_forces_match_a_numpy_reference(barrett):
     B = 6
     pose, q, patch, pts, nrm = _contact_problem(barrett, rng, B)
     cfg = PlannerConfig(device="cpu", patch_points=2)
-    stage = Batch(barrett, cfg, B, "cpu").hold_stage
+    stage = Planner(barrett, cfg).stages(B).hold
     params = kh.HoldParams()
     params.mu, params.kappa, params.torque_scale = 0.5, 100.0, 0.1
     params.center = wp.vec3(*pts.mean(0).astype(np.float32))
@@ -277,10 +273,10 @@ def test_resistance_verdict_agrees_with_a_linear_program(barrett):
     center = pts.mean(0)
     cfg = PlannerConfig(device="cpu", patch_points=2, disturbance_arm=0.0, object_mass=0.1,
                         disturbance_per_mass=float(rng.choice([10.0, 60.0])), joint_effort=1.0)
-    batch = Batch(barrett, cfg, B, "cpu")
-    batch.set_state(pose, q)
-    stage = batch.hold_stage
-    wp.copy(stage.patch, wp.array(patch, dtype=int))
+    stages = Planner(barrett, cfg).stages(B)
+    stages.state.load(pose, q)
+    stage = stages.hold
+    wp.copy(stages.measure.patch, wp.array(patch, dtype=int))
 
     class _Obj:  # the ObjectData fields the stage reads
         points = wp.array(pts.astype(np.float32), dtype=wp.vec3)
@@ -352,7 +348,7 @@ def test_pregrasp_clears_the_object(barrett, sphere_plan):
     back = Rotation.from_quat(grasps.wrist_pose[v, 3:]).apply(barrett.approach)
     np.testing.assert_allclose(pre_pose[:, :3], grasps.wrist_pose[v, :3] - cfg.pregrasp_backoff * back, atol=1e-5)
     np.testing.assert_allclose(pre_pose[:, 3:], grasps.wrist_pose[v, 3:], atol=1e-6)
-    open_q = planner._open_q()
+    open_q = planner.open_q()
     q = grasps.joint_positions[v]
     lo, hi = np.minimum(q, open_q), np.maximum(q, open_q)
     assert ((pre_q >= lo - 1e-6) & (pre_q <= hi + 1e-6)).all(), "a pregrasp joint lies between grasp and open hand"
@@ -366,7 +362,6 @@ def test_pregrasp_clears_the_object(barrett, sphere_plan):
 def test_hold_columns_are_saved_and_loaded(sphere_plan, tmp_path):
     """Every hold column goes through GraspSet.save / load unchanged."""
     from warpgrasp.grasps import GraspSet
-    from warpgrasp.hold import HOLD_COLUMNS
 
     grasps = sphere_plan[2]
     back = GraspSet.load(grasps.save(tmp_path / "g.npz"))
@@ -385,9 +380,9 @@ def test_parallel_jaw_centres_on_a_box():
     obj = ObjectCloud.from_mesh(trimesh.creation.box((0.03, 0.05, 0.08)), num_points=4096)
     grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=12, seed=0)
     assert grasps.num_valid >= 1, grasps.num_valid
-    batch = Batch(hand, PlannerConfig(device="cpu"), int(grasps.num_valid), "cpu")
-    batch.set_state(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
-    gap = batch.collision(ObjectData(obj, "cpu"))["link_gap"]
+    stages = Planner(hand, PlannerConfig(device="cpu")).stages(int(grasps.num_valid))
+    stages.state.load(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
+    gap = stages.check.collisions(ObjectData(obj, "cpu")).link_gap
     fingers = [hand.link_names.index("pj_left_finger"), hand.link_names.index("pj_right_finger")]
     assert (gap[:, fingers] <= PlannerConfig().contact_tolerance + 1e-6).all(), gap[:, fingers]
     assert (grasps.extra["eps"][grasps.valid] > 0).all()
@@ -405,6 +400,7 @@ def test_hold_stage_off_fills_neutral_columns(barrett):
 def test_hold_stage_is_allocated_per_batch(barrett):
     """The stage's buffers follow the batch and the config's patch size."""
     cfg = PlannerConfig(device="cpu", patch_points=4)
-    stage = HoldStage(Batch(barrett, cfg, 3, "cpu"))
-    assert stage.patch.shape == (3, 4 * len(barrett.link_names))
-    assert stage.G == len(finger_groups(barrett)[1])
+    stages = Planner(barrett, cfg).stages(3)
+    assert stages.measure.patch.shape == (3, 4 * len(barrett.link_names))
+    assert stages.hold.forces_buf.shape == (3, 4 * len(barrett.link_names))
+    assert stages.hold.G == len(finger_groups(barrett)[1])

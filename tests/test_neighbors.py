@@ -8,7 +8,7 @@ import trimesh
 import warp as wp
 
 from conftest import DEVICES
-from warpgrasp.engine import ObjectData
+from warpgrasp.stages import ObjectData
 from warpgrasp.kernels import neighbors as kn
 from warpgrasp.object import ObjectCloud
 
@@ -81,12 +81,12 @@ def test_query_outside_the_field_is_unmatched(device):
 
 @pytest.mark.parametrize("device", DEVICES)
 def test_device_farthest_point_sampling_equals_numpy(device):
-    from warpgrasp.engine import farthest_point_sample
+    from warpgrasp.stages import farthest_point_sample_device
 
     obj = ObjectCloud.from_mesh(trimesh.creation.annulus(r_min=0.02, r_max=0.05, height=0.03), num_points=1500, seed=2)
     odata = ObjectData(obj, device, r_max=0.1)
     mask = obj.points[:, 0] > -0.01
     for m in (None, mask):
         ref = obj.farthest_point_sample(200, mask=m, seed=5)
-        got = farthest_point_sample(obj, odata, 200, mask=m, seed=5, block_dim=1 if device == "cpu" else 256)
+        got = farthest_point_sample_device(obj, odata, 200, mask=m, seed=5, block_dim=1 if device == "cpu" else 256)
         np.testing.assert_array_equal(got, ref)

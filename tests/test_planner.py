@@ -123,12 +123,12 @@ def test_bad_arguments(barrett):
 
 def test_graph_capture_gives_the_same_grasps(barrett, monkeypatch):
     """The captured outer iteration replays exactly what the eager loop does (on CPU, Warp captures too)."""
-    import warpgrasp.planner as planner_mod
+    from warpgrasp.stages import descent
 
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=1024, seed=0)
     cfg = PlannerConfig(device="cpu", outer_iterations=4)
     eager = Planner(barrett, replace(cfg, cuda_graph=False)).plan(obj, num_starts=6, seed=0)
-    monkeypatch.setattr(planner_mod, "_GRAPH_ON_CPU", True)
+    monkeypatch.setattr(descent, "GRAPH_ON_CPU", True)
     graphed = Planner(barrett, cfg).plan(obj, num_starts=6, seed=0)
     np.testing.assert_allclose(graphed.wrist_pose, eager.wrist_pose, atol=1e-6)
     np.testing.assert_allclose(graphed.joint_positions, eager.joint_positions, atol=1e-6)
@@ -138,16 +138,16 @@ def test_out_of_memory_splits_then_reports(barrett, monkeypatch):
     """A batch that cannot be allocated is halved; when one start does not fit, a clear MemoryError."""
     import warpgrasp.planner as planner_mod
 
-    real = planner_mod.Batch
+    real = planner_mod.Stages
     calls = []
 
-    def fake(hand, cfg, num, device, limit=[3]):
+    def fake(hand, cfg, num, device, open_q, limit=[3]):
         calls.append(num)
         if num > limit[0]:
             raise RuntimeError("Failed to allocate 123 bytes on device 'cpu'")
-        return real(hand, cfg, num, device)
+        return real(hand, cfg, num, device, open_q)
 
-    monkeypatch.setattr(planner_mod, "Batch", fake)
+    monkeypatch.setattr(planner_mod, "Stages", fake)
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=256, seed=0)
     planner = Planner(barrett, PlannerConfig(device="cpu", outer_iterations=1, max_batch=8, rolls=1))
     grasps = planner.plan(obj, num_starts=8, seed=0)
@@ -156,7 +156,7 @@ def test_out_of_memory_splits_then_reports(barrett, monkeypatch):
     calls.clear()
     grasps = Planner(barrett, replace(planner.config, rolls=2)).plan(obj, num_starts=8, seed=0)
     assert len(grasps) == 8 and grasps.meta["batch_size"] == 1 and calls[:4] == [16, 8, 4, 2]
-    monkeypatch.setattr(planner_mod, "Batch", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("cannot allocate")))
+    monkeypatch.setattr(planner_mod, "Stages", lambda *a, **k: (_ for _ in ()).throw(RuntimeError("cannot allocate")))
     with pytest.raises(MemoryError, match="out of memory on cpu: one start of hand barrett needs"):
         planner.plan(obj, num_starts=8, seed=0)
 

@@ -10,11 +10,11 @@ import trimesh
 import warp as wp
 
 from conftest import DEVICES
-from warpgrasp import engine
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
 from warpgrasp.refine import energy_arrays
+from warpgrasp.stages import Measure
 
 
 @pytest.fixture(scope="module")
@@ -109,10 +109,10 @@ def test_refine_rejects_bad_input(barrett, can):
 # ---------------------------------------------------------------------------------------------- refine_arrays
 @pytest.fixture
 def frozen_matches(monkeypatch):
-    """Batch.match records its matches on the first refine_arrays call and replays them on later calls, so
+    """Measure.match records its matches on the first refine_arrays call and replays them on later calls, so
     finite differences of the whole refine see one smooth piece (matches are piecewise constant)."""
     recorded, state = [], {"replay": None}
-    original = engine.Batch.match
+    original = Measure.match
 
     def match(self, obj, active=None):
         original(self, obj, active)
@@ -124,7 +124,7 @@ def frozen_matches(monkeypatch):
             self.nn_index.assign(nn)
             self.contacts.assign(contacts)
 
-    monkeypatch.setattr(engine.Batch, "match", match)
+    monkeypatch.setattr(Measure, "match", match)
     return lambda: state.update(replay=0)
 
 
@@ -134,7 +134,7 @@ def smooth_planner(hand, obj) -> Planner:
     the signed distance) is a jump of E* by design, which finite differences of a refine would straddle;
     a spacing of 10 m never switches."""
     planner = Planner(hand, PlannerConfig(device="cpu"))
-    planner._object_data(obj).spacing = 10.0
+    planner.object_data(obj).spacing = 10.0
     return planner
 
 

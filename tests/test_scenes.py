@@ -164,8 +164,9 @@ def test_scenes_end_to_end(tmp_path, can_planner):
 
 
 def test_stage_gaps_take_the_nearer_cloud(can_planner):
-    """Batch.stage_gaps: per link, the minimum of its gaps to the object and to the obstacles (NumPy reference)."""
-    from warpgrasp.engine import Batch, ObjectData
+    """Measure.stage_gaps + nearer_obstacle: per link, the minimum of its gaps to the object and to the obstacles
+    (NumPy reference)."""
+    from warpgrasp.stages import ObjectData
 
     can = ObjectCloud.from_file(OBJ / "can.obj", num_points=1024)
     g = can_planner.plan(can, num_starts=3, seed=2)
@@ -174,23 +175,25 @@ def test_stage_gaps_take_the_nearer_cloud(can_planner):
     pl, d = can_planner, can_planner.device
     od = ObjectData(can, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
     ob = ObjectData(floor, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
-    b = Batch(pl.hand, pl.config, 3, d)
-    b.set_state(g.wrist_pose, g.joint_positions)
-    b.gaps(od, b.all_active)
-    to_obj = b.link_gap.numpy().copy()
-    b.gaps(ob, b.all_active)
-    to_floor = b.link_gap.numpy().copy()
-    b.stage_gaps(od, ob, b.all_active)
-    np.testing.assert_array_equal(b.link_gap.numpy(), np.minimum(to_obj, to_floor))
+    stages = pl.stages(3)
+    s, m = stages.state, stages.measure
+    s.load(g.wrist_pose, g.joint_positions)
+    m.gaps(od, s.all_active)
+    to_obj = m.link_gap.numpy().copy()
+    m.gaps(ob, s.all_active)
+    to_floor = m.link_gap.numpy().copy()
+    m.stage_gaps(od, ob, s.all_active)
+    m.nearer_obstacle(s.all_active)
+    np.testing.assert_array_equal(m.link_gap.numpy(), np.minimum(to_obj, to_floor))
     assert (to_floor < to_obj).any() or (to_floor > to_obj).any()  # the two clouds really differ
 
 
 def test_preshape_step_matches_numpy(can_planner):
-    """kernels.contact.preshape_step_kernel on random gaps against a NumPy reference: while no link touches
+    """kernels.approach.preshape_step_kernel on random gaps against a NumPy reference: while no link touches
     the object, each closing joint with a moved link touching an obstacle closes by its step (clipped)."""
     import warp as wp
 
-    from warpgrasp.kernels.contact import preshape_step_kernel
+    from warpgrasp.kernels.approach import preshape_step_kernel
 
     hand, d, tol = can_planner.hand, "cpu", 0.003
     B, L, J = 64, len(hand.link_names), len(hand.joint_names)

@@ -27,9 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 from torch_reference import TorchPlanner, warp_starts  # noqa: E402
 
-from warpgrasp.engine import Batch, ObjectData  # noqa: E402
 from warpgrasp.object import ObjectCloud  # noqa: E402
 from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
+from warpgrasp.stages import ObjectData  # noqa: E402
 from test_energy import _near_starts  # noqa: E402  (starts moved in within d_hat, random joints)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,18 +41,19 @@ def can():
 
 
 def _warp_matches(planner, odata, pose, q):
-    batch = Batch(planner.hand, planner.config, len(pose), planner.device)
-    batch.set_state(pose, q)
-    batch.match(odata)
-    e = batch.energy(odata).numpy().copy()
-    return batch.nn_index.numpy(), batch.nn_dist.numpy(), batch.contacts.numpy(), e
+    stages = planner.stages(len(pose))
+    stages.state.load(pose, q)
+    stages.measure.match(odata)
+    e = stages.energy.evaluate(odata).numpy().copy()
+    m = stages.measure
+    return m.nn_index.numpy(), m.nn_dist.numpy(), m.contacts.numpy(), e
 
 
 def test_energy_with_forced_matches(barrett, can):
     planner = Planner(barrett, PlannerConfig(device="cpu"))
     ref = TorchPlanner(barrett, PlannerConfig(device="cpu"), device="cpu")
     pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
-    nn, _, contacts, _ = _warp_matches(planner, planner._object_data(can), pose, q)
+    nn, _, contacts, _ = _warp_matches(planner, planner.object_data(can), pose, q)
     assert (nn >= 0).all() and (contacts >= 0).all()
     e_warp = planner.energy(can, pose, q)
     e_ref = ref.energy(can, pose, q, matches=(nn, contacts))
@@ -80,7 +81,7 @@ def test_dense_matching_against_default_warp(barrett, can):
     planner = Planner(barrett, cfg)
     ref = TorchPlanner(barrett, PlannerConfig(device="cpu"), device="cpu")
     pose, q = _near_starts(planner, can, 8, np.random.default_rng(7))
-    nn_w, _, c_w, _ = _warp_matches(planner, planner._object_data(can), pose, q)
+    nn_w, _, c_w, _ = _warp_matches(planner, planner.object_data(can), pose, q)
     nn_r, d_r, c_r = ref.match(can, pose, q)
     near = d_r <= cfg.nn_exact_radius
     assert near.mean() > 0.05
@@ -97,12 +98,13 @@ def test_optimisation_follows_warpgrasp(barrett, can):
     ref = TorchPlanner(barrett, cfg, device="cpu")
     exact = ObjectData(can, "cpu", cfg.nn_max_radius, r_exact=1.0)
     wrist, q = ref.start_poses(can, 8, seed=0)
-    batch = Batch(barrett, planner.config, 8, planner.device)
-    batch.set_state(wrist, q)
-    planner._optimise(batch, exact)
-    w_w, q_w = batch.get_state()
-    batch.match(exact, batch.all_active)
-    e_w = batch.energy(exact, batch.all_active).numpy()
+    stages = planner.stages(8)
+    state = stages.state
+    state.load(wrist, q)
+    stages.descent.run(exact, cfg.outer_iterations * cfg.inner_iterations)
+    w_w, q_w = state.pose()
+    stages.measure.match(exact, state.all_active)
+    e_w = stages.energy.evaluate(exact, state.all_active).numpy()
     res = ref.plan(can, 8, starts=(wrist, q))
     moved = np.abs(w_w[:, :3] - wrist[:, :3]).max()
     assert moved > 5e-3  # the starts really moved
@@ -110,7 +112,7 @@ def test_optimisation_follows_warpgrasp(barrett, can):
     np.testing.assert_allclose(np.abs((res["wrist_pose"][:, 3:] * w_w[:, 3:]).sum(1)), 1.0, atol=1e-4)
     np.testing.assert_allclose(res["q"], q_w, atol=2e-2)
     np.testing.assert_allclose(res["energy"], e_w, rtol=5e-2)
-    np.testing.assert_array_equal(res["converged"], batch.converged.numpy().astype(bool))
+    np.testing.assert_array_equal(res["converged"], state.converged.numpy().astype(bool))
 
 
 def test_short_plan_energies_correlate(barrett, can):

@@ -160,7 +160,7 @@ class PlannerConfig:
     hold: bool = True
     """Run the hold stage on the valid grasps: squeeze torques from balanced contact forces, the resistance
     test and the pregrasp (columns ``pregrasp_joints``, ``squeeze_joints``, ``squeeze_torque``,
-    ``resist_margin``, ``squeeze_imbalance``, ``opposed``; ``warpgrasp.hold``)."""
+    ``resist_margin``, ``squeeze_imbalance``, ``opposed``; ``warpgrasp.stages.hold``)."""
     joint_effort: float = 1.0
     """Torque (force) limit of every finger drive in the squeeze and the resistance test [N m or N] (the
     validator's ``joint_effort`` default)."""

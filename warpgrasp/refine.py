@@ -4,9 +4,10 @@
     refined = planner.refine(obj, coarse_pose, coarse_q, steps=10)          # NumPy in, GraspSet out
     out = planner.refine_arrays(obj, pos, quat, q, steps=3)                  # Warp arrays, on a wp.Tape
 
-``refine`` runs the planner's own descent (the configured optimiser, step bounds and convergence test,
-nearest neighbours re-matched every ``inner_iterations`` steps), then the approach and closing stages and the
-validity test of ``Planner.plan`` (``Planner._finalise``), one hypothesis per grasp (no rolls), in chunks.
+``refine`` runs the stages of ``Planner.plan`` (``warpgrasp.stages``) from the given grasps instead of sampled
+starts: the descent (the configured optimiser, step bounds and convergence test, nearest neighbours re-matched
+every ``inner_iterations`` steps), then the approach and closing stages, the validity test and the hold stage,
+one hypothesis per grasp (no rolls), in chunks.
 
 ``refine_arrays`` unrolls ``steps`` plain gradient steps on Warp arrays so that the refined grasp is a
 differentiable function of the initial pose, the joints and the object points. A step's adjoint needs the
@@ -24,10 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import warp as wp
+from scipy.spatial import cKDTree
+from warp._src.context import runtime
 
-from .engine import Batch, ObjectData
+from . import transforms as tf
 from .grasps import GraspSet
 from .kernels import refine as kr
+from .stages import ObjectData, PlanState, settled
 
 __all__ = ["refine", "refine_arrays", "energy_arrays", "RefinedArrays"]
 
@@ -55,27 +59,24 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
         raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
     wrist, q = _check_grasps(planner.hand, wrist_pose, joint_positions)
     t0 = time.perf_counter()
-    odata = planner._object_data(obj)
+    odata = planner.object_data(obj)
     G = len(wrist)
     # as many hypotheses per batch as plan's batches hold (batch_size counts starts of `rolls` hypotheses)
-    chunk, batch = planner._allocate(min(G, planner.batch_size(G) * cfg.rolls))
-    parts, e0 = [], []
+    chunk, stages = planner.allocate(min(G, planner.batch_size(G) * cfg.rolls))
+    rows, e0 = [], []
     for s in range(0, G, chunk):
         e = min(s + chunk, G)
-        if batch.B != e - s:
-            batch = Batch(planner.hand, cfg, e - s, planner.device)
-        batch.set_state(wrist[s:e], q[s:e])
-        batch.match(odata)
-        e0.append(batch.energy(odata).numpy().copy())
-        _descend(planner, batch, odata, int(steps))
-        if closing and cfg.approach_iterations:
-            batch.approach(odata, cfg.approach_iterations, cfg.approach_step, planner._open_q() if cfg.reopen else None)
-        if closing and cfg.closing_iterations:
-            batch.close(odata, cfg.closing_iterations)
-        parts.append(planner._finalise(batch, odata, np.zeros(e - s, bool)))
+        stages = stages if stages.B == e - s else planner.stages(e - s)
+        stages.state.load(wrist[s:e], q[s:e])
+        stages.measure.match(odata)
+        e0.append(stages.energy.evaluate(odata).numpy().copy())
+        converged = stages.descent.run(odata, int(steps))
+        touching = stages.approach.run(odata) if closing else None
+        closed = stages.closing.run(odata) if closing else None
+        rows.append(stages.test(odata, converged, settled(touching, closed), np.zeros(e - s, bool)))
         if planner.progress is not None:
             planner.progress(e, G)
-    cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    cat = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
     meta = {
         "hand": planner.hand.name, "hand_urdf": str(planner.hand.urdf_path),
         "hand_urdf_sha256": planner.hand.urdf_sha256, "object": getattr(obj, "source", "arrays"),
@@ -83,42 +84,11 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
         "device": str(planner.device), "batch_size": int(chunk), "config": cfg.to_dict(),
         "timings": {"total_s": time.perf_counter() - t0}, "valid": int(cat["valid"].sum()),
     }
-    return GraspSet(
-        cat["wrist"], planner.hand.joint_names, cat["q"], cat["energy"], cat["valid"], _aim_points(planner.hand, obj, wrist),
-        meta, extra={"eps": cat["eps"].astype(np.float32), "converged": cat["converged"],
-                     "contact_links": cat["contacts"].astype(np.int32), "penetration_estimate": cat["depth"],
-                     "box_points": cat["box"].astype(np.int32), "self_collisions": cat["self"].astype(np.int32),
-                     "energy_initial": np.concatenate(e0).astype(np.float32)},
-    )
-
-
-def _descend(planner, batch: Batch, odata: ObjectData, steps: int):
-    """``steps`` of the planner's inner step on every active grasp, re-matching every ``inner_iterations``;
-    on CUDA one window (match + steps) is captured as a graph and replayed."""
-    cfg, device = planner.config, batch.device
-    window = cfg.inner_iterations
-
-    def run(n):
-        batch.match(odata)
-        for _ in range(n):
-            batch.step(odata)
-
-    full, rest = divmod(steps, window)
-    graph = None
-    for w in range(full):
-        if graph is not None:
-            wp.capture_launch(graph)
-        else:
-            run(window)  # eager first: loads every module before a capture
-            if cfg.cuda_graph and device.is_cuda and w + 1 < full:
-                with wp.ScopedCapture(device=device) as capture:
-                    run(window)
-                graph = capture.graph
-                continue  # the capture recorded, but did not run, window w + 1
-        if (w + 1) % cfg.check_every == 0 and not batch.active.numpy().any():
-            return
-    if rest:
-        run(rest)
+    extra = {k: cat[k] for k in ("eps", "converged", "contact_links", "penetration_estimate", "box_points",
+                                 "self_collisions")}
+    extra["energy_initial"] = np.concatenate(e0).astype(np.float32)
+    return GraspSet(cat["wrist_pose"], planner.hand.joint_names, cat["joint_positions"], cat["energy"], cat["valid"],
+                    _aim_points(planner.hand, obj, wrist), meta, extra=extra)
 
 
 def _check_grasps(hand, wrist_pose, joint_positions) -> tuple[np.ndarray, np.ndarray]:
@@ -141,10 +111,6 @@ def _check_grasps(hand, wrist_pose, joint_positions) -> tuple[np.ndarray, np.nda
 
 def _aim_points(hand, obj, wrist: np.ndarray) -> np.ndarray:
     """(G, 3) object point nearest each wrist pose's palm centre [m]."""
-    from scipy.spatial import cKDTree
-
-    from . import transforms as tf
-
     palm = wrist[:, :3] + tf.quat_to_matrix(wrist[:, 3:].astype(np.float64)) @ hand.palm_center
     _, idx = cKDTree(obj.points).query(palm)
     return obj.points[idx].astype(np.float32)
@@ -211,7 +177,7 @@ def refine_arrays(planner, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint
     rematch = cfg.inner_iterations if rematch_every is None else int(rematch_every)
     if rematch < 1 or not fd_step > 0:
         raise ValueError(f"rematch_every must be >= 1 and fd_step > 0, got {rematch_every!r}, {fd_step!r}")
-    odata = planner._object_data(obj)
+    odata = planner.object_data(obj)
     adj_view = _object_view(odata, obj_points, obj_normals)
     with _suspended_tape() as tape:
         fwd_view = _object_view(odata, _no_grad(obj_points), _no_grad(obj_normals))
@@ -226,15 +192,15 @@ def energy_arrays(planner, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint
     """E* (B,) of Warp arrays, like ``Planner.energy_arrays``, with optional differentiable object points and
     normals (N,) vec3 (see ``refine_arrays``); recordable on a ``wp.Tape``."""
     B, _ = _check_arrays(planner, wrist_pos, wrist_quat, joint_q)
-    return _energy(planner, _object_view(planner._object_data(obj), obj_points, obj_normals), wrist_pos, wrist_quat,
+    return _energy(planner, _object_view(planner.object_data(obj), obj_points, obj_normals), wrist_pos, wrist_quat,
                    joint_q, B)
 
 
 def _energy(planner, view, pos, quat, q, B) -> wp.array:
-    batch = Batch(planner.hand, planner.config, B, planner.device)
-    batch.wrist_pos, batch.wrist_quat, batch.q = pos, quat, q
-    batch.match(view)  # not taped: matches are piecewise constant
-    return batch.energy(view)
+    state = PlanState.allocate(planner.hand, B, planner.device, wrist_pos=pos, wrist_quat=quat, q=q)
+    energy, measure = planner.energy_of(state)
+    measure.match(view)  # not taped: matches are piecewise constant
+    return energy.evaluate(view)
 
 
 class _Unroll:
@@ -252,7 +218,9 @@ class _Unroll:
         cfg = planner.config
         self.planner, self.B, self.J, self.h = planner, B, J, fd_step
         self.fwd_view, self.adj_view, self.rematch = fwd_view, adj_view, rematch
-        self.batch = Batch(planner.hand, cfg, B, planner.device)
+        self.state = PlanState.allocate(planner.hand, B, planner.device)
+        self.energy, self.measure = planner.energy_of(self.state)
+        self.arrays = self.measure.arrays
         self.lr = np.array([cfg.lr_t, cfg.lr_r, cfg.lr_q], np.float64)
         self.decay = cfg.decay
         self.bound = wp.vec3(cfg.max_step_t, cfg.max_step_r, cfg.max_step_q)
@@ -270,31 +238,31 @@ class _Unroll:
         return wp.vec3(*(self.lr * self.decay**k).astype(np.float32))
 
     def _tape_gradient(self, view, seed):
-        """Backward of E* at the batch's state into the batch's state gradients (zeroed first)."""
-        b = self.batch
+        """Backward of E* at the unroll's state into its state gradients (zeroed first)."""
+        b = self.state
         for a in (b.wrist_pos, b.wrist_quat, b.wrist_dw, b.q, b.body_X):
             a.grad.zero_()
         inner = wp.Tape()
         with inner:
-            b.energy(view, b.all_active)
-        inner.backward(grads={b.energy_out: seed})
+            self.energy.evaluate(view, b.all_active)
+        inner.backward(grads={b.energy: seed})
 
     def forward(self, x0, steps: int, tape):
-        b, d = self.batch, self.planner.device
+        b, m, ha, d = self.state, self.measure, self.arrays, self.planner.device
         x = x0
         for k in range(steps):
             wp.launch(kr.load_state_kernel, self.B, inputs=list(x), outputs=[b.wrist_pos, b.wrist_quat, b.wrist_dw, b.q],
                       device=d)
             if k % self.rematch == 0:
-                b.match(self.fwd_view, b.all_active)
+                m.match(self.fwd_view, b.all_active)
                 if tape is not None:
-                    self.matches.append((wp.clone(b.nn_index), wp.clone(b.contacts)))
+                    self.matches.append((wp.clone(m.nn_index), wp.clone(m.contacts)))
             self._tape_gradient(self.fwd_view, self.ones)
             g = (b.wrist_pos.grad, b.wrist_dw.grad, b.q.grad)
             if tape is not None:
                 g = tuple(wp.clone(a) for a in g)
             nxt = self._new_state()
-            wp.launch(kr.refine_update_kernel, self.B, inputs=[*x, *g, self._lr(k), self.bound, b.joint_free, b.lower, b.upper],
+            wp.launch(kr.refine_update_kernel, self.B, inputs=[*x, *g, self._lr(k), self.bound, ha.joint_free, ha.lower, ha.upper],
                       outputs=list(nxt), device=d)
             if tape is not None:
                 self.states.append(x)
@@ -307,17 +275,17 @@ class _Unroll:
         return x
 
     def _backward(self, k: int):
-        b, d, B, J = self.batch, self.planner.device, self.B, self.J
+        b, m, ha, d, B, J = self.state, self.measure, self.arrays, self.planner.device, self.B, self.J
         x, nxt, g = self.states[k], self.states[k + 1], self.grads[k]
         with _suspended_tape():
             adj_g = (wp.zeros(B, dtype=wp.vec3, device=d), wp.zeros(B, dtype=wp.vec3, device=d),
                      wp.zeros((B, J), dtype=float, device=d))
-            wp.launch(kr.refine_update_kernel, B, inputs=[*x, *g, self._lr(k), self.bound, b.joint_free, b.lower, b.upper],
+            wp.launch(kr.refine_update_kernel, B, inputs=[*x, *g, self._lr(k), self.bound, ha.joint_free, ha.lower, ha.upper],
                       outputs=list(nxt), adj_inputs=[*(a.grad for a in x), *adj_g, wp.vec3(), wp.vec3(), None, None, None],
                       adj_outputs=[a.grad for a in nxt], adjoint=True, device=d)
             nn, contacts = self.matches[k // self.rematch]
-            wp.copy(b.nn_index, nn)
-            wp.copy(b.contacts, contacts)
+            wp.copy(m.nn_index, nn)
+            wp.copy(m.contacts, contacts)
             acc = self._new_state()  # sum of both sides' state gradients
             for sign in (1.0, -1.0):
                 wp.launch(kr.fd_offset_kernel, B, inputs=[*x, *adj_g, self.h, sign],
@@ -327,7 +295,7 @@ class _Unroll:
                           outputs=list(acc), device=d)
             if any(a.grad is not None for a in x):  # a user array without requires_grad gets a throwaway buffer
                 spare = self._new_state()
-                out = [a.grad if a.grad is not None else s for a, s in zip(x, spare)]
+                out = [a.grad if a.grad is not None else s for a, s in zip(x, spare, strict=True)]
                 wp.launch(kr.add_state_kernel, B, inputs=list(acc), outputs=out, device=d)
 
 
@@ -336,8 +304,6 @@ class _Unroll:
 def _suspended_tape():
     """Pause the active ``wp.Tape`` (yielding it, or None) so launches run unrecorded and inner tapes can be
     entered; the idiom of ``warp.fem.linalg.array_axpy``."""
-    from warp._src.context import runtime
-
     tape, runtime.tape = runtime.tape, None
     try:
         yield tape

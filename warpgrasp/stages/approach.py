@@ -1,0 +1,114 @@
+"""The approach stage: the fingers open, then every wrist moves along its approach axis until the hand touches
+the object (``kernels.approach``); among obstacles it stops at them too, and fingers that touch them while the
+hand does not touch the object curl (pre-shaping)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from ..hand.setup import ROLE_CLOSE
+from ..kernels import approach as ka
+from .measure import Measure
+from .objects import ObjectData
+from .state import HandArrays, PlanState
+
+__all__ = ["Approach", "ApproachSettings"]
+
+PRESHAPE_SHARE = 0.5  # one pre-shaping move closes a joint by this share of its first closing step
+OBSTACLE_ROOM = 2  # among obstacles the stage takes this many times its steps (room for pre-shaping moves)
+
+
+@dataclass(frozen=True)
+class ApproachSettings:
+    """The ``PlannerConfig`` fields of the approach (units there): ``approach_iterations``, ``approach_step``,
+    ``reopen``, ``contact_tolerance``, ``stage_overlap`` and ``closing_step`` (the pre-shaping step's scale)."""
+
+    iterations: int
+    step: float
+    reopen: bool
+    contact_tolerance: float
+    stage_overlap: float
+    closing_step: float
+
+    @classmethod
+    def from_config(cls, cfg) -> ApproachSettings:
+        return cls(cfg.approach_iterations, cfg.approach_step, cfg.reopen, cfg.contact_tolerance, cfg.stage_overlap,
+                   cfg.closing_step)
+
+
+class Approach:
+    """Buffers and launches of the approach stage on a :class:`PlanState` (its ``live`` hypotheses).
+
+    Args:
+        hand: the ``Hand``.
+        arrays: its ``HandArrays``.
+        settings: ``ApproachSettings``.
+        state: the ``PlanState`` moved.
+        measure: its ``Measure`` (link gaps).
+        open_q: (J,) the open hand the closing joints open to first (``settings.reopen``) [rad or m].
+    """
+
+    def __init__(self, hand, arrays: HandArrays, settings: ApproachSettings, state: PlanState, measure: Measure,
+                 open_q: np.ndarray):
+        self.hand, self.arrays, self.settings, self.state, self.measure = hand, arrays, settings, state, measure
+        self.open_q = np.asarray(open_q, np.float32)
+        d, B = state.device, state.B
+        self.step = wp.zeros(B, dtype=float, device=d)
+        """(B,) current step along the approach axis [m]."""
+        self.status = wp.zeros(B, dtype=int, device=d)
+        """(B,) ``kernels.contact.CLOSE_MOVING`` until the hand touches (``CLOSE_TOUCHING``)."""
+        self.last = wp.zeros(B, dtype=int, device=d)
+        self.moving = wp.zeros(B, dtype=int, device=d)
+        self.no_hold = wp.zeros(B, dtype=int, device=d)  # the step's hold mask without obstacles
+        self.curled = None  # (B,) pre-shaping moves among obstacles, allocated on first use
+        self.preshape_step = None  # (J,) the joint step of one pre-shaping move [rad or m]
+
+    def run(self, obj: ObjectData, obstacles: ObjectData | None = None) -> np.ndarray | None:
+        """Open the closing joints (``reopen``), then ``iterations`` approach steps from ``step`` [m].
+
+        Returns:
+            (B,) bool: the hand touches at the end; None when ``iterations`` is 0 (the stage is skipped).
+        """
+        cfg, s, d = self.settings, self.state, self.state.device
+        if not cfg.iterations:
+            return None
+        if cfg.reopen:
+            q = s.q.numpy()
+            closes = self.hand.joint_role == ROLE_CLOSE
+            q[:, closes] = self.open_q[closes]
+            wp.copy(s.q, wp.array(q, dtype=float, device=d))
+        if obstacles is not None and self.curled is None:
+            self.curled = wp.zeros(s.B, dtype=int, device=d)
+            step0 = (cfg.closing_step * (self.hand.joint_upper - self.hand.joint_lower)).astype(np.float32)
+            self.preshape_step = wp.array(PRESHAPE_SHARE * step0, dtype=float, device=d)
+        self.step.fill_(float(cfg.step))
+        self.status.zero_()
+        self.last.zero_()
+        a = wp.vec3(*np.asarray(self.hand.approach, np.float32))
+        # without obstacles a hypothesis that touched never moves again, so only the others are re-measured
+        # (among obstacles pre-shaping can set a touching one moving again)
+        moving = self.moving if obstacles is None else s.live
+        for _ in range(cfg.iterations * (OBSTACLE_ROOM if obstacles is not None else 1)):
+            if obstacles is None:
+                wp.launch(ka.approach_moving_kernel, s.B, inputs=[s.live, self.status], outputs=[moving], device=d)
+            self.measure.stage_gaps(obj, obstacles, moving)
+            if obstacles is not None:
+                self._preshape(moving)
+                self.measure.nearer_obstacle(moving)
+            hold = self.curled if obstacles is not None else self.no_hold
+            wp.launch(ka.approach_step_kernel, s.B,
+                      inputs=[self.measure.link_gap, a, cfg.contact_tolerance, cfg.stage_overlap, moving, hold],
+                      outputs=[s.wrist_pos, s.wrist_quat, self.step, self.status, self.last], device=d)
+        return self.status.numpy() == 1
+
+    def _preshape(self, active):
+        """Closing joints whose links touch an obstacle while the hand does not touch the object close by one
+        pre-shaping step (``kernels.approach.preshape_step_kernel``)."""
+        m, a, s = self.measure, self.arrays, self.state
+        wp.launch(ka.preshape_step_kernel, s.B,
+                  inputs=[a.links, m.link_gap, m.obstacle_gap, a.lower, a.upper, self.settings.contact_tolerance,
+                          self.preshape_step, active],
+                  outputs=[s.q, self.status, self.curled], device=s.device)

@@ -1,0 +1,124 @@
+"""The closing stage (auto-grasp): every closing joint advances until a link it moves touches the object
+(proximal joints stop, distal ones wrap; overshoots back off), coupled fingers are centred by the wrist, and
+closing joints none of whose links touch go back to where they started (``kernels.closing``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from ..hand.setup import ROLE_CLOSE
+from ..kernels import closing as kc
+from .measure import Measure
+from .objects import ObjectData
+from .state import HandArrays, PlanState
+
+__all__ = ["Closing", "ClosingSettings", "coupled_fingers"]
+
+CENTER_MAX_SHIFT = 0.02  # largest wrist shift of one centring step of coupled fingers [m]
+
+
+def coupled_fingers(hand) -> tuple[np.ndarray, np.ndarray] | None:
+    """Fingertip bodies (T,) and the links on each one's chain below the palm (T, L) when some closing joint
+    moves several fingertips (a parallel jaw, a mimic-coupled gripper: the closing stage centres the wrist
+    between them); None for hands whose every closing joint moves one fingertip."""
+    tree, links = hand.tree, np.asarray(hand.joint_links, bool)
+    tips = np.asarray(hand.tip_bodies)
+    tip_link = np.isin(tree.link_body, tips)
+    closes = np.asarray(hand.joint_role) == ROLE_CLOSE
+    if not ((links[closes] & tip_link).sum(1) >= 2).any():
+        return None
+    chains = np.zeros((len(tips), len(hand.link_names)), np.int32)
+    for t, tip in enumerate(tips):
+        body = int(tip)
+        while body not in (hand.palm_body, 0, -1):
+            chains[t, tree.link_body == body] = 1
+            body = int(tree.body_parent[body])
+    return tips.astype(np.int32), chains
+
+
+@dataclass(frozen=True)
+class ClosingSettings:
+    """The ``PlannerConfig`` fields of the closing stage (units there): ``closing_iterations``,
+    ``closing_step``, ``contact_tolerance`` and ``stage_overlap``."""
+
+    iterations: int
+    step: float
+    contact_tolerance: float
+    stage_overlap: float
+
+    @classmethod
+    def from_config(cls, cfg) -> ClosingSettings:
+        return cls(cfg.closing_iterations, cfg.closing_step, cfg.contact_tolerance, cfg.stage_overlap)
+
+
+class Closing:
+    """Buffers and launches of the closing stage on a :class:`PlanState` (its ``live`` hypotheses).
+
+    Args:
+        hand: the ``Hand``.
+        arrays: its ``HandArrays``.
+        settings: ``ClosingSettings``.
+        state: the ``PlanState`` moved.
+        measure: its ``Measure`` (link gaps).
+    """
+
+    def __init__(self, hand, arrays: HandArrays, settings: ClosingSettings, state: PlanState, measure: Measure):
+        self.hand, self.arrays, self.settings, self.state, self.measure = hand, arrays, settings, state, measure
+        d, B, J = state.device, state.B, state.q.shape[1]
+        self.step0 = (settings.step * (hand.joint_upper - hand.joint_lower)).astype(np.float32)  # only closing joints step
+        self.step0_d = wp.array(self.step0, dtype=float, device=d)
+        self.step = wp.zeros((B, J), dtype=float, device=d)
+        """(B, J) current step of each joint [rad or m]."""
+        self.status = wp.zeros((B, J), dtype=int, device=d)
+        """(B, J) ``kernels.contact.CLOSE_MOVING``, ``CLOSE_TOUCHING`` or ``CLOSE_LIMIT`` per joint."""
+        self.q_before = wp.zeros((B, J), dtype=float, device=d)
+        self.moving = wp.zeros(B, dtype=int, device=d)
+        coupled = coupled_fingers(hand)
+        self.coupled = None if coupled is None else (wp.array(coupled[0], dtype=int, device=d),
+                                                      wp.array(coupled[1], dtype=int, device=d))
+
+    def run(self, obj: ObjectData, obstacles: ObjectData | None = None) -> np.ndarray | None:
+        """``iterations`` auto-grasp steps (``kernels.closing.closing_step_kernel``), then closing joints none of
+        whose links touch go back to where they started. With ``obstacles`` a joint also stops where a link it
+        moves touches them.
+
+        Returns:
+            (B,) bool: no closing joint is still moving (the grasp is a fixed point of the stage); None when
+            ``iterations`` is 0 (the stage is skipped).
+        """
+        cfg, s, m, d = self.settings, self.state, self.measure, self.state.device
+        if not cfg.iterations:
+            return None
+        hl = self.arrays.links
+        wp.copy(self.q_before, s.q)
+        wp.copy(self.step, wp.array(np.tile(self.step0, (s.B, 1)), dtype=float, device=d))
+        self.status.zero_()
+        moving = self.moving
+        for it in range(cfg.iterations):
+            # hypotheses none of whose closing joints still moves are not re-measured, nor (after the first
+            # measurement) the bodies no closing joint moves
+            wp.launch(kc.closing_moving_kernel, s.B, inputs=[hl, s.live, self.status], outputs=[moving], device=d)
+            self._gaps(obj, obstacles, moving, closing=it > 0 and self.coupled is None)  # centring moves all
+            wp.launch(kc.closing_step_kernel, (s.B, s.q.shape[1]),
+                      inputs=[hl, m.link_gap, self.arrays.lower, self.arrays.upper, cfg.contact_tolerance,
+                              cfg.stage_overlap, moving],
+                      outputs=[s.q, self.step, self.status], device=d)
+            if self.coupled is not None:  # fingers of one joint that close against each other: centre the wrist
+                wp.launch(kc.center_step_kernel, s.B,
+                          inputs=[self.arrays.data, hl, self.coupled[0], self.coupled[1], m.link_gap, s.body_X,
+                                  cfg.contact_tolerance, CENTER_MAX_SHIFT, self.step0_d, moving],
+                          outputs=[s.wrist_pos, self.status, self.step], device=d)
+        self._gaps(obj, obstacles, s.live, closing=self.coupled is None)
+        wp.launch(kc.closing_restore_kernel, (s.B, s.q.shape[1]),
+                  inputs=[hl, m.link_gap, cfg.contact_tolerance, self.q_before, s.live],
+                  outputs=[s.q], device=d)
+        closes = self.hand.joint_role == ROLE_CLOSE
+        return ~(self.status.numpy()[:, closes] == 0).any(1)
+
+    def _gaps(self, obj, obstacles, active, closing: bool):
+        self.measure.stage_gaps(obj, obstacles, active, closing=closing)
+        if obstacles is not None:
+            self.measure.nearer_obstacle(active)

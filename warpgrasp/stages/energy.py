@@ -1,0 +1,71 @@
+"""E* = E_p + E_n + E_b + w_force ||Gc|| + E_b,q of a :class:`PlanState`'s hypotheses (``kernels.energy``): the
+descent's objective, the final energy of every grasp and ``Planner.energy`` / ``energy_arrays``.
+"""
+
+from __future__ import annotations
+
+import warp as wp
+
+from ..kernels import energy as ke
+from .measure import Measure
+from .objects import ObjectData
+from .state import HandArrays, PlanState
+
+__all__ = ["Energy", "energy_params"]
+
+
+def energy_params(hand, cfg) -> ke.EnergyParams:
+    """The ``EnergyParams`` struct of ``cfg`` (a ``PlannerConfig`` with the hand's presets filled) for
+    ``hand``; its per-object fields (``fc_inv_radius``, ``spacing``) are set by :meth:`Energy.params`."""
+    ep = ke.EnergyParams()
+    ep.w_point, ep.w_normal, ep.w_barrier = cfg.w_point, cfg.w_normal, cfg.w_barrier
+    ep.w_force, ep.w_joint, ep.d_hat = cfg.w_force, cfg.w_joint, cfg.d_hat
+    ep.barrier_floor = cfg.barrier_floor * cfg.d_hat
+    ep.inv_weight_sum = float(1.0 / max(float(hand.point_weight.sum()), 1e-12))
+    ep.inv_num_points = 1.0 / hand.num_points
+    ep.fc_norm = int(not cfg.force_closure_squared)
+    ep.fc_inv_radius = 1.0  # per object (ObjectData.r_max), set by Energy.params
+    ep.fc_smooth = cfg.force_closure_smooth
+    ep.spacing = 0.0  # per object, set by Energy.params
+    return ep
+
+
+class Energy:
+    """E* per hypothesis into ``state.energy`` (B,), for the measure's current matches and contacts.
+
+    Args:
+        arrays: the hand's ``HandArrays``.
+        params: ``EnergyParams`` (:func:`energy_params`).
+        state: the ``PlanState`` evaluated.
+        measure: its ``Measure`` (matches, contacts, forward kinematics).
+    """
+
+    def __init__(self, arrays: HandArrays, params: ke.EnergyParams, state: PlanState, measure: Measure):
+        self.arrays, self.state, self.measure = arrays, state, measure
+        self.energy_params = params
+        self.J = state.q.shape[1]
+
+    def params(self, obj: ObjectData) -> ke.EnergyParams:
+        """``energy_params`` with the constants of ``obj`` (torque scale, point spacing)."""
+        self.energy_params.fc_inv_radius = obj.inv_r_max
+        self.energy_params.spacing = obj.spacing
+        return self.energy_params
+
+    def evaluate(self, obj: ObjectData, active=None) -> wp.array:
+        """E* (B,) of ``active`` (B,) int hypotheses (the state's ``active`` if None), zero elsewhere;
+        differentiable on a ``wp.Tape`` (its forward kinematics is recorded, the matches are not)."""
+        s, a, d = self.state, self.arrays, self.state.device
+        active = s.active if active is None else active
+        ep = self.params(obj)
+        s.energy.zero_()
+        self.measure.forward_kinematics()
+        wp.launch(ke.point_energy_kernel, (s.B, self.measure.P),
+                  inputs=[a.data, ep, s.body_X, obj.points, obj.normals, self.measure.nn_index, active],
+                  outputs=[s.energy], device=d)
+        wp.launch(ke.force_closure_kernel, s.B,
+                  inputs=[a.data, ep, s.body_X, self.measure.contacts, obj.center, active],
+                  outputs=[s.energy], device=d)
+        wp.launch(ke.joint_barrier_kernel, (s.B, self.J),
+                  inputs=[ep, s.q, a.lower, a.upper, a.band, active],
+                  outputs=[s.energy], device=d)
+        return s.energy

@@ -1,0 +1,202 @@
+"""The sampling stage (DiPGrasp Sec. IV-C): start points by farthest-point sampling of the object surface, and
+per point ``rolls`` start poses aiming the open hand's palm at it from ``d_gripper`` away; starts that collide
+are pushed back along the surface normal, and dropped if they still collide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+from scipy.spatial import cKDTree
+
+from .. import transforms as tf
+from ..kernels import sampling as ks
+from .check import Check
+from .objects import ObjectData
+from .state import PlanState
+
+__all__ = ["Sampling", "SamplingSettings", "Starts", "farthest_point_sample_device"]
+
+FPS_BLOCK_DIM = 256  # threads of the one block that runs the device farthest-point sampling
+
+
+def farthest_point_sample_device(obj, odata: ObjectData, k: int, mask=None, seed: int = 0,
+                                 block_dim: int = FPS_BLOCK_DIM) -> np.ndarray:
+    """``ObjectCloud.farthest_point_sample`` (its documented host reference) on ``odata``'s device, one thread
+    block (``kernels.sampling``): the same first sample, and the same result unless two candidates' distances
+    tie within float32 rounding.
+
+    Returns:
+        (k,) int64 indices into ``obj.points``.
+    """
+    n = len(obj.points)
+    cand = np.arange(n) if mask is None else np.flatnonzero(np.asarray(mask, bool))
+    if mask is not None and np.asarray(mask).shape != (n,):
+        raise ValueError(f"mask must be a ({n},) bool array, got shape {np.asarray(mask).shape}")
+    if not 1 <= k <= len(cand):
+        raise ValueError(f"k={k} exceeds the {len(cand)} candidate points")
+    first = int(np.random.default_rng(seed).integers(len(cand)))
+    d = odata.device
+    cand_w = wp.array(cand.astype(np.int32), dtype=int, device=d)
+    out = wp.zeros(k, dtype=int, device=d)
+    wp.launch_tiled(ks.farthest_point_kernel, dim=[1], inputs=[odata.points, cand_w, first, int(k),
+                    wp.zeros(len(cand), dtype=float, device=d)], outputs=[out], block_dim=block_dim, device=d)
+    return cand[out.numpy()].astype(np.int64)
+
+
+@dataclass(frozen=True)
+class SamplingSettings:
+    """The ``PlannerConfig`` fields of the sampling stage (units there); ``d_gripper`` None = the hand's."""
+
+    rolls: int
+    aligned_rolls: bool
+    d_gripper: float | None
+    joint_band: float
+    start_pushback: float
+    start_pushback_tries: int
+
+    @classmethod
+    def from_config(cls, cfg) -> SamplingSettings:
+        return cls(cfg.rolls, cfg.aligned_rolls, cfg.d_gripper, cfg.joint_band, cfg.start_pushback,
+                   cfg.start_pushback_tries)
+
+
+@dataclass
+class Starts:
+    """Start hypotheses: S points, K = ``rolls`` consecutive hypotheses per point.
+
+    Attributes:
+        start_point: (S, 3) float32 surface points the starts aim at [m].
+        wrist_pose: (S K, 7) float32 start wrist poses [m, (x, y, z, w)].
+        joint_positions: (S K, J) float32 open-hand joints [rad or m].
+        normal: (S K, 3) float32 the surface normal at each hypothesis' point (the push-back direction).
+    """
+
+    start_point: np.ndarray
+    wrist_pose: np.ndarray
+    joint_positions: np.ndarray
+    normal: np.ndarray
+
+
+class Sampling:
+    """Start points, start poses and their collision push-back for one hand.
+
+    Args:
+        hand: the ``Hand``.
+        settings: ``SamplingSettings``.
+    """
+
+    def __init__(self, hand, settings: SamplingSettings):
+        self.hand, self.settings = hand, settings
+
+    def open_q(self) -> np.ndarray:
+        """(J,) float32 the open hand (``Hand.open_q``) moved inside the joint-barrier band (locked joints
+        excepted), where starts and the approach stage begin [rad or m]."""
+        hand = self.hand
+        lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
+        band = np.where(hand.locked_joint, 0.0, self.settings.joint_band * (hi - lo))
+        return np.clip(hand.open_q, lo + band, hi - band).astype(np.float32)
+
+    def sample(self, obj, odata: ObjectData, num_starts: int, seed: int = 0, mask=None) -> Starts:
+        """``num_starts`` farthest-point-sampled start points of ``obj`` (within ``mask`` (N,) bool if given; on the
+        device for CUDA, with the same samples) and their start poses."""
+        if odata.device.is_cuda:  # one thread block on the GPU; the same samples as the NumPy version
+            idx = farthest_point_sample_device(obj, odata, int(num_starts), mask=mask, seed=seed)
+        else:
+            idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
+        wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed, obj=obj)
+        return Starts(obj.points[idx], wrist, q, np.repeat(obj.normals[idx], self.settings.rolls, axis=0))
+
+    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0, obj=None) -> tuple[np.ndarray, np.ndarray]:
+        """Start poses aiming the palm at ``points`` (S, 3) along ``-normals`` from ``d_gripper``.
+
+        With ``aligned_rolls`` and the object ``obj`` given, the first roll of each start turns the hand's
+        grasp axis (:meth:`grasp_axis`: the way its fingertips close towards each other) onto the object's
+        thinnest direction around the point (the minor axis of its nearby points, within half the open hand's
+        span, in the tangent plane), so that one hypothesis closes across the object's narrow side and the next
+        one across its wide side; otherwise (and where either axis is undefined) the first roll is uniform
+        random (seeded).
+
+        Returns:
+            wrist poses (S K, 7) float32 and open joints (S K, J) float32, K = ``rolls`` consecutive
+            hypotheses per point: rolls about the approach axis evenly spaced from the first one.
+        """
+        hand, cfg = self.hand, self.settings
+        d = cfg.d_gripper if cfg.d_gripper is not None else hand.d_gripper
+        rng = np.random.default_rng(seed)
+        K = cfg.rolls
+        base = rng.uniform(-np.pi, np.pi, len(normals))
+        if cfg.aligned_rolls and obj is not None:
+            base = self._aligned_rolls(obj, np.asarray(points, np.float64), np.asarray(normals, np.float64), base)
+        roll = (base[:, None] + 2.0 * np.pi * np.arange(K) / K).reshape(-1)
+        n = np.repeat(np.asarray(normals, np.float64), K, axis=0)
+        points = np.repeat(np.asarray(points, np.float64), K, axis=0)
+        R0 = tf.rotation_between(hand.approach, -n)  # (S K, 3, 3)
+        Rr = tf.quat_to_matrix(tf.quat_from_axis_angle(-n, roll))
+        R = Rr @ R0
+        t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
+        pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
+        return pose, np.tile(self.open_q(), (len(n), 1))
+
+    def grasp_axis(self) -> np.ndarray | None:
+        """(3,) unit axis in the root frame, across the approach, along which the hand's fingertips close
+        towards each other (the principal direction of their open-to-closed motions, sign-free), or None when
+        they barely move across the approach."""
+        hand = self.hand
+        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
+        X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
+        move = X[1, hand.tip_bodies, :3, 3] - X[0, hand.tip_bodies, :3, 3]  # (F, 3)
+        a = np.asarray(hand.approach, np.float64)
+        move = move - np.outer(move @ a, a)
+        if np.linalg.norm(move, axis=1).max() < 1e-4:
+            return None
+        w, v = np.linalg.eigh(move.T @ move)
+        return v[:, -1]
+
+    def _aligned_rolls(self, obj, points: np.ndarray, normals: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+        """(S,) rolls: where the grasp axis and the object's local minor axis both exist, the roll about
+        ``-normals`` (S, 3) that turns the one onto the other at ``points`` (S, 3); ``fallback`` elsewhere."""
+        hand = self.hand
+        axis = self.grasp_axis()
+        if axis is None:
+            return fallback
+        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
+        tips = hand.body_transforms(pose, hand.open_q[None].astype(np.float64))[0, hand.tip_bodies, :3, 3]
+        span = float(np.linalg.norm(tips[:, None] - tips[None], axis=2).max()) if len(tips) > 1 else hand.d_gripper
+        tree = cKDTree(obj.points)
+        rolls = fallback.copy()
+        u = tf.rotation_between(hand.approach, -normals) @ axis  # (S, 3) the grasp axis before the roll
+        for i, near in enumerate(tree.query_ball_point(points, 0.5 * max(span, 1e-3))):
+            if len(near) < 3:
+                continue
+            n = normals[i] / np.linalg.norm(normals[i])
+            x = obj.points[near] - points[i]
+            x = x - np.outer(x @ n, n)
+            w, v = np.linalg.eigh(x.T @ x)
+            if w[-1] <= 1e-12 or w[-2] < 1e-9 or w[-1] / max(w[-2], 1e-12) < 1.1:  # no clear thin direction
+                continue
+            m = v[:, -2]  # the in-plane minor axis (the smallest eigenvector is the normal)
+            rolls[i] = np.arctan2(np.cross(u[i], m) @ (-n), u[i] @ m)
+        return rolls
+
+    def place(self, state: PlanState, check: Check, obj: ObjectData, wrist: np.ndarray, q: np.ndarray,
+              normals: np.ndarray) -> np.ndarray:
+        """Load the starts (B, 7) / (B, J) into ``state``, pushing each one that collides with ``obj`` back along
+        its ``normals`` (B, 3) by ``start_pushback`` up to ``start_pushback_tries`` times.
+
+        Returns:
+            (B,) bool ``start_dropped``: the starts still in collision (loaded inactive).
+        """
+        cfg = self.settings
+        wrist = wrist.copy()
+        for _ in range(cfg.start_pushback_tries + 1):
+            state.load(wrist, q)
+            res = check.collisions(obj, epsilon=False)
+            bad = (res.box_points > 0) | (res.penetrating_points > 0) | (res.self_collisions > 0)
+            if not bad.any() or cfg.start_pushback <= 0:
+                break
+            wrist[bad, :3] += cfg.start_pushback * normals[bad]
+        state.load(wrist, q, active=~bad)
+        return bad
