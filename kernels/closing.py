@@ -8,6 +8,15 @@ from .contact import CLOSE_LIMIT, CLOSE_MOVING, CLOSE_TOUCHING, NO_GAP, HandLink
 from .fk import MAX_DEPTH, HandData, joint_lever
 
 
+@wp.struct
+class CoupledFingers:
+    """Fingertips that one closing joint moves towards each other (read-only;
+    ``warpgrasp.stages.closing.coupled_fingers``)."""
+
+    tip_body: wp.array(dtype=int)  # (T,) fingertip bodies
+    tip_links: wp.array2d(dtype=int)  # (T, L) 1 for the links on the chain from the palm to fingertip t
+
+
 @wp.kernel(enable_backward=False)
 def closing_step_kernel(
     links: HandLinks,
@@ -85,8 +94,7 @@ def closing_moving_kernel(
 def center_step_kernel(
     hand: HandData,
     links: HandLinks,
-    tip_body: wp.array(dtype=int),  # (T,) fingertip bodies
-    tip_links: wp.array2d(dtype=int),  # (T, L) 1 for the links on the chain from the palm to fingertip t
+    fingers: CoupledFingers,
     link_gap: wp.array2d(dtype=float),  # (B, L) [m]
     body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the gaps
     contact_tol: float,  # [m]
@@ -112,12 +120,12 @@ def center_step_kernel(
         far = float(-1.0)
         v_near = wp.vec3(0.0)
         v_far = wp.vec3(0.0)
-        for t in range(tip_body.shape[0]):
-            k = tip_body[t]
+        for t in range(fingers.tip_body.shape[0]):
+            k = fingers.tip_body[t]
             g = float(NO_GAP)
             moved = int(0)
             for l in range(link_gap.shape[1]):
-                if tip_links[t, l] != 0 and links.joint_links[j, l] != 0:
+                if fingers.tip_links[t, l] != 0 and links.joint_links[j, l] != 0:
                     g = wp.min(g, link_gap[b, l])
                     moved = 1
             if moved == 0:

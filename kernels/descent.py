@@ -21,7 +21,7 @@ import warp as wp
 from .energy import EnergyParams, contact_wrench, force_closure_energy, point_energy_grad
 from .fk import MAX_DEPTH, HandData, body_pose
 from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, ipc_barrier, ipc_barrier_grad, wrist_transform
-from .optim import StepParams, take_step
+from .optim import JointLimits, StepParams, take_step
 
 
 @wp.kernel(enable_backward=False)
@@ -109,17 +109,15 @@ def descent_step_kernel(
     hand: HandData,
     params: EnergyParams,
     step_params: StepParams,
+    limits: JointLimits,
     step: wp.array(dtype=int),  # (1,) steps taken so far
     body_X: wp.array2d(dtype=wp.transform),  # (B, NB) from body_energy_kernel
     body_energy: wp.array2d(dtype=float),  # (B, NB)
-    force: wp.array2d(dtype=wp.vec3),  # (B, NB) wrenches (the contacts' are added here)
-    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
     contact_index: wp.array2d(dtype=int),  # (B, 4)
     center: wp.vec3,  # object centre [m]
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
-    band: wp.array(dtype=float),  # (J,) joint-barrier widths
-    joint_free: wp.array(dtype=float),  # (J,)
+    # outputs, updated in place
+    force: wp.array2d(dtype=wp.vec3),  # (B, NB) wrenches of body_energy_kernel (the contacts' are added here)
+    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
     wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
     q: wp.array2d(dtype=float),  # (B, J) updated in place
@@ -139,12 +137,14 @@ def descent_step_kernel(
     e = force_closure_wrenches(hand, params, body_X, contact_index, center, b, force, torque)
     J = q.shape[1]
     for j in range(J):
-        h = band[j]
+        h = limits.band[j]
         g = float(0.0)
         if h > 0.0:
-            e += params.w_joint * (ipc_barrier(q[b, j] - lower[j], h, 0.01 * h) + ipc_barrier(upper[j] - q[b, j], h, 0.01 * h))
-            g = params.w_joint * (ipc_barrier_grad(q[b, j] - lower[j], h, 0.01 * h)
-                                  - ipc_barrier_grad(upper[j] - q[b, j], h, 0.01 * h))
+            lo = limits.lower[j]
+            hi = limits.upper[j]
+            e += params.w_joint * (ipc_barrier(q[b, j] - lo, h, 0.01 * h) + ipc_barrier(hi - q[b, j], h, 0.01 * h))
+            g = params.w_joint * (ipc_barrier_grad(q[b, j] - lo, h, 0.01 * h)
+                                  - ipc_barrier_grad(hi - q[b, j], h, 0.01 * h))
         grad_q[b, j] = g
     F_all = wp.vec3(0.0)
     T_all = wp.vec3(0.0)
@@ -168,5 +168,5 @@ def descent_step_kernel(
                 grad_q[b, dof] = grad_q[b, dof] + hand.body_mult[jb] * g
     energy_out[b] = e
     gw = T_all - wp.cross(wrist_pos[b], F_all)
-    take_step(step_params, step[0], b, e, F_all, gw, grad_q, joint_free, lower, upper, wrist_pos, wrist_quat, q, m, v,
-              energy_prev, active, converged)
+    take_step(step_params, limits, step[0], b, e, F_all, gw, grad_q, wrist_pos, wrist_quat, q, m, v, energy_prev,
+              active, converged)

@@ -30,6 +30,16 @@ class StepParams:
     min_steps: int  # no convergence test before this many steps
 
 
+@wp.struct
+class JointLimits:
+    """A hand's joint limits and barrier bands (read-only; ``warpgrasp.stages.HandArrays``)."""
+
+    lower: wp.array(dtype=float)  # (J,) lower limits [rad or m]
+    upper: wp.array(dtype=float)  # (J,) upper limits [rad or m]
+    band: wp.array(dtype=float)  # (J,) joint-barrier widths [rad or m], 0 for locked joints
+    free: wp.array(dtype=float)  # (J,) 1 for joints the optimiser moves, 0 for locked ones
+
+
 @wp.func
 def _clip_norm(v: wp.vec3, m: float):
     n = wp.length(v)
@@ -55,15 +65,13 @@ def _direction(g: float, m: wp.array2d(dtype=float), v: wp.array2d(dtype=float),
 @wp.func
 def take_step(
     params: StepParams,
+    limits: JointLimits,
     k: int,  # steps taken so far
     b: int,  # start
     e: float,  # E* at the current pose
     gt: wp.vec3,  # dE*/d wrist position
     gw: wp.vec3,  # dE*/d world rotation offset
     grad_q: wp.array2d(dtype=float),  # (B, J)
-    joint_free: wp.array(dtype=float),  # (J,)
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
     wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
     q: wp.array2d(dtype=float),  # (B, J) updated in place
@@ -101,21 +109,20 @@ def take_step(
         wrist_quat[b] = wp.normalize(dq * wp.normalize(wrist_quat[b]))
     for j in range(q.shape[1]):
         d = _direction(grad_q[b, j], m, v, b, 6 + j, opt, params.beta1, params.beta2, t)
-        d = wp.clamp(-params.lr_q * scale * d, -params.max_q, params.max_q) * joint_free[j]
-        q[b, j] = wp.clamp(q[b, j] + d, lower[j], upper[j])
+        d = wp.clamp(-params.lr_q * scale * d, -params.max_q, params.max_q) * limits.free[j]
+        q[b, j] = wp.clamp(q[b, j] + d, limits.lower[j], limits.upper[j])
 
 
 @wp.kernel(enable_backward=False)
 def step_kernel(
     params: StepParams,
+    limits: JointLimits,
     step: wp.array(dtype=int),  # (1,) steps taken so far
     energy: wp.array(dtype=float),  # (B,) E* at the current pose
     grad_t: wp.array(dtype=wp.vec3),  # (B,)
     grad_w: wp.array(dtype=wp.vec3),  # (B,)
     grad_q: wp.array2d(dtype=float),  # (B, J)
-    joint_free: wp.array(dtype=float),  # (J,) 1 for joints the optimiser moves, 0 for locked ones
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
+    # outputs, updated in place
     wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
     wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
     q: wp.array2d(dtype=float),  # (B, J) updated in place
@@ -129,8 +136,8 @@ def step_kernel(
     b = wp.tid()
     if active[b] == 0:
         return
-    take_step(params, step[0], b, energy[b], grad_t[b], grad_w[b], grad_q, joint_free, lower, upper, wrist_pos,
-              wrist_quat, q, m, v, energy_prev, active, converged)
+    take_step(params, limits, step[0], b, energy[b], grad_t[b], grad_w[b], grad_q, wrist_pos, wrist_quat, q, m, v,
+              energy_prev, active, converged)
 
 
 @wp.kernel(enable_backward=False)

@@ -7,6 +7,8 @@ difference that gives the Hessian-vector product of the step's adjoint (``warpgr
 
 import warp as wp
 
+from .optim import JointLimits
+
 
 @wp.func
 def rotate_by(dw: wp.vec3, quat: wp.quat):
@@ -32,9 +34,7 @@ def refine_update_kernel(
     grad_q: wp.array2d(dtype=float),  # (B, J) dE*/dq
     lr: wp.vec3,  # (lr_t, lr_r, lr_q) of this step
     bound: wp.vec3,  # (max_t, max_r, max_q): the step's smooth bounds [m, rad, rad or m]
-    joint_free: wp.array(dtype=float),  # (J,) 1 for joints that move, 0 for locked ones
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
+    limits: JointLimits,  # joint limits, and 1 for joints that move, 0 for locked ones (``free``)
     # outputs
     out_pos: wp.array(dtype=wp.vec3),  # (B,) x_{k+1}
     out_quat: wp.array(dtype=wp.quat),  # (B,) unit
@@ -46,8 +46,8 @@ def refine_update_kernel(
     out_pos[b] = pos[b] + soft_bound(-lr[0] * grad_t[b], bound[0])
     out_quat[b] = rotate_by(soft_bound(-lr[1] * grad_w[b], bound[1]), quat[b])
     for j in range(q.shape[1]):
-        d = -lr[2] * joint_free[j] * grad_q[b, j]
-        out_q[b, j] = wp.clamp(q[b, j] + d / wp.sqrt(1.0 + d * d / (bound[2] * bound[2])), lower[j], upper[j])
+        d = -lr[2] * limits.free[j] * grad_q[b, j]
+        out_q[b, j] = wp.clamp(q[b, j] + d / wp.sqrt(1.0 + d * d / (bound[2] * bound[2])), limits.lower[j], limits.upper[j])
 
 
 @wp.kernel(enable_backward=False)

@@ -31,6 +31,7 @@ from warp._src.context import runtime
 from . import transforms as tf
 from .grasps import GraspSet
 from .kernels import refine as kr
+from .kernels.optim import JointLimits
 from .stages import ObjectData, PlanState, settled
 
 __all__ = ["refine", "refine_arrays", "energy_arrays", "RefinedArrays"]
@@ -262,7 +263,7 @@ class _Unroll:
             if tape is not None:
                 g = tuple(wp.clone(a) for a in g)
             nxt = self._new_state()
-            wp.launch(kr.refine_update_kernel, self.B, inputs=[*x, *g, self._lr(k), self.bound, ha.joint_free, ha.lower, ha.upper],
+            wp.launch(kr.refine_update_kernel, self.B, inputs=[*x, *g, self._lr(k), self.bound, ha.limits],
                       outputs=list(nxt), device=d)
             if tape is not None:
                 self.states.append(x)
@@ -280,8 +281,8 @@ class _Unroll:
         with _suspended_tape():
             adj_g = (wp.zeros(B, dtype=wp.vec3, device=d), wp.zeros(B, dtype=wp.vec3, device=d),
                      wp.zeros((B, J), dtype=float, device=d))
-            wp.launch(kr.refine_update_kernel, B, inputs=[*x, *g, self._lr(k), self.bound, ha.joint_free, ha.lower, ha.upper],
-                      outputs=list(nxt), adj_inputs=[*(a.grad for a in x), *adj_g, wp.vec3(), wp.vec3(), None, None, None],
+            wp.launch(kr.refine_update_kernel, B, inputs=[*x, *g, self._lr(k), self.bound, ha.limits],
+                      outputs=list(nxt), adj_inputs=[*(a.grad for a in x), *adj_g, wp.vec3(), wp.vec3(), JointLimits()],
                       adj_outputs=[a.grad for a in nxt], adjoint=True, device=d)
             nn, contacts = self.matches[k // self.rematch]
             wp.copy(m.nn_index, nn)

@@ -41,6 +41,9 @@ _WORKSPACE_SAMPLES = 96
 _LIGHTS = 48
 _FACING_COS = 0.3  # a sample faces a light within about 72 degrees of its normal
 _FACE_COS = 0.7  # normals within about 45 degrees belong to one face of the palm
+_RAY_OFFSET = 1.0e-3  # rays start this far off the surface they leave, so they do not hit it [m]
+_HIT_SLACK = 1.0e-3  # a light's ray sees a sample when it first hits the hand within this of it [m]
+_RAY_REACH = 2.0  # rays are cast this many times the hand's size: far enough to cross the whole hand
 
 
 def _identity_pose() -> np.ndarray:
@@ -150,7 +153,7 @@ def _visibility(mesh, lights: np.ndarray, x: np.ndarray, n: np.ndarray, min_cos:
     wp.launch(visible_count_kernel, (len(lights), len(x)),
               inputs=[wmesh.id, wp.array(lights.astype(np.float32), dtype=wp.vec3, device=dev),
                       wp.array(x.astype(np.float32), dtype=wp.vec3, device=dev),
-                      wp.array(n.astype(np.float32), dtype=wp.vec3, device=dev), 1.0e-3, float(min_cos)],
+                      wp.array(n.astype(np.float32), dtype=wp.vec3, device=dev), _HIT_SLACK, float(min_cos)],
               outputs=[seen, facing, behind], device=dev)
     return facing.numpy(), behind.numpy()
 
@@ -379,7 +382,7 @@ def cavity_lights(hand, q: np.ndarray, in_hand: np.ndarray, count: int = _LIGHTS
     grid, clearance = grid[keep], d[keep, 0]
     if not len(grid):
         return grid
-    enclosed = _enclosure(_merged_mesh(hand, q), grid, 2.0 * size)
+    enclosed = _enclosure(_merged_mesh(hand, q), grid, _RAY_REACH * size)
     score = clearance * enclosed * (enclosed >= 0.3)
     if not score.max() > 0:
         return np.zeros((0, 3))
@@ -445,10 +448,10 @@ def palm_surface(hand, q: np.ndarray, palm: int, approach: np.ndarray) -> np.nda
     wmesh = wp.Mesh(points=wp.array(mesh.vertices.astype(np.float32), dtype=wp.vec3, device=dev),
                     indices=wp.array(mesh.faces.astype(np.int32).ravel(), dtype=int, device=dev))
     hit = wp.zeros(len(cand), dtype=int, device=dev)
-    origins = x[cand] + 1.0e-3 * approach
+    origins = x[cand] + _RAY_OFFSET * approach
     size = float(np.ptp(x, axis=0).max())
     wp.launch(ray_hit_kernel, len(cand), inputs=[wmesh.id, wp.array(origins.astype(np.float32), dtype=wp.vec3, device=dev),
-              wp.vec3(*approach.astype(np.float32)), 2.0 * size], outputs=[hit], device=dev)
+              wp.vec3(*approach.astype(np.float32)), _RAY_REACH * size], outputs=[hit], device=dev)
     out[cand] = hit.numpy() == 0
     return out
 

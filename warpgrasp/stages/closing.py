@@ -77,8 +77,12 @@ class Closing:
         self.q_before = wp.zeros((B, J), dtype=float, device=d)
         self.moving = wp.zeros(B, dtype=int, device=d)
         coupled = coupled_fingers(hand)
-        self.coupled = None if coupled is None else (wp.array(coupled[0], dtype=int, device=d),
-                                                      wp.array(coupled[1], dtype=int, device=d))
+        self.coupled = None
+        """``kernels.closing.CoupledFingers`` of hands whose closing joints move fingertips together, else None."""
+        if coupled is not None:
+            self.coupled = kc.CoupledFingers()
+            self.coupled.tip_body = wp.array(coupled[0], dtype=int, device=d)
+            self.coupled.tip_links = wp.array(coupled[1], dtype=int, device=d)
 
     def run(self, obj: ObjectData, obstacles: ObjectData | None = None) -> np.ndarray | None:
         """``iterations`` auto-grasp steps (``kernels.closing.closing_step_kernel``), then closing joints none of
@@ -103,13 +107,13 @@ class Closing:
             wp.launch(kc.closing_moving_kernel, s.B, inputs=[hl, s.live, self.status], outputs=[moving], device=d)
             self._gaps(obj, obstacles, moving, closing=it > 0 and self.coupled is None)  # centring moves all
             wp.launch(kc.closing_step_kernel, (s.B, s.q.shape[1]),
-                      inputs=[hl, m.link_gap, self.arrays.lower, self.arrays.upper, cfg.contact_tolerance,
+                      inputs=[hl, m.link_gap, self.arrays.limits.lower, self.arrays.limits.upper, cfg.contact_tolerance,
                               cfg.stage_overlap, moving],
                       outputs=[s.q, self.step, self.status], device=d)
             if self.coupled is not None:  # fingers of one joint that close against each other: centre the wrist
                 wp.launch(kc.center_step_kernel, s.B,
-                          inputs=[self.arrays.data, hl, self.coupled[0], self.coupled[1], m.link_gap, s.body_X,
-                                  cfg.contact_tolerance, CENTER_MAX_SHIFT, self.step0_d, moving],
+                          inputs=[self.arrays.data, hl, self.coupled, m.link_gap, s.body_X, cfg.contact_tolerance,
+                                  CENTER_MAX_SHIFT, self.step0_d, moving],
                           outputs=[s.wrist_pos, self.status, self.step], device=d)
         self._gaps(obj, obstacles, s.live, closing=self.coupled is None)
         wp.launch(kc.closing_restore_kernel, (s.B, s.q.shape[1]),

@@ -66,6 +66,6 @@ class Energy:
                   inputs=[a.data, ep, s.body_X, self.measure.contacts, obj.center, active],
                   outputs=[s.energy], device=d)
         wp.launch(ke.joint_barrier_kernel, (s.B, self.J),
-                  inputs=[ep, s.q, a.lower, a.upper, a.band, active],
+                  inputs=[ep, s.q, a.limits.lower, a.limits.upper, a.limits.band, active],
                   outputs=[s.energy], device=d)
         return s.energy

@@ -183,9 +183,9 @@ class HoldStage:
         p = self.settings.params(obj)
         m.forward_kinematics(record=False)
         wp.launch(kh.hold_kernel, s.B,
-                  inputs=[self.arrays.data, self.links, p, s.body_X, m.patch, obj.points, obj.normals, active,
-                          self.forces_buf, self.prev, self.grip, self.tau, self.normal],
-                  outputs=[self.squeeze, self.imbalance, self.resist, self.opposed, self.friction], device=s.device)
+                  inputs=[self.arrays.data, self.links, p, s.body_X, m.patch, obj.points, obj.normals, active],
+                  outputs=[self.forces_buf, self.prev, self.grip, self.tau, self.normal,  # scratch
+                           self.squeeze, self.imbalance, self.resist, self.opposed, self.friction], device=s.device)
         return {"squeeze_torque": self.squeeze.numpy().copy(), "squeeze_imbalance": self.imbalance.numpy().copy(),
                 "resist_margin": self.resist.numpy().copy(), "opposed": self.opposed.numpy().astype(bool),
                 "squeeze_friction": self.friction.numpy().copy()}

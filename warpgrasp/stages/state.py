@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
+from ..kernels.optim import JointLimits
+
 __all__ = ["PlanState", "HandArrays"]
 
 _NO_ENERGY = 1.0e30  # E* before the first descent step: any first step counts as a change
@@ -24,18 +26,14 @@ class HandArrays:
         data: ``kernels.fk.HandData`` (kinematic tree, samples, palmar weights).
         boxes: ``kernels.collision.HandBoxes`` (collision shapes, hulls, self-collision pairs).
         links: ``kernels.contact.HandLinks`` (per-link sample and shape layout, joint roles).
-        lower, upper: (J,) float joint limits [rad or m].
-        band: (J,) float joint-barrier widths [rad or m] (0 for locked joints).
-        joint_free: (J,) float 1 for joints the optimiser moves, 0 for locked ones (a wrist above the palm).
+        limits: ``kernels.optim.JointLimits``: (J,) limits [rad or m], joint-barrier bands (0 for locked
+            joints) and 1 / 0 for the joints the optimiser moves / the locked ones (a wrist above the palm).
     """
 
     data: object
     boxes: object
     links: object
-    lower: wp.array
-    upper: wp.array
-    band: wp.array
-    joint_free: wp.array
+    limits: JointLimits
 
     @classmethod
     def build(cls, hand, joint_band: float, device) -> HandArrays:
@@ -46,8 +44,12 @@ class HandArrays:
         locked = np.asarray(getattr(hand, "locked_joint", np.zeros(len(lo), bool)), bool)
         # locked joints (a wrist above the palm) are neither stepped nor held off their limits by the barrier
         band = np.where(locked, 0.0, joint_band * (hi - lo)).astype(np.float32)
-        return cls(hd, hb, hand.link_data(d), wp.array(lo, dtype=float, device=d), wp.array(hi, dtype=float, device=d),
-                   wp.array(band, dtype=float, device=d), wp.array((~locked).astype(np.float32), dtype=float, device=d))
+        limits = JointLimits()
+        limits.lower = wp.array(lo, dtype=float, device=d)
+        limits.upper = wp.array(hi, dtype=float, device=d)
+        limits.band = wp.array(band, dtype=float, device=d)
+        limits.free = wp.array((~locked).astype(np.float32), dtype=float, device=d)
+        return cls(hd, hb, hand.link_data(d), limits)
 
 
 @dataclass
