@@ -14,15 +14,34 @@ Names are imported lazily so ``import warpgrasp`` stays light.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
 from pathlib import Path as _Path
 
 __version__ = "0.1.0"
 
-# Run from a plain source checkout (PYTHONPATH=repo, no install): the top-level kernels/ and assets/ folders
-# are the subpackages warpgrasp.kernels and warpgrasp.assets, as the package-dir mapping installs them.
+
+class _CheckoutFinder(importlib.abc.MetaPathFinder):
+    """In a plain source checkout (PYTHONPATH=repo, no install) the top-level ``kernels/`` and ``assets/``
+    folders are the subpackages ``warpgrasp.kernels`` and ``warpgrasp.assets``, as the package-dir mapping of
+    ``pyproject.toml`` installs them; nothing else of the checkout (``bench``, ``tests``) becomes importable as
+    ``warpgrasp.*``."""
+
+    def __init__(self, folders: dict):
+        self.folders = folders
+
+    def find_spec(self, fullname, path=None, target=None):
+        folder = self.folders.get(fullname)
+        if folder is None:
+            return None
+        return importlib.util.spec_from_file_location(fullname, folder / "__init__.py",
+                                                      submodule_search_locations=[str(folder)])
+
+
 _root = _Path(__file__).resolve().parent.parent
 if not (_Path(__file__).parent / "kernels").exists() and (_root / "kernels" / "__init__.py").is_file():
-    __path__.append(str(_root))
+    sys.meta_path.insert(0, _CheckoutFinder({f"{__name__}.{sub}": _root / sub for sub in ("kernels", "assets")}))
 
 _LAZY = {
     "Hand": ".hand",

@@ -38,7 +38,8 @@ __all__ = ["cache_dir", "enabled", "entry_path", "hand_key", "read", "write"]
 
 FORMAT = 1
 """Layout version of an entry; part of every key."""
-_SET_UP_SOURCES = ("hand/*.py", "urdf.py", "collision_host.py", "transforms.py", "kernels/raycast.py")
+_SET_UP_SOURCES = ("hand/*.py", "urdf.py", "collision_host.py", "transforms.py")  # of warpgrasp/
+_SET_UP_KERNELS = ("raycast.py",)  # of warpgrasp.kernels (the repository's kernels/ folder)
 _LIBRARIES = ("numpy", "scipy", "trimesh", "warp")
 
 
@@ -62,6 +63,7 @@ def code_fingerprint() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
     import warpgrasp
+    import warpgrasp.kernels
 
     h = hashlib.sha256(f"format {FORMAT} warpgrasp {warpgrasp.__version__}".encode())
     for lib in _LIBRARIES:
@@ -70,8 +72,9 @@ def code_fingerprint() -> str:
         except PackageNotFoundError:
             h.update(f" {lib} ?".encode())
     files = set()
-    for folder in map(Path, warpgrasp.__path__):  # a source checkout adds the repository root (kernels/)
-        for pattern in _SET_UP_SOURCES:
+    package, kernel_folder = Path(warpgrasp.__file__).parent, Path(warpgrasp.kernels.__file__).parent
+    for folder, patterns in ((package, _SET_UP_SOURCES), (kernel_folder, _SET_UP_KERNELS)):
+        for pattern in patterns:
             for p in folder.glob(pattern):
                 files.add(p.resolve())
     for p in sorted(files):
