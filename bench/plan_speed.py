@@ -81,8 +81,9 @@ def kernel_profile(planner, obj, starts):
 
     On CUDA from Warp's CUDA activity timing (kernels, memcpy, memset); on the CPU, where a launch runs to
     completion before it returns, by timing every ``wp.launch`` / ``wp.launch_tiled`` call."""
-    import warp as wp
     from dataclasses import replace
+
+    import warp as wp
 
     from warpgrasp.planner import Planner
 

@@ -138,7 +138,7 @@ def table(result: dict, args) -> str:
                      f"eps device {j[arm]['eps_device_mean']:.4f} +- {j[arm]['eps_device_std']:.4f}   "
                      f"BSM x1e-5 {j[arm]['bsm_mean'] * 1e5:.1f} +- {j[arm]['bsm_std'] * 1e5:.1f}   "
                      f"valid {j[arm]['valid_mean']:.1%}")
-    lines.append(f"paper (Barrett, BSM x1e-5): " + ", ".join(f"{k} {v}" for k, v in PAPER.items()))
+    lines.append("paper (Barrett, BSM x1e-5): " + ", ".join(f"{k} {v}" for k, v in PAPER.items()))
     return "\n".join(lines)
 
 

@@ -155,7 +155,8 @@ def main(argv=None) -> int:
                            metric_sample=args.metric_sample)
     hook = None
     if args.validate:
-        from warpgrasp.sim import ValidationConfig, validate as physics
+        from warpgrasp.sim import ValidationConfig
+        from warpgrasp.sim import validate as physics
 
         vcfg = ValidationConfig(protocol=args.protocol)
 

@@ -10,7 +10,6 @@ self-collision. None of this is differentiated.
 import warp as wp
 
 
-
 @wp.struct
 class HandBoxes:
     """Oriented bounding boxes of the links with geometry, and the box pairs tested for self-collision."""

@@ -17,6 +17,7 @@ below the exact epsilon; the tests check it against the qhull reference of ``war
 
 import warp as wp
 
+
 @wp.func
 def _tangent(n: wp.vec3):
     """First tangent of the basis ``warpgrasp.metrics._tangent_basis`` uses: helper = the axis of the

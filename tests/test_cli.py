@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 import warp as wp
-
 from conftest import ROOT
+
 from warpgrasp.cli import build_parser, main
 from warpgrasp.grasps import GraspSet
 

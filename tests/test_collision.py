@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from conftest import DEVICES
+
 from warpgrasp import transforms as tf
 from warpgrasp.collision_host import boxes_overlap_many, boxes_overlap_np
-from warpgrasp.stages import ObjectData
 from warpgrasp.kernels import collision as kc
 from warpgrasp.kernels import contact as kt
 from warpgrasp.object import ObjectCloud
+from warpgrasp.stages import ObjectData
 
 
 def _random_box(rng):

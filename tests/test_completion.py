@@ -6,13 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from conftest import SHARED
 from scipy.spatial import cKDTree
 
 from warpgrasp.data import complete_mirror, complete_view, mirror_score, view_clouds
 from warpgrasp.object import ObjectCloud
 from warpgrasp.render import look_at, pinhole_intrinsics, render_rgbd
-
-from conftest import SHARED
 
 SIZE = (240, 320)  # the scenes' default camera (SceneConfig.image_size, fov 55 deg)
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from conftest import DEVICES
+
 from warpgrasp import metrics
 from warpgrasp import transforms as tf
 from warpgrasp.hand.model import _hull_planes

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from test_hand_setup import _box, _joint, _write
+
 from warpgrasp import Hand
 from warpgrasp.hand import HandConfig
 from warpgrasp.object import ObjectCloud

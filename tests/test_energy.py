@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from conftest import DEVICES
-from warpgrasp.object import ObjectCloud
+
 from warpgrasp import transforms as tf
+from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
 from warpgrasp.stages import ObjectData
 

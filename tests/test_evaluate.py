@@ -18,6 +18,7 @@ from warpgrasp.grasps import GraspSet
 from warpgrasp.metrics import epsilon_from_contacts
 
 ev = importlib.import_module("warpgrasp.evaluate")  # ``warpgrasp.evaluate`` the attribute is the function
+eval_cli = importlib.import_module("warpgrasp.eval_cli")
 
 AXES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)
 RADIUS = 0.05
@@ -219,19 +220,19 @@ def test_format_table_has_paper_rows():
 
 def test_cli_parses_and_runs(objects, tmp_path, monkeypatch, capsys):
     parser = argparse.ArgumentParser(prog="warpgrasp")
-    ev.add_eval_parser(parser.add_subparsers(dest="command"))
+    eval_cli.add_eval_parser(parser.add_subparsers(dest="command"))
     out = tmp_path / "cli" / "report.json"
     args = parser.parse_args(["eval", "--hand", "sixpoint", "--objects", str(objects), "--starts", "4",
                               "--device", "cpu", "--seed", "3", "--noise-std", "0", "--out", str(out),
                               "--no-png", "--num-points", "512"])
-    monkeypatch.setattr(ev, "_load_hand", lambda name, mesh_roots=(): SixPointHand())
+    monkeypatch.setattr(eval_cli, "_load_hand", lambda name, mesh_roots=(): SixPointHand())
     monkeypatch.setattr(ev, "_make_planner", lambda hand, device: FakePlanner())
-    assert ev.run_eval(args) == 0
+    assert eval_cli.run_eval(args) == 0
     text = capsys.readouterr().out
     assert "[1/2] ball:" in text and "[2/2] ball_coarse:" in text and "valid proportion" in text
     assert json.loads(out.read_text())["config"]["seed"] == 3
     bad = parser.parse_args(["eval", "--hand", "x", "--objects", str(tmp_path / "missing"), "--out", str(out)])
-    assert ev.run_eval(bad) == 2
+    assert eval_cli.run_eval(bad) == 2
 
 
 # ------------------------------------------------------------------------------------------ end to end

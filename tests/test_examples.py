@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import warp as wp
-
 from test_refine import frozen_matches  # noqa: F401  (fixture)
 
 pytest.importorskip("newton")

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import warp as wp
-
 from conftest import DEVICES, SHARED_URDFS, bundled_hand, random_configurations, random_poses
+
 from warpgrasp import transforms as tf
 from warpgrasp.kernels import fk as kf
 

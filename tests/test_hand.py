@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import SHARED_URDFS
+
 from warpgrasp.hand import Hand
 
 BARRETT_JOINTS = {"bh_j11_joint", "bh_j12_joint", "bh_j22_joint", "bh_j32_joint"}

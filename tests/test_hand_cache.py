@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from warpgrasp.hand import Hand, HandConfig
+from warpgrasp.hand import Hand, HandConfig, setup
 from warpgrasp.hand import cache as hand_cache
-from warpgrasp.hand import setup
 
 HEAD = '<?xml version="1.0"?>\n<robot name="t">\n'
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import SHARED_HANDS
-from warpgrasp.hand import ROLE_CLOSE, ROLE_LOCKED, ROLE_SPREAD, Hand, HandConfig
-from warpgrasp.hand import setup
+
+from warpgrasp.hand import ROLE_CLOSE, ROLE_LOCKED, ROLE_SPREAD, Hand, HandConfig, setup
 
 HEAD = '<?xml version="1.0"?>\n<robot name="t">\n'
 

@@ -12,8 +12,8 @@ from scipy.optimize import linprog
 from warpgrasp import ObjectCloud, Planner, PlannerConfig, metrics
 from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import hold as kh
-from warpgrasp.stages import HOLD_COLUMNS, ObjectData, finger_groups
 from warpgrasp.kernels.fk import HandData
+from warpgrasp.stages import HOLD_COLUMNS, ObjectData, finger_groups
 
 
 @wp.kernel

@@ -14,8 +14,15 @@ torch = pytest.importorskip("torch")
 from warpgrasp import transforms as tf  # noqa: E402
 from warpgrasp.assets import ASSETS_DIR  # noqa: E402
 from warpgrasp.data import DatasetConfig, build_dataset  # noqa: E402
-from warpgrasp.learn import GraspNet, TrainConfig, matrix_to_quat, predict, rotation_6d_to_matrix  # noqa: E402
-from warpgrasp.learn import samples_from_dataset, train  # noqa: E402
+from warpgrasp.learn import (  # noqa: E402  # noqa: E402
+    GraspNet,
+    TrainConfig,
+    matrix_to_quat,
+    predict,
+    rotation_6d_to_matrix,
+    samples_from_dataset,
+    train,
+)
 from warpgrasp.object import ObjectCloud  # noqa: E402
 from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from conftest import DEVICES
-from warpgrasp.stages import ObjectData
+
 from warpgrasp.kernels import neighbors as kn
 from warpgrasp.object import ObjectCloud
+from warpgrasp.stages import ObjectData
 
 
 def _query(odata, q, device):

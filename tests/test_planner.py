@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-
 from conftest import SHARED_URDFS
+
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
@@ -167,6 +167,7 @@ def test_every_shared_hand_grasps_a_sphere_in_force_closure(folder):
     """Every public hand, set up automatically: its start poses aim the palm at the object, and within 32
     starts it returns valid grasps that are in force closure by the exact host metric."""
     from conftest import SHARED_HANDS
+
     from warpgrasp import metrics
     from warpgrasp.hand import Hand
 

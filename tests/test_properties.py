@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import warp as wp
+from conftest import SHARED_HANDS, bundled_hand
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from conftest import SHARED_HANDS, bundled_hand
 from warpgrasp import transforms as tf
 from warpgrasp.grasps import GraspSet
 from warpgrasp.kernels import fk as kf

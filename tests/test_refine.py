@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from conftest import DEVICES
+
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig

@@ -113,7 +113,15 @@ def test_place_objects_rest_on_the_table():
 @pytest.mark.slow
 def test_scenes_end_to_end(tmp_path, can_planner):
     from warpgrasp.cli import main
-    from warpgrasp.data import DatasetConfig, build_dataset, full_clouds, load_scene, measure, to_object_frame, view_clouds
+    from warpgrasp.data import (
+        DatasetConfig,
+        build_dataset,
+        full_clouds,
+        load_scene,
+        measure,
+        to_object_frame,
+        view_clouds,
+    )
     from warpgrasp.data.scenes import SceneConfig
 
     objs = tmp_path / "objects"

@@ -7,8 +7,9 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-import warpgrasp.torch as wgt  # noqa: E402
 from test_refine import coarse_grasps, frozen_matches, smooth_planner, sphere  # noqa: E402,F401  (fixtures)
+
+import warpgrasp.torch as wgt  # noqa: E402
 
 # gradcheck tolerances. The Warp kernels run in float32; gradcheck's numerical Jacobian is a central
 # difference in float64 of that float32 function. eps 1e-4 (m, rad): the float32 rounding of E* (~1e-2,

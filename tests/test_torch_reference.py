@@ -25,12 +25,12 @@ torch = pytest.importorskip("torch")
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
+from test_energy import _near_starts  # noqa: E402  (starts moved in within d_hat, random joints)
 from torch_reference import TorchPlanner, warp_starts  # noqa: E402
 
 from warpgrasp.object import ObjectCloud  # noqa: E402
 from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
 from warpgrasp.stages import ObjectData  # noqa: E402
-from test_energy import _near_starts  # noqa: E402  (starts moved in within d_hat, random joints)
 
 ROOT = Path(__file__).resolve().parents[1]
 

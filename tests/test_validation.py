@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-
 import warp as wp
 
 from warpgrasp.grasps import GraspSet

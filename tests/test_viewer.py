@@ -19,13 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, bundled_hand
 
 viser = pytest.importorskip("viser", reason="the viewer needs viser: pip install 'warpgrasp[viewer]'")
 
 from warpgrasp import transforms as tf  # noqa: E402
-from warpgrasp.grasps import GraspSet  # noqa: E402
 from warpgrasp.viewer import GraspViewer, open_source  # noqa: E402
 
 CAN = ROOT / "assets" / "objects" / "can.obj"

@@ -13,10 +13,32 @@ import argparse
 import json
 import sys
 import time
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from .cli_args import (Parser, add_device_argument, add_hand_arguments, check_hand, check_output,
-                       check_output_folder, load_hand, positive_int, quiet_warp, resolve_device, resolve_object)
+from . import __version__
+from .cli_args import (
+    Parser,
+    add_device_argument,
+    add_hand_arguments,
+    add_verbose_argument,
+    check_hand,
+    check_output,
+    check_output_folder,
+    load_hand,
+    positive_int,
+    resolve_device,
+    resolve_object,
+    run_command,
+)
+from .data.cli import add_dataset_parser, add_scenes_parser
+from .eval_cli import add_eval_parser
+from .grasps import atomic_write
+from .object import ObjectCloud
+from .planner import Planner, PlannerConfig
+from .show_cli import add_hand_parser, add_show_parser, render_grasps
+from .sim.cli import add_validate_parser
+from .viewer import add_view_parser
 
 __all__ = ["main", "build_parser"]
 
@@ -42,17 +64,6 @@ def _progress_printer(label: str):
     return report
 
 
-def _load_object(path, num_points: int, seed: int):
-    """The ObjectCloud of a file or a bundled object's name (``can``, ``can.obj``); FileNotFoundError for
-    neither."""
-    from .cli_args import BUNDLED_OBJECTS
-    from .object import ObjectCloud
-
-    stem = str(path)[:-4] if str(path).endswith(".obj") else str(path)
-    found = resolve_object(path) if Path(path).exists() or stem in BUNDLED_OBJECTS else Path(path)
-    return ObjectCloud.from_file(found, num_points=num_points, seed=seed)
-
-
 def _check_plan_args(args) -> Path:
     """Everything ``plan`` / ``demo`` read, found before any work: the hand's URDF, the object file, the device."""
     check_hand(args)
@@ -62,9 +73,6 @@ def _check_plan_args(args) -> Path:
 
 
 def _plan(args, obj_path: Path):
-    from .object import ObjectCloud
-    from .planner import Planner, PlannerConfig
-
     obj = ObjectCloud.from_file(obj_path, num_points=args.object_points, seed=args.seed)  # bad files fail first
     hand = load_hand(args)
     planner = Planner(hand, PlannerConfig(device=args.device), progress=_progress_printer("planning"))
@@ -98,7 +106,6 @@ def cmd_demo(args) -> int:
     hand, obj, grasps, seconds = _plan(args, obj_path)
     grasps.save(outdir / "grasps.npz")
     print(_plan_line(hand, obj, grasps, seconds, args.device, outdir / "grasps.npz"))
-    from .show_cli import render_grasps
 
     if not grasps.num_valid:
         print("error: no valid grasp to draw (try more --starts)", file=sys.stderr)
@@ -106,7 +113,6 @@ def cmd_demo(args) -> int:
     png, best = render_grasps(grasps, hand, obj, outdir / "grasps.png", args.show, size=240)
     summary = {"grasps": str(outdir / "grasps.npz"), "picture": str(png), "starts": len(grasps),
                "valid": grasps.num_valid, "device": args.device, "timings": grasps.meta["timings"]}
-    from .grasps import atomic_write
 
     atomic_write(outdir / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
     print(f"picture of the {len(best)} best grasps (highest epsilon first, contacts in red) -> {png}")
@@ -114,10 +120,6 @@ def cmd_demo(args) -> int:
 
 
 def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    from . import __version__
-
     try:
         warp = version("warp-lang")
     except PackageNotFoundError:  # pragma: no cover
@@ -125,16 +127,11 @@ def _version() -> str:
     return f"warpgrasp {__version__} (Warp {warp})"
 
 
-def _add_verbose(p: argparse.ArgumentParser, default=argparse.SUPPRESS) -> None:
-    p.add_argument("--verbose", action="store_true", default=default,
-                   help="show Warp's banner, module-load lines and native warnings")
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The ``warpgrasp`` argument parser with every sub-command (importing none of the heavy modules)."""
     parser = Parser(prog="warpgrasp", description="Fast differentiable dexterous grasp planning (DiPGrasp) on Warp.")
     parser.add_argument("--version", action="version", version=_version())
-    _add_verbose(parser, default=False)
+    add_verbose_argument(parser, default=False)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def common(p, starts):
@@ -161,49 +158,24 @@ def build_parser() -> argparse.ArgumentParser:
     common(p, 64)
     p.set_defaults(func=cmd_demo)
 
-    from .eval_cli import add_eval_parser
-    from .show_cli import add_hand_parser, add_show_parser
-
     add_eval_parser(sub)
     add_hand_parser(sub)
     add_show_parser(sub)
-    from .data.cli import add_dataset_parser, add_scenes_parser
 
     add_dataset_parser(sub)
     add_scenes_parser(sub)
-    from .viewer import add_view_parser  # viser itself is imported only when the viewer starts
 
     add_view_parser(sub)
-    from .sim.cli import add_validate_parser
 
     add_validate_parser(sub)
     for p in sub.choices.values():
-        _add_verbose(p)
+        add_verbose_argument(p)
     return parser
-
-
-def _one_line(exc: BaseException) -> str:
-    """The message of a user error as one line (an operating-system error as 'file: reason')."""
-    if isinstance(exc, OSError) and exc.strerror:
-        text = f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
-    else:
-        text = str(exc) or type(exc).__name__
-    return " ".join(text.split())
 
 
 def main(argv=None) -> int:
     """Console entry point; returns the exit status (2 with a one-line ``error:`` for bad input)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        quiet_warp(getattr(args, "verbose", False))
-        return int(args.func(args) or 0)
-    except (ValueError, OSError, MemoryError) as exc:
-        print(f"error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    return run_command(build_parser(), argv)
 
 
 if __name__ == "__main__":

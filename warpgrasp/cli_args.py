@@ -1,9 +1,9 @@
-"""What every ``warpgrasp`` sub-command shares: the ``--hand``, ``--mesh-root``, ``--device`` and ``--protocol``
-arguments, argument types that name their flag, checks of input and output paths made before any heavy work,
-bundled object names, and a quiet Warp.
+"""What every ``warpgrasp`` sub-command shares: the ``--hand``, ``--mesh-root``, ``--device``, ``--protocol`` and
+``--verbose`` arguments, argument types that name their flag, checks of input and output paths made before any
+heavy work, bundled object names, loading an object by file or name, a quiet Warp, and running a parsed command.
 
-Every check raises :class:`UsageError` (a ValueError), which ``warpgrasp.cli.main`` prints as one ``error:``
-line on stderr with exit status 2.
+Every check raises :class:`UsageError` (a ValueError), which :func:`run_command` (``warpgrasp.cli.main``) prints
+as one ``error:`` line on stderr with exit status 2.
 """
 
 from __future__ import annotations
@@ -14,10 +14,18 @@ import sys
 import tempfile
 from pathlib import Path
 
+import warp as wp
+
+from .assets import ASSETS_DIR
+from .hand import Hand, HandConfig
+from .hand.model import BUNDLED_HANDS, resolve_hand
+from .object import ObjectCloud
+from .sim.config import Protocol
+
 __all__ = ["HAND_HELP", "DEVICE_HELP", "UsageError", "Parser", "HelpFormatter", "add_hand_arguments",
            "add_device_argument", "positive_int", "nonnegative_float", "protocol_value", "resolve_device",
            "check_output", "check_output_folder", "resolve_object", "resolve_objects", "load_hand", "check_hand",
-           "quiet_warp", "BUNDLED_OBJECTS"]
+           "quiet_warp", "BUNDLED_OBJECTS", "load_object", "add_verbose_argument", "one_line", "run_command"]
 
 HAND_HELP = "bundled hand (barrett, schunk_svh), a URDF file or a folder holding one URDF"
 DEVICE_HELP = "Warp device: auto (CUDA when present, else the CPU), cpu, cuda or cuda:N"
@@ -91,8 +99,6 @@ def nonnegative_float(text: str) -> float:
 def protocol_value(text: str) -> str:
     """argparse type of ``--protocol``: a ``warpgrasp.sim.Protocol`` value; ``six_directions`` and other
     spellings of one (case, ``_`` for ``-``, a plural ``s``) are accepted with a note on stderr."""
-    from .sim.config import Protocol
-
     values = [p.value for p in Protocol]
     if text in values:
         return text
@@ -111,8 +117,6 @@ def protocol_value(text: str) -> str:
 def quiet_warp(verbose: bool = False) -> None:
     """Initialise Warp without its banner, module-load lines and (on a machine without CUDA) its native
     "CUDA driver not found" warning, unless ``verbose``."""
-    import warp as wp
-
     if verbose:
         wp.config.log_level = wp.LOG_INFO
         wp.init()
@@ -145,8 +149,6 @@ def resolve_device(name: str | None, flag: str = "--device") -> str:
     Raises:
         UsageError: ``cuda`` on a machine without a CUDA device, or a name Warp does not know.
     """
-    import warp as wp
-
     name = "auto" if name is None else str(name).strip()
     if name == "auto":
         return "cuda:0" if wp.is_cuda_available() else "cpu"
@@ -210,8 +212,6 @@ def resolve_object(name: str | os.PathLike, flag: str = "--object") -> Path:
     Raises:
         UsageError: neither (the message lists the bundled objects).
     """
-    from .assets import ASSETS_DIR
-
     p = Path(name).expanduser()
     if p.exists():
         return p
@@ -230,8 +230,6 @@ def resolve_objects(names, flag: str = "--objects") -> list[Path]:
 def check_hand(args, flag: str = "--hand") -> Path:
     """The URDF ``--hand`` names, found before any work (unknown names and missing files are usage errors);
     ``flag`` "" for a positional argument."""
-    from .hand.model import BUNDLED_HANDS, resolve_hand
-
     try:
         return resolve_hand(args.hand)
     except FileNotFoundError:
@@ -245,7 +243,43 @@ def check_hand(args, flag: str = "--hand") -> Path:
 
 def load_hand(args):
     """The hand of ``--hand`` with ``--mesh-root`` folders (``HandConfig.mesh_roots``)."""
-    from .hand import Hand, HandConfig
-
     roots = tuple(getattr(args, "mesh_roots", None) or ())
     return Hand.load(args.hand, HandConfig(mesh_roots=roots) if roots else None)
+
+
+def load_object(path, num_points: int, seed: int):
+    """The ObjectCloud of a file or a bundled object's name (``can``, ``can.obj``); FileNotFoundError for
+    neither."""
+    stem = str(path)[:-4] if str(path).endswith(".obj") else str(path)
+    found = resolve_object(path) if Path(path).exists() or stem in BUNDLED_OBJECTS else Path(path)
+    return ObjectCloud.from_file(found, num_points=num_points, seed=seed)
+
+
+def add_verbose_argument(p: argparse.ArgumentParser, default=argparse.SUPPRESS) -> None:
+    """``--verbose``: Warp's banner, module-load lines and native warnings."""
+    p.add_argument("--verbose", action="store_true", default=default,
+                   help="show Warp's banner, module-load lines and native warnings")
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of a user error as one line (an operating-system error as 'file: reason')."""
+    if isinstance(exc, OSError) and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
+
+
+def run_command(parser: argparse.ArgumentParser, argv=None) -> int:
+    """Parse ``argv`` and run the chosen sub-command's ``func``; returns the exit status (2 with a one-line
+    ``error:`` on stderr for bad input, 130 when interrupted)."""
+    args = parser.parse_args(argv)
+    try:
+        quiet_warp(getattr(args, "verbose", False))
+        return int(args.func(args) or 0)
+    except (ValueError, OSError, MemoryError) as exc:
+        print(f"error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

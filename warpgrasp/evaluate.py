@@ -28,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -38,9 +37,13 @@ import numpy as np
 
 from . import metrics
 from .grasps import GraspSet, atomic_write
+from .object import ObjectCloud
+from .planner import Planner, PlannerConfig
+from .render import marker_cubes, render_views, write_png
+from .sim import add_sim_columns
 
 __all__ = ["PAPER_TABLE1", "PAPER_NOISE", "EvalConfig", "find_objects", "evaluate", "evaluate_object",
-           "summarize", "format_table", "render_starts", "add_eval_parser", "run_eval"]
+           "summarize", "format_table", "render_starts"]
 
 PAPER_TABLE1 = {
     "barrett": {"method": "Ours (B), paper", "eps": 0.201, "valid_fraction": 0.6766, "s_per_valid": 0.030},
@@ -240,34 +243,13 @@ def _complete(path: Path, settings: dict) -> GraspSet | None:
 
 def _noisy(obj, std: float, seed: int):
     """The planner's view of ``obj`` with noise: jittered points, re-estimated normals, no mesh."""
-    from .object import ObjectCloud
-
     noisy = obj.with_noise(std, seed=seed)
     return ObjectCloud(noisy.points, noisy.normals, source=f"{obj.source} + noise {std:g} m")
-
-
-def _add_sim_columns(grasps: GraspSet, validated: GraspSet) -> None:
-    """Scatter the ``sim_*`` columns of the validated valid subset back into all G rows of ``grasps``."""
-    idx = np.flatnonzero(grasps.valid)
-    for key, col in validated.extra.items():
-        if not key.startswith("sim_"):
-            continue
-        col = np.asarray(col)
-        fill = {"b": False, "f": np.nan, "i": -1, "u": 0, "U": ""}.get(col.dtype.kind)
-        if fill is None:
-            continue
-        full = np.full((len(grasps),) + col.shape[1:], fill, dtype=col.dtype)
-        full[idx] = col
-        grasps.extra[key] = full
-    if "validation" in validated.meta:
-        grasps.meta["validation"] = validated.meta["validation"]
 
 
 def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: Validate | None = None,
                     device=None) -> GraspSet:
     """Plan, measure and save one object (see the module docstring); returns the evaluated grasp set."""
-    from .object import ObjectCloud
-
     path, out_dir = Path(path), Path(out_dir)
     obj = ObjectCloud.from_file(path, num_points=config.num_points, seed=config.seed)
     plan_obj = _noisy(obj, config.noise_std, config.seed) if config.noise_std > 0 else obj
@@ -292,7 +274,7 @@ def evaluate_object(path, hand, planner, config: EvalConfig, out_dir, validate: 
         grasps.extra["eps_planner"] = grasps.extra["eps"]
     grasps.extra.update(cols)
     if validate is not None and len(valid):
-        _add_sim_columns(grasps, validate(valid, hand, obj))
+        add_sim_columns(grasps, validate(valid, hand, obj))
     elif validate is not None:  # nothing to simulate: no success, so pooled rates still count these starts
         grasps.extra["sim_success"] = np.zeros(len(grasps), bool)
     grasps.meta["eval"] = dict(_settings(hand, config, planner), complete=True, seconds=seconds, plan_wall_s=wall,
@@ -414,82 +396,22 @@ def format_table(reports: list[dict], paper: bool = True) -> str:
     return "\n".join(lines)
 
 
-def _markers(points: np.ndarray, size: float):
-    """One mesh of small cubes (edge ``size`` [m]) centred at ``points`` (n, 3)."""
-    import trimesh
-
-    cube = trimesh.creation.box(extents=[size] * 3)
-    v = (np.asarray(points, np.float64)[:, None, :] + cube.vertices[None]).reshape(-1, 3)
-    f = (cube.faces[None] + len(cube.vertices) * np.arange(len(points))[:, None, None]).reshape(-1, 3)
-    return trimesh.Trimesh(v, f, process=False)
-
-
 def render_starts(path, obj, grasps: GraspSet, device=None, size=(240, 240)) -> Path:
     """PNG of the start locations over the object from four views: valid green, invalid black, object grey."""
-    from .render import render_views, write_png
-
     radius = float(obj.radius)
     meshes, colors = [], []
     if obj.mesh is not None:
         meshes.append(obj.mesh)
     else:
-        meshes.append(_markers(obj.points[:: max(1, len(obj.points) // 4096)], 0.015 * radius))
+        meshes.append(marker_cubes(obj.points[:: max(1, len(obj.points) // 4096)], 0.015 * radius))
     colors.append((0.82, 0.82, 0.82))
     for mask, color in ((grasps.valid, (0.1, 0.75, 0.2)), (~grasps.valid, (0.0, 0.0, 0.0))):
         if mask.any():
-            meshes.append(_markers(grasps.start_point[mask], 0.04 * radius))
+            meshes.append(marker_cubes(grasps.start_point[mask], 0.04 * radius))
             colors.append(color)
     views = render_views(meshes, colors, size=size, device=device)  # (V, H, W, 3)
     return write_png(path, np.concatenate(list(views), axis=1))
 
 
-# ------------------------------------------------------------------------------------------- CLI
-from .eval_cli import add_eval_parser  # noqa: E402  (the parser lives in the light eval_cli module)
-
 def _make_planner(hand, device):
-    from .planner import Planner, PlannerConfig
-
     return Planner(hand, PlannerConfig(device=None if device is None else str(device)))
-
-
-def _load_hand(name: str, mesh_roots=()):
-    from .hand import Hand, HandConfig
-
-    return Hand.load(name, HandConfig(mesh_roots=tuple(mesh_roots)) if mesh_roots else None)
-
-
-def run_eval(args, validate: Validate | None = None) -> int:
-    """Run ``warpgrasp eval`` from parsed ``args``; prints progress and the table. Returns the exit code.
-
-    ``validate`` (or ``args.validate_fn``) is the physics hook that ``--validate`` will supply.
-    """
-    import warp as wp
-
-    validate = validate or getattr(args, "validate_fn", None)
-    if validate is None and getattr(args, "validate", False):
-        from .sim import validate as _physics
-
-        def validate(grasps, hand, obj, _device=args.device):
-            return _physics(grasps, hand, obj, device=_device)
-
-    try:
-        config = EvalConfig(starts=args.starts, seed=args.seed, noise_std=args.noise_std,
-                            num_points=args.num_points, mu=args.mu, cone_edges=args.cone_edges,
-                            contact_tol=args.contact_tol, render=not args.no_png, overwrite=args.overwrite)
-        files = find_objects(args.objects)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
-    if not files:
-        print(f"error: no object files found in {' '.join(map(str, args.objects))}", file=sys.stderr)
-        return 2
-    from .cli_args import resolve_device
-
-    device = wp.get_device(resolve_device(args.device))
-    with wp.ScopedDevice(device):
-        hand = _load_hand(args.hand, mesh_roots=getattr(args, "mesh_roots", ()))
-        print(f"warpgrasp eval: {hand.name} on {len(files)} objects, {config.starts} starts each, device {device}")
-        report = evaluate(hand, files, args.out, config, device=device, validate=validate)
-    print(format_table([report]))
-    print(f"report: {Path(args.out).resolve()}")
-    return 0

@@ -24,7 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import trimesh
+import warp as wp
 from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from .config import PlannerConfig
+from .stages import ObjectData, grasp_energies
 
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
            "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration", "wrench_space_epsilon"]
@@ -473,20 +477,22 @@ def bsm(grasps, hand, obj, planner=None, device=None) -> np.ndarray:
         grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
         hand: Hand the grasps are for.
         obj: ObjectCloud the energy is measured against.
-        planner: a ``warpgrasp.planner.Planner`` for ``hand``; None builds one on ``device``.
-        device: Warp device for a new planner; None for Warp's default.
+        planner: a ``warpgrasp.planner.Planner`` for ``hand`` (its config and object cache); None: the default
+            ``PlannerConfig`` on ``device``.
+        device: Warp device without a planner; None for Warp's default.
 
     Returns:
         (G,) float32 E* (the planner's energy units; lower is better).
     """
     pose, q = _pose_arrays(grasps)
-    if planner is None:
-        from .planner import Planner, PlannerConfig
-
-        planner = Planner(hand, PlannerConfig(device=None if device is None else str(device)))
     if not len(pose):
         return np.zeros(0, np.float32)
-    return np.asarray(planner.energy(obj, pose, q), np.float32).reshape(len(pose))
+    if planner is not None:
+        return np.asarray(planner.energy(obj, pose, q), np.float32).reshape(len(pose))
+    cfg = PlannerConfig(device=None if device is None else str(device)).for_hand(hand.name)
+    odata = ObjectData(obj, wp.get_device(cfg.device), cfg.nn_max_radius, cfg.nn_exact_radius)
+    q = hand.check_joints(np.asarray(q, np.float32).reshape(len(pose), -1))
+    return grasp_energies(hand, cfg, odata, np.asarray(pose, np.float32).reshape(-1, 7), q).reshape(len(pose))
 
 
 @dataclass

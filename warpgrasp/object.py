@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from .grasps import atomic_save_npz
 
-__all__ = ["MIN_POINTS", "ObjectCloud", "estimate_normals"]
+__all__ = ["MIN_POINTS", "ObjectCloud", "estimate_normals", "farthest_point_indices"]
 
 MIN_POINTS = 16
 """Fewest points an :class:`ObjectCloud` may hold."""
@@ -35,6 +35,31 @@ _UNIT_TOL = 4 * float(np.finfo(np.float32).eps)  # normals this close to unit le
 # re-wrapping a cloud's normals (subset, save and load) reproduces them bit for bit
 _PCA_CHUNK = 32768  # points per batch of neighbourhood covariances (bounds memory to ~12 MB at k=16)
 _POINT_CLOUD_KW = frozenset({"k", "viewpoint"})
+
+
+def farthest_point_indices(points: np.ndarray, k: int, first: int = 0) -> np.ndarray:
+    """Greedy farthest-point sampling: ``k`` rows of ``points`` (M, 3) spread evenly, starting at row ``first``;
+    each further one is the row farthest (Euclidean, float64) from all chosen so far, the first of equals.
+
+    The one host sampler of the project (the hand's samples and lights, ``ObjectCloud.farthest_point_sample``);
+    ``kernels.sampling.farthest_point_kernel`` is its device version. O(k M) time, O(M) memory.
+
+    Returns:
+        (min(k, M),) int64 distinct row indices, in selection order.
+    """
+    x = np.asarray(points, np.float64)
+    k = min(int(k), len(x))
+    chosen = np.zeros(k, np.int64)
+    if not k:
+        return chosen
+    chosen[0] = int(first)
+    dist = np.linalg.norm(x - x[chosen[0]], axis=1)
+    dist[chosen[0]] = -1.0  # never pick a row twice, even among duplicate points
+    for i in range(1, k):
+        chosen[i] = int(np.argmax(dist))
+        dist = np.minimum(dist, np.linalg.norm(x - x[chosen[i]], axis=1))
+        dist[chosen[i]] = -1.0
+    return chosen
 
 
 def _first_bad(bad: np.ndarray) -> tuple[int, int]:
@@ -460,7 +485,7 @@ class ObjectCloud:
         """Greedy farthest-point sampling: spread ``k`` points evenly over the cloud.
 
         The first sample is drawn at random (``seed``); each further one is the candidate farthest from all
-        samples so far. O(k * N) time, O(N) memory.
+        samples so far (:func:`farthest_point_indices`). O(k * N) time, O(N) memory.
 
         Args:
             k: number of samples, 1 <= k <= number of candidates.
@@ -481,19 +506,8 @@ class ObjectCloud:
         k = _check_int("k", k, 1)
         if k > len(cand):
             raise ValueError(f"k={k} exceeds the {len(cand)} candidate points")
-        pts = self.points[cand].astype(np.float64)
-        pts -= pts.mean(axis=0)
-        sq = np.einsum("ij,ij->i", pts, pts)
-        chosen = np.empty(k, dtype=np.int64)
-        chosen[0] = np.random.default_rng(seed).integers(len(cand))
-        dist = np.full(len(cand), np.inf)
-        for i in range(k):
-            if i > 0:
-                chosen[i] = int(np.argmax(dist))
-            p = pts[chosen[i]]
-            np.minimum(dist, sq - 2.0 * (pts @ p) + p @ p, out=dist)
-            dist[chosen[i]] = -1.0  # never pick a sample twice, even among duplicate points
-        return cand[chosen].astype(np.int64)
+        first = int(np.random.default_rng(seed).integers(len(cand)))
+        return cand[farthest_point_indices(self.points[cand], k, first)].astype(np.int64)
 
     def subset(self, mask) -> ObjectCloud:
         """The points selected by ``mask``: (N,) bool or integer indices. Keeps ``source`` and ``mesh``."""

@@ -24,8 +24,21 @@ import warp as wp
 from .config import Optimizer, PlannerConfig
 from .grasps import GraspSet
 from .refine import refine, refine_arrays
-from .stages import (HOLD_COLUMNS, Check, CheckSettings, Energy, HandArrays, Measure, MeasureSettings, ObjectData,
-                     PlanState, Sampling, SamplingSettings, Stages, energy_params, settled)
+from .stages import (
+    HOLD_COLUMNS,
+    Check,
+    CheckSettings,
+    Energy,
+    Measure,
+    ObjectData,
+    PlanState,
+    Sampling,
+    SamplingSettings,
+    Stages,
+    energy_of,
+    grasp_energies,
+    settled,
+)
 
 __all__ = ["Planner", "PlannerConfig", "Optimizer", "plan_grasps"]
 
@@ -135,12 +148,7 @@ class Planner:
         """E* of given grasps (G, 7) / (G, J), float32 (G,), with fresh nearest-neighbour matches."""
         wrist_pose = np.asarray(wrist_pose, np.float32).reshape(-1, 7)
         q = self.hand.check_joints(np.asarray(joint_positions, np.float32).reshape(len(wrist_pose), -1))
-        state = PlanState.allocate(self.hand, len(wrist_pose), self.device)
-        state.load(wrist_pose, q)
-        energy, measure = self.energy_of(state)
-        odata = self.object_data(obj)
-        measure.match(odata)
-        return energy.evaluate(odata).numpy().copy()
+        return grasp_energies(self.hand, self.config, self.object_data(obj), wrist_pose, q)
 
     def energy_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array) -> wp.array:
         """E* (B,) of Warp arrays, recordable on a ``wp.Tape`` for gradients into other Warp code.
@@ -165,9 +173,7 @@ class Planner:
 
     def energy_of(self, state: PlanState) -> tuple[Energy, Measure]:
         """The ``Energy`` of ``state`` and its ``Measure`` (for E* outside a planning pass)."""
-        arrays = HandArrays.build(self.hand, self.config.joint_band, state.device)
-        measure = Measure(self.hand, arrays, MeasureSettings.from_config(self.config), state)
-        return Energy(arrays, energy_params(self.hand, self.config), state, measure), measure
+        return energy_of(self.hand, self.config, state)
 
     def collides(self, obstacles, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
         """(G,) bool: grasps (G, 7) / (G, J) whose hand collides with the cloud ``obstacles`` (the test

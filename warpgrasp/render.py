@@ -25,9 +25,14 @@ import os
 from pathlib import Path
 
 import numpy as np
+import trimesh
 import warp as wp
+from PIL import Image, ImageDraw, ImageFont, UnidentifiedImageError
 
 from warpgrasp.kernels import render as _kernels
+
+from . import transforms as tf
+from .grasps import atomic_write
 
 __all__ = ["VIEWS", "render_views", "render_grid", "render_rgbd", "instance_palette", "look_at", "pinhole_intrinsics",
            "annotate", "arrow_mesh", "write_png", "read_png"]
@@ -281,7 +286,6 @@ def render_rgbd(meshes, instance_ids, intrinsics, cam_to_world, size: tuple[int,
         Ks = np.repeat(Ks, len(Ts), axis=0)
     if len(Ks) != len(Ts):
         raise ValueError(f"{len(Ks)} intrinsics for {len(Ts)} cameras")
-    from . import transforms as tf
 
     xf = np.concatenate([Ts[:, :3, 3], tf.matrix_to_quat(Ts[:, :3, :3])], 1).astype(np.float32)
     height, width = (int(s) for s in size)
@@ -344,8 +348,6 @@ def render_grid(
 
 def _font(size: int):
     """Pillow's default font at ``size`` px (the scalable one of Pillow >= 10.1, else its bitmap font)."""
-    from PIL import ImageFont
-
     try:
         return ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1: one bitmap size
@@ -369,8 +371,6 @@ def annotate(image: np.ndarray, title: str, legend=(), row_labels=(), col_labels
         (H', W', 3) uint8: the grid with a white band above (title, legend, column labels) and, with row labels,
         one on the left.
     """
-    from PIL import Image, ImageDraw
-
     image = np.asarray(image, np.uint8)
     big, small = _font(16), _font(12)
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
@@ -409,10 +409,17 @@ def annotate(image: np.ndarray, title: str, legend=(), row_labels=(), col_labels
     return np.asarray(canvas, np.uint8)
 
 
+def marker_cubes(points: np.ndarray, size: float):
+    """One trimesh of small cubes (edge ``size`` [m]) centred at ``points`` (n, 3) [m]: markers for points in
+    a picture."""
+    cube = trimesh.creation.box(extents=[size] * 3)
+    v = (np.asarray(points, np.float64)[:, None, :] + cube.vertices[None]).reshape(-1, 3)
+    f = (cube.faces[None] + len(cube.vertices) * np.arange(len(points))[:, None, None]).reshape(-1, 3)
+    return trimesh.Trimesh(v, f, process=False)
+
+
 def arrow_mesh(start, end, radius: float):
     """A solid arrow (cylinder shaft and cone head) from ``start`` to ``end`` (3,) [m], shaft ``radius`` [m]."""
-    import trimesh
-
     start, end = np.asarray(start, np.float64), np.asarray(end, np.float64)
     v = end - start
     length = float(np.linalg.norm(v))
@@ -439,12 +446,9 @@ def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
     Returns:
         The path written.
     """
-    from PIL import Image
-
     image = np.asarray(image)
     if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3 or 0 in image.shape:
         raise ValueError(f"expected a non-empty (H, W, 3) uint8 image, got {image.shape} {image.dtype}")
-    from .grasps import atomic_write
 
     picture = Image.fromarray(np.ascontiguousarray(image), "RGB")
     return atomic_write(path, lambda tmp: picture.save(tmp, format="PNG", optimize=False))
@@ -459,8 +463,6 @@ def read_png(path: str | os.PathLike) -> np.ndarray:
     Raises:
         ValueError: not a PNG file, or one Pillow cannot decode.
     """
-    from PIL import Image, UnidentifiedImageError
-
     with open(path, "rb") as f:
         if f.read(len(_PNG_SIGNATURE)) != _PNG_SIGNATURE:
             raise ValueError(f"{path} is not a PNG file")

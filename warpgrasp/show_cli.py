@@ -11,9 +11,25 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
-from .cli_args import (HAND_HELP, UsageError, add_device_argument, add_hand_arguments, check_hand, check_output,
-                       load_hand, positive_int, resolve_device, resolve_object)
+from . import metrics
+from . import transforms as tf
+from .cli_args import (
+    HAND_HELP,
+    UsageError,
+    add_device_argument,
+    add_hand_arguments,
+    check_hand,
+    check_output,
+    load_hand,
+    load_object,
+    positive_int,
+    resolve_device,
+    resolve_object,
+)
+from .grasps import GraspSet
+from .render import annotate, arrow_mesh, marker_cubes, render_grid, write_png
 
 __all__ = ["add_hand_parser", "add_show_parser", "run_hand", "run_show", "render_grasps"]
 
@@ -65,8 +81,6 @@ VIEW_NAMES = ("front", "side", "top", "oblique")
 
 def _spheres(points: np.ndarray, radius: float):
     """One mesh of small spheres of ``radius`` [m] centred at ``points`` (n, 3)."""
-    import trimesh
-
     ball = trimesh.creation.icosphere(subdivisions=1, radius=radius)
     v = (np.asarray(points, np.float64)[:, None, :] + ball.vertices[None]).reshape(-1, 3)
     f = (ball.faces[None] + len(ball.vertices) * np.arange(len(points))[:, None, None]).reshape(-1, 3)
@@ -76,9 +90,6 @@ def _spheres(points: np.ndarray, radius: float):
 def approach_arrow(hand, wrist_pose: np.ndarray, q: np.ndarray, length: float, radius: float):
     """The approach direction of a grasp as an arrow mesh behind the hand, pointing along the approach at the
     palm centre (so it is not hidden in the palm or the object)."""
-    from . import transforms as tf
-    from .render import arrow_mesh
-
     pose = np.asarray(wrist_pose, np.float64).reshape(1, 7)
     T = tf.pose_to_matrix(pose)[0]
     centre = T[:3, :3] @ hand.palm_center + T[:3, 3]
@@ -100,16 +111,12 @@ def render_grasps(grasps, hand, obj, path, num: int = 4, contact_tol: float = 0.
     Returns:
         (path of the PNG, the drawn GraspSet).
     """
-    from . import metrics
-    from .evaluate import _markers
-    from .render import annotate, render_grid, write_png
-
     best = grasps.best(num)
     if not len(best):
         raise ValueError("no valid grasp to draw")
     surf = metrics.ObjectSurface(obj)
     con = metrics.find_contacts(best, hand, surf, contact_tol)
-    target = obj.mesh if obj.mesh is not None else _markers(obj.points[:: max(1, len(obj.points) // 4096)],
+    target = obj.mesh if obj.mesh is not None else marker_cubes(obj.points[:: max(1, len(obj.points) // 4096)],
                                                             0.012 * obj.radius)
     scale = max(float(obj.radius), 0.5 * hand.d_gripper)
     scenes, labels = [], []
@@ -139,9 +146,6 @@ def render_grasps(grasps, hand, obj, path, num: int = 4, contact_tol: float = 0.
 
 def run_show(args) -> int:
     """``warpgrasp show``: the picture of :func:`render_grasps`, and one line per drawn grasp."""
-    from .cli import _load_object
-    from .grasps import GraspSet
-
     png = check_output(args.png, "--png", ".png")
     if not Path(args.grasps).is_file():
         raise UsageError(f"grasps file not found: {args.grasps}")
@@ -155,7 +159,7 @@ def run_show(args) -> int:
         raise ValueError(f"{args.grasps} was not planned for hand {hand.name}: it lacks joints {missing}")
     grasps.joint_positions = grasps.joint_positions[:, [grasps.joint_names.index(n) for n in hand.joint_names]]
     grasps.joint_names = list(hand.joint_names)
-    obj = _load_object(args.object, 4096, 0)
+    obj = load_object(args.object, 4096, 0)
     path, best = render_grasps(grasps, hand, obj, png, args.num, args.contact_tol, device=device)
     eps = best.extra.get("eps", np.full(len(best), np.nan))
     for i in range(len(best)):

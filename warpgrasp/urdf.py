@@ -12,10 +12,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import yourdfpy
 
 __all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE", "JOINT_PRISMATIC"]
 
@@ -109,12 +112,9 @@ def parse_urdf(path: str | os.PathLike) -> KinematicTree:
         ValueError: malformed URDF, no actuated joint, unsupported joint type, or a mimic joint that names
             an unknown joint (each message names the file and the problem).
     """
-    import yourdfpy
-
     path = Path(path).expanduser().resolve()
     if not path.is_file():
         raise FileNotFoundError(f"URDF file not found: {path}")
-    import xml.etree.ElementTree as ET
 
     try:
         root_el = ET.parse(path).getroot()
@@ -297,8 +297,6 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
         ValueError: a mesh file is missing, outside the allowed folders, or cannot be loaded (the message
             names link and file).
     """
-    import trimesh
-
     out = []
     for link in tree.urdf.robot.links:
         parts = []

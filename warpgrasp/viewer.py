@@ -36,7 +36,11 @@ from typing import Callable
 
 import numpy as np
 
+from . import metrics
 from . import transforms as tf
+from .cli_args import HAND_HELP, load_object
+from .grasps import GraspSet
+from .hand import Hand
 
 __all__ = ["SceneObject", "GraspGroup", "ViewSource", "open_source", "GraspViewer", "add_view_parser", "run_view"]
 
@@ -117,8 +121,6 @@ def _make_group(name, objects, wrist, file_joints, q, object_index, columns, han
 
 
 def _graspset_group(path: Path, name: str, obj: SceneObject, hand_joints, show_all: bool) -> GraspGroup:
-    from .grasps import GraspSet
-
     g = GraspSet.load(path)
     cols = {"energy": g.energy, "valid": g.valid, **{k: g.extra[k] for k in ("eps", "sim_success") if k in g.extra}}
     return _make_group(name, [obj], g.wrist_pose, g.joint_names, g.joint_positions, np.zeros(len(g), np.int64), cols,
@@ -217,7 +219,7 @@ def open_source(path, object: str | None = None) -> ViewSource:
 
 def _import_viser():
     try:
-        import viser
+        import viser  # optional extra: pip install 'warpgrasp[viewer]'
     except ImportError as exc:
         raise ImportError(f"warpgrasp view needs viser: {INSTALL_HINT}") from exc
     return viser
@@ -253,7 +255,6 @@ class GraspViewer:
                  show_all: bool = False, contact_tol: float = 0.005, environment_map: bool = True,
                  verbose: bool = False):
         viser = _import_viser()
-        from .hand import Hand
 
         self.source = open_source(path, object)
         spec = hand if hand is not None else self.source.hand
@@ -402,15 +403,11 @@ class GraspViewer:
     def _object(self, source: str):
         """The ObjectCloud of a file, read once (bundled object names work, as on every warpgrasp command)."""
         if source not in self._objects:
-            from .cli import _load_object
-
-            self._objects[source] = _load_object(source, 4096, 0)
+            self._objects[source] = load_object(source, 4096, 0)
         return self._objects[source]
 
     def _contact_points(self, i: int) -> np.ndarray:
         """(C, 3) float64 contact points of grasp ``i`` in the view frame (those of ``find_contacts``)."""
-        from . import metrics
-
         o = self.group.objects[int(self.group.object_index[i])]
         if o.source not in self._surfaces:
             self._surfaces[o.source] = metrics.ObjectSurface(self._object(o.source))
@@ -443,7 +440,6 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
                               description="Serve an interactive view of grasps (a GraspSet .npz, a dataset folder "
                                           "or a scene folder) and block until Ctrl-C.")
     p.add_argument("grasps", help="GraspSet .npz, dataset folder (index.json) or scene folder (scene_*.npz)")
-    from .cli_args import HAND_HELP
 
     p.add_argument("--hand", default=None, help=HAND_HELP + " (default: the one the input names)")
     p.add_argument("--object", default=None, help="object mesh or cloud of a GraspSet file, or a bundled object "

@@ -8,15 +8,30 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
+
+from ..cli_args import (
+    UsageError,
+    add_device_argument,
+    add_hand_arguments,
+    check_hand,
+    check_output_folder,
+    load_hand,
+    nonnegative_float,
+    positive_int,
+    protocol_value,
+    resolve_device,
+    resolve_objects,
+)
+from ..sim.config import Protocol
+from .dataset import DatasetConfig, build_dataset
+from .scenes import SceneConfig, build_scenes
 
 __all__ = ["add_dataset_parser", "add_scenes_parser", "run_dataset", "run_scenes"]
 
 
 def add_dataset_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``warpgrasp dataset`` on an ``argparse`` sub-parser collection and return it."""
-    from ..cli_args import add_device_argument, add_hand_arguments, positive_int, protocol_value
-    from ..sim.config import Protocol
-
     p = subparsers.add_parser("dataset", help="plan (and validate) grasps for a folder of meshes: one shard per object, resumable",
                               description="Build or resume a grasp dataset (see warpgrasp.data.dataset for the layout): "
                                           "one GraspSet shard per object, index.json and summary.json.")
@@ -42,9 +57,6 @@ def add_dataset_parser(subparsers) -> argparse.ArgumentParser:
 
 def run_dataset(args) -> int:
     """``warpgrasp dataset``: build or resume; prints a one-line summary."""
-    from ..cli_args import check_hand, check_output_folder, load_hand, resolve_device, resolve_objects
-    from .dataset import DatasetConfig, build_dataset
-
     out = check_output_folder(args.out, "--out")
     objects = resolve_objects(args.objects)
     check_hand(args)
@@ -66,8 +78,6 @@ def run_dataset(args) -> int:
 
 def add_scenes_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``warpgrasp scenes`` on an ``argparse`` sub-parser collection and return it."""
-    from ..cli_args import add_device_argument, nonnegative_float, positive_int
-
     p = subparsers.add_parser("scenes", help="table scenes of a dataset's objects: Newton placement, grasps, RGB-D views",
                               description="Drop dataset objects on a table, carry their grasps over, render RGB-D + masks.")
     p.add_argument("--dataset", required=True, help="a warpgrasp dataset folder")
@@ -87,11 +97,6 @@ def add_scenes_parser(subparsers) -> argparse.ArgumentParser:
 
 def run_scenes(args) -> int:
     """``warpgrasp scenes``: build or resume; prints a one-line summary."""
-    from pathlib import Path
-
-    from ..cli_args import UsageError, check_output_folder, resolve_device
-    from .scenes import SceneConfig, build_scenes
-
     out = check_output_folder(args.out, "--out")
     if not (Path(args.dataset) / "index.json").is_file():
         raise UsageError(f"--dataset {args.dataset}: not a warpgrasp dataset folder (no index.json)")

@@ -50,6 +50,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..object import MIN_POINTS, ObjectCloud
+
 __all__ = ["MirrorCompletion", "complete_mirror", "complete_view", "mirror_score"]
 
 
@@ -164,8 +166,6 @@ def _best_plane(test: _DepthTest, sub: np.ndarray, subn: np.ndarray, normals, ds
 
 
 def _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal):
-    from ..object import MIN_POINTS, ObjectCloud
-
     if not isinstance(cloud, ObjectCloud):
         raise ValueError(f"cloud must be an ObjectCloud, got {type(cloud).__name__}")
     if len(cloud) < MIN_POINTS:
@@ -254,8 +254,6 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         ValueError: a cloud of fewer than ``MIN_POINTS`` points or without horizontal extent, a bad image, mask
             or camera, a zero table normal, or bad search settings.
     """
-    from ..object import MIN_POINTS, ObjectCloud
-
     z, K, T, mask, up = _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal)
     if int(planes) not in (1, 2):
         raise ValueError(f"planes must be 1 or 2, got {planes!r}")
@@ -356,8 +354,6 @@ def complete_view(scene: dict, camera: int, object_index: int, *, max_points: in
         ValueError: the object shows fewer than ``MIN_POINTS`` pixels in that view (an empty mask included),
             or anything :func:`complete_mirror` refuses.
     """
-    from ..object import MIN_POINTS, ObjectCloud
-
     c = int(camera)
     depth, inst = scene["depth"][c], scene["instance"][c]
     mask = (inst == object_index + 1) & (depth > 0)

@@ -27,95 +27,25 @@ import hashlib
 import json
 import platform
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
+import warp
+from tqdm import tqdm
 
+from .. import __version__
+from ..evaluate import find_objects
 from ..grasps import GraspSet, atomic_write
+from ..hand import Hand
+from ..planner import Planner, PlannerConfig
+from .distributed import run_ray
+from .shards import DatasetConfig, MeshError, plan_object, shard_bytes
 
-__all__ = ["DatasetConfig", "FORMAT", "MeshError", "build_dataset", "load_dataset", "plan_object"]
+__all__ = ["DatasetConfig", "FORMAT", "MeshError", "build_dataset", "load_dataset", "plan_object", "shard_bytes",
+           "write_json"]
 
 FORMAT = "warpgrasp-dataset/1"
-
-
-class MeshError(ValueError):
-    """An object file that cannot be used (unreadable, empty, or not watertight when validation needs it)."""
-
-
-@dataclass
-class DatasetConfig:
-    """Settings of a dataset run (all of them are part of the settings hash except ``device``)."""
-
-    starts: int = 2000
-    """Start poses per object."""
-    seed: int = 0
-    """Sampling seed (the same for every object)."""
-    object_points: int = 4096
-    """Surface samples of each mesh."""
-    validate: bool = False
-    """Simulate the valid grasps in Newton (``sim_success`` columns)."""
-    protocol: str = "paper"
-    """Validation protocol (``warpgrasp.sim.Protocol``)."""
-    require_watertight: bool = True
-    """Refuse non-watertight meshes (the physics and the penetration metric need a closed surface)."""
-    device: str = "cpu"
-    """Warp device of the in-process run (Ray tasks use their own GPU when ``num_gpus`` > 0)."""
-
-    def __post_init__(self):
-        for name in ("starts", "object_points"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"DatasetConfig.{name} must be >= 1, got {getattr(self, name)!r}")
-
-
-# ------------------------------------------------------------------------------------------- one object
-def _load_mesh_cloud(path: Path, cfg: DatasetConfig):
-    """The object's cloud (with its mesh), or MeshError naming the problem."""
-    import trimesh
-
-    from ..object import ObjectCloud
-
-    try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as exc:  # trimesh raises many kinds for bad files
-        raise MeshError(f"{path.name}: unreadable mesh ({type(exc).__name__}: {exc})") from None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise MeshError(f"{path.name}: no triangles")
-    if cfg.require_watertight and not mesh.is_watertight:
-        raise MeshError(f"{path.name}: mesh is not watertight")
-    try:
-        obj = ObjectCloud.from_mesh(mesh, num_points=cfg.object_points, seed=cfg.seed)
-    except ValueError as exc:
-        raise MeshError(f"{path.name}: {exc}") from None
-    obj.source = str(path)
-    return obj
-
-
-def plan_object(planner, path, cfg: DatasetConfig, settings_sha256: str = "", validation_config=None) -> GraspSet:
-    """Plan (and with ``cfg.validate`` simulate) one object file; the unit of work of a dataset run.
-
-    Returns:
-        the object's GraspSet with ``meta["dataset"]`` (settings hash, mesh path, seconds).
-
-    Raises:
-        MeshError: the file cannot be used.
-    """
-    from ..evaluate import _add_sim_columns
-
-    path = Path(path)
-    tic = time.perf_counter()
-    obj = _load_mesh_cloud(path, cfg)
-    grasps = planner.plan(obj, num_starts=int(cfg.starts), seed=int(cfg.seed))
-    if cfg.validate:
-        grasps.extra["sim_success"] = np.zeros(len(grasps), bool)
-        if grasps.num_valid:
-            from ..sim import ValidationConfig, validate
-
-            vcfg = validation_config or ValidationConfig.preset(cfg.protocol)
-            _add_sim_columns(grasps, validate(grasps.subset(grasps.valid), planner.hand, obj, vcfg, device=planner.device))
-    grasps.meta["dataset"] = {"settings_sha256": settings_sha256, "mesh": str(path.resolve()),
-                              "seconds": time.perf_counter() - tic}
-    return grasps
 
 
 def _stats(grasps: GraspSet) -> dict:
@@ -144,14 +74,10 @@ def _sha(settings: dict) -> str:
 
 
 def _versions() -> dict:
-    import warp
-
-    from .. import __version__
-
     out = {"warpgrasp": __version__, "warp": warp.__version__, "numpy": np.__version__,
            "python": platform.python_version()}
     try:
-        import newton
+        import newton  # heavy (seconds to import), needed by the simulation only
 
         out["newton"] = newton.__version__
     except ImportError:  # pragma: no cover - newton is a dependency
@@ -159,7 +85,8 @@ def _versions() -> dict:
     return out
 
 
-def _write_json(path: Path, data: dict) -> None:
+def write_json(path: Path, data: dict) -> None:
+    """Write ``data`` to ``path`` as indented JSON, atomically (the dataset's and the scenes' index files)."""
     atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(data, indent=2, default=str) + "\n"))
 
 
@@ -186,8 +113,6 @@ def _totals(entries: dict) -> dict:
 
 # ------------------------------------------------------------------------------------------- the run
 def _resolve_hand(hand):
-    from ..hand import Hand
-
     return Hand.load(str(hand)) if isinstance(hand, (str, Path)) else hand
 
 
@@ -216,11 +141,6 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
     Raises:
         ValueError: ``out`` holds a dataset of other settings and ``overwrite`` is False.
     """
-    from dataclasses import replace
-
-    from ..evaluate import find_objects
-    from ..planner import Planner, PlannerConfig
-
     cfg = config or DatasetConfig()
     hand = _resolve_hand(hand)
     pcfg = replace(planner_config or PlannerConfig(), device=cfg.device).for_hand(hand.name)
@@ -256,7 +176,7 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
     out.mkdir(parents=True, exist_ok=True)
     for stale in (out / "grasps").glob("*.tmp*") if (out / "grasps").is_dir() else []:
         stale.unlink()  # the temp file of a shard whose writer was killed (one run per folder at a time)
-    _write_json(index_path, index)
+    write_json(index_path, index)
     tic = time.perf_counter()
     bar = _progress(len(files), len(files) - len(todo), progress)
 
@@ -272,15 +192,13 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
             entries[f.stem] = dict(mesh=str(f), shard=f"grasps/{f.stem}.npz", status="done", error=None, **_stats(grasps))
         else:
             entries[f.stem] = {"mesh": str(f), "shard": None, "status": "failed", "error": error}
-        _write_json(index_path, index)
+        write_json(index_path, index)
         if bar is not None:
             tot = _totals(entries)
             bar.set_postfix(valid=tot["valid"], failed=tot["failed"], refresh=False)
             bar.update(1)
 
     if ray:
-        from .distributed import run_ray
-
         run_ray(hand, pcfg, cfg, todo, sha, record, address=None if ray in (True, "local") else str(ray),
                 options=ray_options or {}, validation_config=validation_config)
     elif todo:
@@ -295,28 +213,19 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
     if bar is not None:
         bar.close()
     index["objects"] = {k: entries[k] for k in sorted(entries)}
-    _write_json(index_path, index)
+    write_json(index_path, index)
     summary = {"format": FORMAT, "hand": index["hand"], "settings_sha256": sha, "totals": _totals(entries),
                "run_wall_s": time.perf_counter() - tic, "planned_this_run": len(todo),
                "objects": {k: {kk: v for kk, v in e.items() if kk != "mesh"} for k, e in index["objects"].items()}}
-    _write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
     return summary
 
 
 def _progress(total: int, initial: int, enabled: bool):
     if not enabled:
         return None
-    from tqdm import tqdm
 
     return tqdm(total=total, initial=initial, unit="object", desc="dataset", dynamic_ncols=True)
-
-
-def shard_bytes(grasps: GraspSet) -> bytes:
-    """The ``.npz`` bytes of a GraspSet, as :meth:`GraspSet.save` writes them (for results sent over Ray)."""
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        return grasps.save(Path(tmp) / "shard.npz").read_bytes()
 
 
 def load_dataset(folder) -> tuple[dict, dict[str, GraspSet]]:

@@ -12,7 +12,17 @@ every node (a shared file system), and every node needs ``pip install warpgrasp[
 
 from __future__ import annotations
 
+import json
+from dataclasses import asdict
 from pathlib import Path
+
+import warp as wp
+
+from ..config import Optimizer, PlannerConfig
+from ..hand import Hand
+from ..hand.model import BUNDLED_HANDS
+from ..planner import Planner
+from .shards import DatasetConfig, MeshError, plan_object, shard_bytes
 
 __all__ = ["run_ray"]
 
@@ -21,19 +31,11 @@ _PLANNERS: dict = {}  # per worker process: (hand path, planner config json) -> 
 
 def _hand_spec(hand) -> str:
     """What ``Hand.load`` needs to rebuild ``hand`` in a worker: its bundled name, else its URDF path."""
-    from ..hand.model import BUNDLED_HANDS
-
     return hand.name if BUNDLED_HANDS.get(hand.name) and str(hand.urdf_path).endswith(BUNDLED_HANDS[hand.name]) \
         else str(hand.urdf_path)
 
 
 def _planner(hand_spec: tuple, pcfg_dict: dict, device: str):
-    import json
-
-    from ..config import Optimizer, PlannerConfig
-    from ..hand import Hand
-    from ..planner import Planner
-
     key = (hand_spec[0], repr(hand_spec[1]), json.dumps(pcfg_dict, sort_keys=True, default=str), device)
     if key not in _PLANNERS:
         d = dict(pcfg_dict, device=device, optimizer=Optimizer(pcfg_dict["optimizer"]))
@@ -43,10 +45,6 @@ def _planner(hand_spec: tuple, pcfg_dict: dict, device: str):
 
 def _task(hand_spec: tuple, pcfg_dict: dict, cfg_dict: dict, path: str, sha: str, validation_config) -> tuple:
     """One object: ``(name, shard bytes, None)`` or ``(name, None, error)`` for an unusable mesh."""
-    import warp as wp
-
-    from .dataset import DatasetConfig, MeshError, plan_object, shard_bytes
-
     wp.config.log_level = wp.LOG_WARNING  # no Warp banner or module-load lines in the workers
     cfg = DatasetConfig(**cfg_dict)
     device = "cuda:0" if cfg.device.startswith("cuda") and wp.is_cuda_available() else cfg.device
@@ -69,10 +67,8 @@ def run_ray(hand, pcfg, cfg, todo: list[Path], sha: str, record, address: str | 
         options: ``ray.remote`` options (default ``num_gpus`` 1 when ``cfg.device`` is CUDA else 0,
             ``max_retries`` 2) and ``init`` kwargs under ``"init"``.
     """
-    from dataclasses import asdict
-
     try:
-        import ray
+        import ray  # optional extra: pip install 'warpgrasp[ray]'
     except ImportError:
         raise ValueError("--ray needs Ray: pip install 'warpgrasp[ray]'") from None
     options = dict(options or {})

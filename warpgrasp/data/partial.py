@@ -12,7 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import metrics
 from .. import transforms as tf
+from ..object import ObjectCloud
+from ..sim import validate as physics
+from .completion import complete_view
+from .scenes import merge_clouds, scene_clouds
 
 __all__ = ["full_clouds", "measure", "to_object_frame", "view_clouds"]
 
@@ -42,9 +47,6 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
         ValueError: the object is (nearly) invisible from every camera given (fewer than 3 pixels; with
             ``complete``, fewer than ``MIN_POINTS``), or ``complete`` with several cameras.
     """
-    from ..object import ObjectCloud
-    from .scenes import _merge_clouds
-
     cams = [int(camera)] if np.ndim(camera) == 0 else [int(c) for c in camera]
     if complete and len(cams) != 1:
         raise ValueError(f"complete=True completes a single view; got cameras {cams}")
@@ -60,23 +62,19 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
             rests.append(ObjectCloud.from_depth(depth, K, T, mask=rest, k=k, max_points=4 * max_points, seed=seed))
     if not objs:
         raise ValueError(f"object {object_index} is not visible from cameras {cams}")
-    obj = objs[0] if len(objs) == 1 else _merge_clouds(objs)
+    obj = objs[0] if len(objs) == 1 else merge_clouds(objs)
     obj.source = f"scene views {cams}, object {object_index}"
     if complete:
-        from .completion import complete_view
-
         obj, _ = complete_view(scene, cams[0], object_index, partial=obj, seed=seed, **(completion or {}))
-    obstacles = None if not rests else (rests[0] if len(rests) == 1 else _merge_clouds(rests))
+    obstacles = None if not rests else (rests[0] if len(rests) == 1 else merge_clouds(rests))
     return obj, obstacles
 
 
 def full_clouds(meshes, poses: np.ndarray, object_index: int, cfg):
     """The full-information counterpart of :func:`view_clouds`: the object's complete surface samples and every
     other object's plus the table's (``warpgrasp.data.scenes.scene_clouds``), scene frame."""
-    from .scenes import _merge_clouds, scene_clouds
-
     objs, table = scene_clouds(meshes, poses, cfg)
-    return objs[object_index], _merge_clouds([table] + [o for j, o in enumerate(objs) if j != object_index])
+    return objs[object_index], merge_clouds([table] + [o for j, o in enumerate(objs) if j != object_index])
 
 
 def to_object_frame(grasps, pose: np.ndarray):
@@ -98,9 +96,6 @@ def measure(grasps, hand, mesh, planner=None, validate: bool = False, validation
         ``sim_success`` (valid and held; None without ``validate``) and ``valid_success_fraction`` (per start:
         valid and held, or valid and in force closure without ``validate``).
     """
-    from .. import metrics
-    from ..object import ObjectCloud
-
     obj = ObjectCloud.from_mesh(mesh, num_points=4096, seed=seed)
     valid = grasps.subset(grasps.valid)
     out = {"starts": len(grasps), "valid": int(len(valid)), "fc": 0, "eps_mean": None, "penetration_median": None,
@@ -113,8 +108,6 @@ def measure(grasps, hand, mesh, planner=None, validate: bool = False, validation
     if validate:
         held = 0
         if len(valid):
-            from ..sim import validate as physics
-
             held = int(np.asarray(physics(valid, hand, obj, validation_config, device=device).extra["sim_success"]).sum())
         out["sim_success"] = held
     good = out["sim_success"] if validate else out["fc"]

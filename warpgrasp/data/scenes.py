@@ -27,9 +27,17 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import warp as wp
+from tqdm import tqdm
 
 from .. import transforms as tf
 from ..grasps import atomic_save_npz
+from ..hand import Hand
+from ..object import ObjectCloud
+from ..planner import Planner, PlannerConfig
+from ..render import instance_palette, look_at, pinhole_intrinsics, render_rgbd
+from .dataset import load_dataset, write_json
 
 __all__ = ["SceneConfig", "build_scenes", "load_scene", "place_objects", "render_scene", "scene_clouds", "table_cloud"]
 
@@ -86,8 +94,7 @@ def place_objects(meshes, rng: np.random.Generator, cfg: SceneConfig, device="cp
         poses (N, 7) float32 [x y z qx qy qz qw] object frame -> table frame, and whether the scene settled
         (every object slower than 2 cm/s and 0.2 rad/s and above the table at the end).
     """
-    import newton
-    import warp as wp
+    import newton  # heavy (seconds to import), needed by the simulation only
 
     n = len(meshes)
     radius = np.array([float(np.linalg.norm(m.vertices, axis=1).max()) for m in meshes])
@@ -139,8 +146,6 @@ def _random_rotation(rng: np.random.Generator) -> np.ndarray:
 # ------------------------------------------------------------------------------------------- clouds
 def table_cloud(half_size: float, spacing: float):
     """The table top z = 0 as an ``ObjectCloud`` grid of ``spacing`` [m] over [-half_size, half_size]^2."""
-    from ..object import ObjectCloud
-
     g = np.arange(-half_size, half_size + 1e-9, spacing)
     x, y = np.meshgrid(g, g, indexing="ij")
     pts = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
@@ -160,16 +165,13 @@ def scene_clouds(meshes, poses: np.ndarray, cfg: SceneConfig):
     Returns:
         (list of N ``ObjectCloud``, the table ``ObjectCloud``).
     """
-    from ..object import ObjectCloud
-
     objs = [ObjectCloud.from_mesh(_posed(m, p), num_points=cfg.object_points, seed=cfg.seed + i)
             for i, (m, p) in enumerate(zip(meshes, poses))]
     return objs, table_cloud(cfg.table_half_size, cfg.table_spacing)
 
 
-def _merge_clouds(clouds):
-    from ..object import ObjectCloud
-
+def merge_clouds(clouds):
+    """One ``ObjectCloud`` of the points and normals of ``clouds`` (None and empty ones skipped)."""
     clouds = [c for c in clouds if c is not None and len(c)]
     return ObjectCloud(np.concatenate([c.points for c in clouds]), np.concatenate([c.normals for c in clouds]),
                        source="obstacles")
@@ -182,10 +184,6 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     Returns:
         dict of ``depth``, ``rgb``, ``instance``, ``intrinsics``, ``extrinsics`` (see the module docstring).
     """
-    import trimesh
-
-    from ..render import instance_palette, look_at, pinhole_intrinsics, render_rgbd
-
     h, w = cfg.image_size
     s = cfg.table_half_size
     table = trimesh.creation.box(extents=(2 * s, 2 * s, 0.02))
@@ -234,12 +232,6 @@ def build_scenes(dataset, out, config: SceneConfig | None = None, *, hand=None, 
     Returns:
         summary dict (also ``out/summary.json``): per scene the objects, grasps kept, settled flag.
     """
-    import trimesh
-
-    from ..hand import Hand
-    from ..planner import Planner, PlannerConfig
-    from .dataset import _write_json, load_dataset
-
     cfg = config or SceneConfig()
     index, shards = load_dataset(dataset)
     names = sorted(shards)
@@ -256,8 +248,6 @@ def build_scenes(dataset, out, config: SceneConfig | None = None, *, hand=None, 
     rows = {}
     it = range(cfg.num_scenes)
     if progress:
-        from tqdm import tqdm
-
         it = tqdm(it, desc="scenes", unit="scene", dynamic_ncols=True)
     for k in it:
         path = out / f"scene_{k:04d}.npz"
@@ -277,7 +267,7 @@ def build_scenes(dataset, out, config: SceneConfig | None = None, *, hand=None, 
             T = tf.pose_to_matrix(poses[i].astype(np.float64))
             Tw = T @ tf.pose_to_matrix(g.wrist_pose.astype(np.float64))
             gw = tf.matrix_to_pose(Tw).astype(np.float32)
-            others = _merge_clouds([table] + [o for j, o in enumerate(objs) if j != i])
+            others = merge_clouds([table] + [o for j, o in enumerate(objs) if j != i])
             hit = planner.collides(others, gw, g.joint_positions) if len(g) else np.zeros(0, bool)
             keep = ~hit
             counts.append({"object": n, "carried": int(len(g)), "kept": int(keep.sum())})
@@ -299,7 +289,7 @@ def build_scenes(dataset, out, config: SceneConfig | None = None, *, hand=None, 
     summary = {"format": SCENE_FORMAT, "dataset": settings["dataset"], "scenes": rows,
                "grasps_kept": int(sum(c["kept"] for r in rows.values() for c in r["objects"])),
                "grasps_carried": int(sum(c["carried"] for r in rows.values() for c in r["objects"]))}
-    _write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
     return summary
 
 

@@ -24,8 +24,13 @@ from __future__ import annotations
 
 import argparse
 
+import newton
 import numpy as np
 import warp as wp
+
+from warpgrasp import Hand, ObjectCloud, Planner, PlannerConfig
+from warpgrasp import transforms as tf
+from warpgrasp.assets import ASSETS_DIR
 
 # error of the pose estimate: 10 mm and 10 degrees, both across the can's axis (turning a can about its own
 # axis, or sliding it along, barely changes what the hand touches: E* cannot see those)
@@ -99,12 +104,6 @@ class Example:
     """The can, a planned Barrett grasp holding it, and a Newton model of the can with a wrong pose."""
 
     def __init__(self, device=None, num_starts: int = 8):
-        import newton
-
-        from warpgrasp import Hand, ObjectCloud, Planner, PlannerConfig
-        from warpgrasp import transforms as tf
-        from warpgrasp.assets import ASSETS_DIR
-
         self.device = wp.get_device(device)
         self.obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "can.obj", num_points=2048, seed=0)
         self.planner = Planner(Hand.load("barrett"), PlannerConfig(device=self.device))
@@ -141,8 +140,6 @@ class Example:
 
     def forward(self):
         """The taped program: joint_q -> body_q -> hand in the body frame -> E* -> loss."""
-        import newton
-
         self.loss.zero_()
         newton.eval_fk(self.model, self.model.joint_q, self.model.joint_qd, self.state)
         wp.launch(hand_in_body_kernel, 1, inputs=[self.state.body_q, self.body, self.hand_world],

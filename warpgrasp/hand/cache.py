@@ -8,7 +8,7 @@ sha256 of:
 * the URDF's bytes and the bytes of every mesh file it references (in the order they are read);
 * every ``HandConfig`` field;
 * the set-up code (``warpgrasp/hand/*.py``, ``urdf.py``, ``collision_host.py``, ``transforms.py``,
-  ``kernels/raycast.py``), the warpgrasp version and the versions of the libraries the set-up calls
+  ``object.py`` (its farthest-point sampler), ``kernels/raycast.py``), the warpgrasp version and the versions of the libraries the set-up calls
   (NumPy, SciPy, trimesh, Warp): editing the set-up code or upgrading one of them invalidates every entry.
 
 The key is stored inside the entry too. An entry that cannot be read (truncated, corrupt, written by other
@@ -30,15 +30,20 @@ import functools
 import hashlib
 import json
 import os
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
+
+from .. import __version__, kernels
+from ..grasps import atomic_save_npz
+from ..urdf import mesh_files
 
 __all__ = ["cache_dir", "enabled", "entry_path", "hand_key", "read", "write"]
 
 FORMAT = 1
 """Layout version of an entry; part of every key."""
-_SET_UP_SOURCES = ("hand/*.py", "urdf.py", "collision_host.py", "transforms.py")  # of warpgrasp/
+_SET_UP_SOURCES = ("hand/*.py", "urdf.py", "collision_host.py", "transforms.py", "object.py")  # of warpgrasp/
 _SET_UP_KERNELS = ("raycast.py",)  # of warpgrasp.kernels (the repository's kernels/ folder)
 _LIBRARIES = ("numpy", "scipy", "trimesh", "warp")
 
@@ -60,19 +65,14 @@ def cache_dir() -> Path:
 @functools.cache
 def code_fingerprint() -> str:
     """sha256 of the set-up code, the warpgrasp version and the set-up's library versions (once per process)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    import warpgrasp
-    import warpgrasp.kernels
-
-    h = hashlib.sha256(f"format {FORMAT} warpgrasp {warpgrasp.__version__}".encode())
+    h = hashlib.sha256(f"format {FORMAT} warpgrasp {__version__}".encode())
     for lib in _LIBRARIES:
         try:
             h.update(f" {lib} {version(lib if lib != 'warp' else 'warp-lang')}".encode())
         except PackageNotFoundError:
             h.update(f" {lib} ?".encode())
     files = set()
-    package, kernel_folder = Path(warpgrasp.__file__).parent, Path(warpgrasp.kernels.__file__).parent
+    package, kernel_folder = Path(__file__).resolve().parents[1], Path(kernels.__file__).resolve().parent
     for folder, patterns in ((package, _SET_UP_SOURCES), (kernel_folder, _SET_UP_KERNELS)):
         for pattern in patterns:
             for p in folder.glob(pattern):
@@ -88,8 +88,6 @@ def hand_key(tree, config) -> str:
     Raises:
         ValueError: a mesh file of the URDF is missing or outside the allowed folders (``urdf.mesh_files``).
     """
-    from ..urdf import mesh_files
-
     h = hashlib.sha256(code_fingerprint().encode())
     h.update(b" urdf " + tree.sha256.encode())
     for link, filename, path in mesh_files(tree, config.geometry, config.mesh_roots):
@@ -127,8 +125,6 @@ def read(path: Path, key: str) -> dict | None:
 def write(path: Path, key: str, arrays: dict, scalars: dict) -> bool:
     """Write an entry atomically; False (nothing written, no temporary file left) when the folder cannot be
     written."""
-    from ..grasps import atomic_save_npz
-
     meta = {"format": FORMAT, "key": key, "arrays": sorted(arrays), "scalars": scalars}
     try:
         atomic_save_npz(path, __meta__=np.array(json.dumps(meta)), **arrays)

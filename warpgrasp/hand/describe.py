@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..render import annotate, arrow_mesh, marker_cubes, render_grid, write_png
 from . import setup
 
 __all__ = ["describe", "render"]
@@ -70,9 +71,6 @@ PALMAR, TIP, DORSAL, APPROACH, LIGHT, LINK = ((0.95, 0.1, 0.1), (0.55, 0.0, 0.0)
 def render(hand, path, size: int = 260, device=None) -> Path:
     """Write the set-up picture (module docstring) to ``path`` (PNG), with a title, a legend and the names of
     the rows and views, and return the path."""
-    from ..evaluate import _markers
-    from ..render import annotate, arrow_mesh, render_grid, write_png
-
     identity = np.array([0.0, 0, 0, 0, 0, 0, 1])
     on_tip = hand.leaf_body[hand.point_body]
     scale = float(np.ptp(hand.points, axis=0).max())
@@ -88,7 +86,7 @@ def render(hand, path, size: int = 260, device=None) -> Path:
         if name == "light":
             extra.append((hand.lights, 1.2 * s, LIGHT))
         extra = [(p, z, c) for p, z, c in extra if len(p)]
-        scenes.append((meshes + [_markers(p, z) for p, z, _ in extra] + [arrow],
+        scenes.append((meshes + [marker_cubes(p, z) for p, z, _ in extra] + [arrow],
                        [LINK] * len(meshes) + [c for _, _, c in extra] + [APPROACH]))
     image = render_grid(scenes, views=_views(hand.approach), size=(size, size), device=device)
     palm = hand.link_names[hand.palm_link]

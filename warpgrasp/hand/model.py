@@ -21,17 +21,27 @@ quaternions, metres and radians.
 
 from __future__ import annotations
 
-import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import warp as wp
+from scipy.spatial import ConvexHull, QhullError
+from threadpoolctl import threadpool_limits
 
 from .. import transforms as tf
+from ..assets import ASSETS_DIR
+from ..collision_host import boxes_overlap_many
+from ..kernels.collision import HandBoxes
+from ..kernels.contact import HandLinks
+from ..kernels.fk import HandData
+from ..object import farthest_point_indices
 from ..urdf import KinematicTree, load_link_meshes, parse_urdf
 from . import cache as hand_cache
 from . import setup
+from .describe import describe, render
 
 __all__ = ["BUNDLED_HANDS", "Hand", "HandConfig", "resolve_hand"]
 
@@ -189,8 +199,6 @@ class Hand:
         self.tip_bodies, self.palm_body = tips, palm
 
     def _sample_surface(self):
-        import trimesh
-
         tree, cfg = self.tree, self.config
         rng = np.random.default_rng(cfg.seed)
         in_hand = setup.descendants(tree, [self.palm_body])[tree.link_body]  # (L,) links of palm and fingers
@@ -205,7 +213,7 @@ class Hand:
             trimesh.repair.fix_normals(m, multibody=True)
             self.link_meshes[li] = m
             cand, face = trimesh.sample.sample_surface(m, 8 * counts[li], seed=int(rng.integers(2**31)))
-            keep = _farthest_points(cand, counts[li])
+            keep = farthest_point_indices(cand, counts[li])
             T = tree.T_body_link[li]
             pts.append(cand[keep] @ T[:3, :3].T + T[:3, 3])
             nrm.append(m.face_normals[face[keep]] @ T[:3, :3].T)
@@ -280,7 +288,7 @@ class Hand:
         self.light_q = (opened + cfg.light_closure * (closed - opened)).astype(np.float32)
         lights = setup.cavity_lights(self, self.light_q, self.in_hand, seed=cfg.seed)
         if not len(lights):  # no cavity: one light in front of the palm
-            reach = np.linalg.norm(setup._points_at(self, self.light_q)[0][on_tip] - centre, axis=1).max()
+            reach = np.linalg.norm(setup.points_at(self, self.light_q)[0][on_tip] - centre, axis=1).max()
             lights = (centre + 0.5 * reach * approach)[None]
         self.lights = lights
         self.light = lights.mean(0)
@@ -290,9 +298,9 @@ class Hand:
         # palm centre and approach, again from the palm's palmar samples when it has enough of them
         palm_palmar = self.palmar & (self.point_body == palm)
         if palm_palmar.sum() >= 3 and cfg.approach is None:
-            x, n = setup._points_at(self, neutral)
+            x, n = setup.points_at(self, neutral)
             a = setup.dominant_normal(n[palm_palmar], np.ones(int(palm_palmar.sum())))
-            face = n[palm_palmar] @ a > setup._FACE_COS
+            face = n[palm_palmar] @ a > setup.FACE_COS
             if a @ approach > 0.5 and face.sum() >= 3:
                 centre, approach = x[palm_palmar][face].mean(0), a
         self.palm_center, self.approach = centre.astype(np.float64), approach.astype(np.float64)
@@ -339,8 +347,6 @@ class Hand:
     def _restore(self, state: dict) -> bool:
         """Set the attributes of :meth:`_derived_state` from a cache entry; False (nothing set) when the entry
         does not fit this URDF."""
-        import trimesh
-
         try:
             arrays = dict(state["arrays"])
             have = arrays.pop("mesh__has")
@@ -372,8 +378,6 @@ class Hand:
         """(NP, 2) int32 box pairs (a < c) to test for self-collision: boxes of different, non-adjacent bodies
         that overlap in none of the open, zero and palmar-map configurations (boxes that touch there touch
         by construction). All pairs are tested at once (``collision_host.boxes_overlap_many``)."""
-        from ..collision_host import boxes_overlap_many
-
         tree = self.tree
         k = len(self.box_link)
         a, c = np.triu_indices(k, 1)
@@ -449,11 +453,6 @@ class Hand:
     # ------------------------------------------------------------------ device data
     def device_data(self, device=None):
         """The hand's read-only arrays on ``device`` as (HandData, HandBoxes) structs, cached per device."""
-        import warp as wp
-
-        from ..kernels.collision import HandBoxes
-        from ..kernels.fk import HandData
-
         device = wp.get_device(device)
         key = str(device)
         if key in self._device_cache:
@@ -493,10 +492,6 @@ class Hand:
 
     def link_data(self, device=None):
         """The hand's per-link layout and joint roles on ``device`` as a ``HandLinks`` struct, cached."""
-        import warp as wp
-
-        from ..kernels.contact import HandLinks
-
         device = wp.get_device(device)
         key = ("links", str(device))
         if key in self._device_cache:
@@ -522,14 +517,10 @@ class Hand:
 
     def describe(self) -> str:
         """What the automatic set-up derived, as text (:func:`warpgrasp.hand.describe.describe`)."""
-        from .describe import describe
-
         return describe(self)
 
     def render(self, path, size: int = 260, device=None):
         """Picture of the derived set-up written to ``path`` (:func:`warpgrasp.hand.describe.render`)."""
-        from .describe import render
-
         return render(self, path, size=size, device=device)
 
     @property
@@ -543,17 +534,13 @@ class Hand:
 
 
 def _one_blas_thread():
-    """A context in which BLAS / LAPACK run on one thread (``threadpoolctl``; no-op without it).
+    """A context in which BLAS / LAPACK run on one thread (``threadpoolctl``).
 
     The set-up makes thousands of tiny LAPACK calls (SciPy's Delaunay barycentric transforms in the cavity
     search, trimesh's oriented bounds); with OpenBLAS threads competing for a busy CPU each call can wait on
     thread hand-offs, and a set-up of 0.4 s took 5-50 s on a 2-core machine running anything else. The results
     are the same on one thread.
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a declared dependency
-        return contextlib.nullcontext()
     return threadpool_limits(limits=1, user_api="blas")
 
 
@@ -574,8 +561,6 @@ def resolve_hand(name: str | os.PathLike) -> Path:
     """
     bundled = _bundled(name)
     if bundled is not None:
-        from ..assets import ASSETS_DIR
-
         return ASSETS_DIR / "hands" / BUNDLED_HANDS[bundled]
     p = Path(name).expanduser()
     if p.is_dir():
@@ -601,8 +586,6 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     """Face planes (F, 4) of the convex hull of ``vertices`` (N, 3): unit normal n and offset d with
     n . x + d <= 0 inside; coplanar facets merged, at most ``max_planes`` (the largest faces; dropping a
     face only enlarges the polytope, so the test stays conservative)."""
-    from scipy.spatial import ConvexHull, QhullError
-
     try:
         hull = ConvexHull(np.asarray(vertices, np.float64))
     except QhullError:
@@ -618,14 +601,3 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     np.minimum.at(first, group, np.arange(len(group)))
     keep = np.argsort(-total)[:max_planes]
     return eq[first[keep]]
-
-
-def _farthest_points(x: np.ndarray, k: int) -> np.ndarray:
-    """Farthest point sampling of ``k`` rows of ``x`` (M, 3), starting at row 0 -> (k,) indices."""
-    k = min(int(k), len(x))
-    idx = np.zeros(k, np.int64)
-    d = np.linalg.norm(x - x[0], axis=1)
-    for i in range(1, k):
-        idx[i] = int(np.argmax(d))
-        d = np.minimum(d, np.linalg.norm(x - x[idx[i]], axis=1))
-    return idx

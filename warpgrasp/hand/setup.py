@@ -28,8 +28,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import trimesh
+import warp as wp
+from scipy.spatial import Delaunay, QhullError, cKDTree
 
-__all__ = ["ROLE_CLOSE", "ROLE_SPREAD", "ROLE_LOCKED", "JointRoles", "fingertip_bodies", "palm_body",
+from ..kernels.raycast import enclosure_kernel, ray_hit_kernel, visible_count_kernel
+from ..object import farthest_point_indices
+
+__all__ = ["ROLE_CLOSE", "ROLE_SPREAD", "ROLE_LOCKED", "FACE_COS", "JointRoles", "points_at", "fingertip_bodies", "palm_body",
            "wrist_joints", "closing_half", "palm_frame", "flat_faces", "dominant_normal", "joint_roles", "open_closed", "cavity_lights", "palmar_map", "palm_surface",
            "point_weights", "standoff", "descendants"]
 
@@ -40,7 +46,7 @@ opening and closing); locked at a fixed value (joints above the palm)."""
 _WORKSPACE_SAMPLES = 96
 _LIGHTS = 48
 _FACING_COS = 0.3  # a sample faces a light within about 72 degrees of its normal
-_FACE_COS = 0.7  # normals within about 45 degrees belong to one face of the palm
+FACE_COS = 0.7  # normals within about 45 degrees belong to one face of the palm
 _RAY_OFFSET = 1.0e-3  # rays start this far off the surface they leave, so they do not hit it [m]
 _HIT_SLACK = 1.0e-3  # a light's ray sees a sample when it first hits the hand within this of it [m]
 _RAY_REACH = 2.0  # rays are cast this many times the hand's size: far enough to cross the whole hand
@@ -55,7 +61,7 @@ def _body_frames(hand, q: np.ndarray) -> np.ndarray:
     return hand.body_transforms(_identity_pose(), np.asarray(q, np.float64)[None])[0]
 
 
-def _points_at(hand, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def points_at(hand, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Samples (P, 3) and normals (P, 3), float64, root frame, at one configuration (J,)."""
     x, n = hand.surface_points(_identity_pose(), np.asarray(q, np.float64)[None], dtype=np.float64)
     return x[0], n[0]
@@ -131,8 +137,6 @@ def _tip_centres(hand, X: np.ndarray, tips: np.ndarray) -> np.ndarray:
 
 def _merged_mesh(hand, q: np.ndarray, links=None):
     """The posed link meshes (all, or the links in ``links``) merged into one trimesh, root frame."""
-    import trimesh
-
     T = hand.link_transforms(_identity_pose(), np.asarray(q, np.float64)[None])[0]
     parts = [m.copy().apply_transform(T[i]) for i, m in enumerate(hand.link_meshes)
              if m is not None and (links is None or i in links)]
@@ -142,10 +146,6 @@ def _merged_mesh(hand, q: np.ndarray, links=None):
 def _visibility(mesh, lights: np.ndarray, x: np.ndarray, n: np.ndarray, min_cos: float = _FACING_COS):
     """(facing, behind) (P,) int: how many of the ``lights`` (L, 3) that see sample ``x`` (P, 3) past ``mesh``
     lie in front of its normal ``n`` (cosine above ``min_cos``), and how many behind it (below -min_cos)."""
-    import warp as wp
-
-    from ..kernels.raycast import visible_count_kernel
-
     dev = wp.get_device()  # Warp's default device (the GPU build ships no CPU compiler)
     wmesh = wp.Mesh(points=wp.array(mesh.vertices.astype(np.float32), dtype=wp.vec3, device=dev),
                     indices=wp.array(mesh.faces.astype(np.int32).ravel(), dtype=int, device=dev))
@@ -179,7 +179,7 @@ def palm_frame(hand, q_ref: np.ndarray, palm: int, tips: np.ndarray, locked: np.
     qs[:, locked] = q_ref[locked]
     X = hand.body_transforms(np.tile(_identity_pose(), (len(qs), 1)), qs)
     lights = _tip_centres(hand, X, tips).reshape(-1, 3)
-    x, n = _points_at(hand, q_ref)
+    x, n = points_at(hand, q_ref)
     on_palm = hand.point_body == palm
 
     def towards_workspace(points):  # fallback: from the points' centroid to the workspace's
@@ -202,7 +202,7 @@ def palm_frame(hand, q_ref: np.ndarray, palm: int, tips: np.ndarray, locked: np.
     big = [f for f in faces if f[1] >= 0.3 * faces[0][1]]  # comparable lit area only: the move breaks ties
     d = move / np.linalg.norm(move) if np.linalg.norm(move) > 1e-6 else np.zeros(3)
     a = max(big, key=lambda f: f[1] * (1.0 + f[0] @ d))[0]
-    lit = (facing >= 0.25 * facing.max()) & (n[on_palm] @ a > _FACE_COS)
+    lit = (facing >= 0.25 * facing.max()) & (n[on_palm] @ a > FACE_COS)
     return x[on_palm][lit].mean(0), a
 
 
@@ -214,7 +214,7 @@ def flat_faces(normals: np.ndarray, weights: np.ndarray, max_faces: int = 6) -> 
     faces = []
     while left.any() and len(faces) < max_faces:
         a = dominant_normal(normals[left], weights[left])
-        take = left & (normals @ a > _FACE_COS)
+        take = left & (normals @ a > FACE_COS)
         if not take.any():
             break
         faces.append((a, float(weights[take].sum())))
@@ -229,7 +229,7 @@ def dominant_normal(normals: np.ndarray, weights: np.ndarray, iterations: int = 
     a = (weights[:, None] * normals).sum(0)
     a /= max(np.linalg.norm(a), 1e-12)
     for _ in range(iterations):
-        near = normals @ a > _FACE_COS
+        near = normals @ a > FACE_COS
         if not (near & (weights > 0)).any():
             break
         b = (weights[near, None] * normals[near]).sum(0)
@@ -361,9 +361,7 @@ def cavity_lights(hand, q: np.ndarray, in_hand: np.ndarray, count: int = _LIGHTS
     least 0.6 of the best clearance x enclosure are farthest-point sampled down to ``count``. Empty when the hand
     encloses no cavity (a flat, fully open hand).
     """
-    from scipy.spatial import Delaunay, QhullError, cKDTree
-
-    x, n = _points_at(hand, q)
+    x, n = points_at(hand, q)
     x, n = x[in_hand], n[in_hand]
     lo, hi = x.min(0), x.max(0)
     size = float((hi - lo).max())
@@ -387,18 +385,12 @@ def cavity_lights(hand, q: np.ndarray, in_hand: np.ndarray, count: int = _LIGHTS
     if not score.max() > 0:
         return np.zeros((0, 3))
     grid = grid[score >= 0.6 * score.max()]
-    from .model import _farthest_points
-
     grid = grid[np.random.default_rng(seed).permutation(len(grid))]
-    return grid[_farthest_points(grid, count)]
+    return grid[farthest_point_indices(grid, count)]
 
 
 def _enclosure(mesh, origins: np.ndarray, max_dist: float, rays: int = 64) -> np.ndarray:
     """(C,) fraction of ``rays`` Fibonacci-sphere directions from each origin (C, 3) that hit ``mesh``."""
-    import warp as wp
-
-    from ..kernels.raycast import enclosure_kernel
-
     k = np.arange(rays) + 0.5
     z = 1.0 - 2.0 * k / rays
     phi = np.pi * (1.0 + 5.0**0.5) * k
@@ -423,7 +415,7 @@ def palmar_map(hand, q: np.ndarray, lights: np.ndarray, in_hand: np.ndarray) -> 
     only from behind, its normal points into the link (meshes with inconsistent winding are common): it is
     flipped and the sample is palmar.
     """
-    x, n = _points_at(hand, q)
+    x, n = points_at(hand, q)
     mesh = _merged_mesh(hand, q)
     facing, behind = _visibility(mesh, lights, x, n)
     flip = (facing == 0) & (behind > 0) & in_hand
@@ -434,12 +426,8 @@ def palm_surface(hand, q: np.ndarray, palm: int, approach: np.ndarray) -> np.nda
     """(P,) bool: the palm's palmar samples, those of the palm body on its face towards ``approach``
     (normal within ~45 degrees) that see out along it past the hand posed at ``q`` (the open hand), as one
     sees a palm looking at it head on."""
-    import warp as wp
-
-    from ..kernels.raycast import ray_hit_kernel
-
-    x, n = _points_at(hand, q)
-    cand = np.flatnonzero((hand.point_body == palm) & (n @ approach > _FACE_COS))
+    x, n = points_at(hand, q)
+    cand = np.flatnonzero((hand.point_body == palm) & (n @ approach > FACE_COS))
     out = np.zeros(len(x), bool)
     if not len(cand):
         return out
@@ -463,5 +451,5 @@ def point_weights(palmar: np.ndarray, on_tip: np.ndarray, tip_weight: float, lin
 
 def standoff(hand, open_q: np.ndarray, centre: np.ndarray, on_tip: np.ndarray) -> float:
     """d_gripper [m]: 0.8 x the farthest fingertip sample from the palm centre in the open hand."""
-    x, _ = _points_at(hand, open_q)
+    x, _ = points_at(hand, open_q)
     return float(0.8 * np.max(np.linalg.norm(x[on_tip] - centre, axis=1)))

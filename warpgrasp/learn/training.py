@@ -21,7 +21,12 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
+from .. import torch as wgt  # the PyTorch bridge (optional torch, as this subpackage)
+from .. import transforms as tf
+from ..data import load_dataset
+from ..object import ObjectCloud
 from .model import GraspNet, torch  # noqa: F401  (torch: the lazily checked import of model)
 
 __all__ = ["GraspSamples", "TrainConfig", "predict", "samples_from_dataset", "supervised_loss", "train"]
@@ -57,8 +62,6 @@ class GraspSamples:
     def from_grasps(cls, grasps: dict, valid_only: bool = True) -> GraspSamples:
         """Samples from ``{name: (ObjectCloud, GraspSet)}``; the start normal is the normal of the cloud point
         nearest each ``start_point`` (the start points are cloud points). ValueError when no sample is left."""
-        from scipy.spatial import cKDTree
-
         names, objs, cols = [], [], {k: [] for k in ("object_index", "start", "start_normal", "wrist_pose", "joints")}
         for name, (obj, gs) in grasps.items():
             keep = np.asarray(gs.valid, bool) if valid_only else np.ones(len(gs), bool)
@@ -85,9 +88,6 @@ class GraspSamples:
 def samples_from_dataset(folder, objects=None, valid_only: bool = True) -> GraspSamples:
     """Samples of a ``warpgrasp.data`` dataset folder (only ``objects``, names, if given). Each object's cloud
     is re-sampled from its mesh with the dataset's ``object_points`` and ``seed``, as the dataset run did."""
-    from ..data import load_dataset
-    from ..object import ObjectCloud
-
     index, shards = load_dataset(folder)
     s = index["settings"]
     pick = sorted(shards) if objects is None else [o for o in objects if o in shards]
@@ -160,15 +160,11 @@ def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = Non
         one record per epoch: ``epoch``, ``mode`` ("supervised" | "joint"), mean ``supervised`` loss and its
         parts, mean ``energy`` E* of the predictions (joint epochs), ``seconds``.
     """
-    from .. import transforms as tf
-
     cfg = config or TrainConfig()
     if cfg.joint_epochs and planner is None:
         raise ValueError("joint training (TrainConfig.joint_epochs > 0) needs a planner")
     if planner is not None and planner.hand.name != net.hand_name:
         raise ValueError(f"planner is for hand {planner.hand.name!r}, the network for {net.hand_name!r}")
-    if cfg.joint_epochs:
-        import warpgrasp.torch as wgt
     device = next(net.parameters()).device
     gen = torch.Generator().manual_seed(int(cfg.seed))
     as_t = lambda a: torch.as_tensor(np.ascontiguousarray(a), dtype=torch.float32, device=device)  # noqa: E731

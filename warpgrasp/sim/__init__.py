@@ -10,7 +10,15 @@ collision meshes), ``worlds`` (stepping a batch of worlds), ``validator`` (the p
 """
 
 from .config import Backend, Protocol, ValidationConfig
-from .validator import ValidationResult, Validator, serial_closing_joints, sim_success_fraction, validate
+from .validator import (
+                        ValidationResult,
+                        Validator,
+                        add_sim_columns,
+                        serial_closing_joints,
+                        sim_success_fraction,
+                        validate,
+)
 
-__all__ = ["Backend", "Protocol", "ValidationConfig", "ValidationResult", "Validator", "serial_closing_joints",
+__all__ = ["Backend", "Protocol", "ValidationConfig", "ValidationResult", "Validator", "add_sim_columns",
+           "serial_closing_joints",
            "sim_success_fraction", "validate"]

@@ -14,18 +14,40 @@ hand is loaded or a world is built; a progress bar on stderr counts the simulate
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import sys
+from pathlib import Path
 
 import numpy as np
+import warp as wp
+from tqdm import tqdm
+
+from ..cli_args import (
+    Parser,
+    UsageError,
+    add_device_argument,
+    add_hand_arguments,
+    add_verbose_argument,
+    check_hand,
+    check_output,
+    nonnegative_float,
+    positive_int,
+    protocol_value,
+    resolve_device,
+    resolve_object,
+    run_command,
+)
+from ..grasps import GraspSet
+from ..hand import Hand, HandConfig
+from .config import Protocol, ValidationConfig
+from .validator import SIX_DIRECTIONS, Validator
 
 __all__ = ["add_validate_parser", "run_validate", "load_hand"]
 
 
 def add_validate_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``validate`` sub-command to an ``argparse`` sub-parser collection and return it."""
-    from ..cli_args import add_device_argument, add_hand_arguments, nonnegative_float, positive_int, protocol_value
-    from .config import Protocol
-
     p = subparsers.add_parser(
         "validate",
         help="simulate planned grasps in Newton (one world per grasp) and report the success rate",
@@ -67,12 +89,6 @@ def parse_overrides(items) -> dict:
     Raises:
         UsageError: an item without ``=`` or a field ValidationConfig does not have.
     """
-    import dataclasses
-    import json
-
-    from ..cli_args import UsageError
-    from .config import ValidationConfig
-
     known = {f.name for f in dataclasses.fields(ValidationConfig)}
     out = {}
     for item in items or ():
@@ -89,8 +105,6 @@ def parse_overrides(items) -> dict:
 
 def load_hand(name: str, mesh_roots=()):
     """The hand for ``--hand``: :meth:`warpgrasp.hand.Hand.load` (with ``--mesh-root`` folders)."""
-    from ..hand import Hand, HandConfig
-
     return Hand.load(name, HandConfig(mesh_roots=tuple(mesh_roots)) if mesh_roots else None)
 
 
@@ -106,7 +120,6 @@ def _progress_bar(total_grasps: int, worlds_per_grasp: int, enabled: bool):
     """(callback for ``Validator.progress``, closer): a tqdm bar of simulated grasps on stderr."""
     if not enabled or total_grasps == 0:
         return None, lambda: None
-    from tqdm import tqdm
 
     bar = tqdm(total=total_grasps, unit="grasp", desc="simulating", file=sys.stderr, leave=False,
                dynamic_ncols=True)
@@ -119,15 +132,6 @@ def _progress_bar(total_grasps: int, worlds_per_grasp: int, enabled: bool):
 
 def run_validate(args: argparse.Namespace) -> int:
     """Run ``warpgrasp validate``; prints the success rate and speed, returns the exit code."""
-    import dataclasses
-    from pathlib import Path
-
-    import warp as wp
-
-    from ..cli_args import UsageError, check_hand, check_output, resolve_device, resolve_object
-    from ..grasps import GraspSet
-    from .config import Protocol, ValidationConfig
-
     out_path = check_output(args.out, "--out", ".npz")
     if not Path(args.grasps).is_file():
         raise UsageError(f"grasps file not found: {args.grasps}")
@@ -148,7 +152,6 @@ def run_validate(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(cfg, simulate_invalid=False)
     n_todo = int(chosen.valid.sum()) if not cfg.simulate_invalid else len(chosen)
     hand = load_hand(args.hand, args.mesh_roots)
-    from .validator import SIX_DIRECTIONS, Validator
 
     with wp.ScopedDevice(device):
         validator = Validator(hand, str(object_path), cfg, device=device)
@@ -172,10 +175,11 @@ def run_validate(args: argparse.Namespace) -> int:
 
 def main(argv=None) -> int:
     """Stand-alone entry point: ``python -m warpgrasp.sim.cli validate ...``, the same as ``warpgrasp validate``."""
-    from ..cli import main as cli_main
-
     argv = list(sys.argv[1:] if argv is None else argv)
-    return cli_main(argv if argv[:1] == ["validate"] else ["validate", *argv])
+    parser = Parser(prog="warpgrasp")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add_verbose_argument(add_validate_parser(sub))
+    return run_command(parser, argv if argv[:1] == ["validate"] else ["validate", *argv])
 
 
 if __name__ == "__main__":

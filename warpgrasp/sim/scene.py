@@ -18,10 +18,16 @@ from __future__ import annotations
 
 import tempfile
 import warnings
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+import coacd
 import numpy as np
+import trimesh
+
+from ..hand import cache
+from ..urdf import resolve_mesh_path
 
 _UNBOUNDED_EFFORT = 1.0e6  # drive limit standing for "none" [N m or N]
 
@@ -90,8 +96,6 @@ def collision_mesh(obj):
     Raises:
         ValueError: unsupported input or an empty mesh.
     """
-    import trimesh
-
     if isinstance(obj, (str, Path)):
         mesh = trimesh.load(str(obj), force="mesh")
     elif isinstance(obj, trimesh.Trimesh):
@@ -144,10 +148,6 @@ def collision_urdf(urdf_path, out_dir) -> Path:
     Raises:
         ValueError: the file is not parseable URDF XML.
     """
-    import xml.etree.ElementTree as ET
-
-    from ..urdf import resolve_mesh_path
-
     urdf_path = Path(urdf_path).resolve()
     try:
         tree = ET.parse(urdf_path)
@@ -168,8 +168,6 @@ def collision_urdf(urdf_path, out_dir) -> Path:
 def _coacd_cache() -> str | None:
     """Folder of Newton's on-disk CoACD cache (``coacd/`` beside the hand cache, keyed by Newton on the mesh and
     the settings), so each object is decomposed once per machine; None when ``WARPGRASP_CACHE`` is off."""
-    from ..hand import cache
-
     return str(cache.cache_dir().parent / "coacd") if cache.enabled() else None
 
 
@@ -219,7 +217,7 @@ def build_template(hand, mesh, cfg):
     Raises:
         ValueError: the URDF lacks one of ``hand.joint_names``.
     """
-    import newton
+    import newton  # heavy (seconds to import), needed by the simulation only
 
     dof = newton.ModelBuilder.JointDofConfig
     builder = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
@@ -297,8 +295,6 @@ def build_template(hand, mesh, cfg):
         label="object_mesh",
     )
     if cfg.object_collision == "coacd":
-        import coacd
-
         coacd.set_log_level("error")
         # MuJoCo collides a mesh as its convex hull: decompose a non-convex object into convex parts first
         # (should CoACD fail on a mesh, Newton warns and falls back to the hull: the run goes on)

@@ -25,6 +25,7 @@ import copy
 import enum
 
 import numpy as np
+import warp as wp
 
 __all__ = ["ModelTiler", "finalized_model"]
 
@@ -112,7 +113,7 @@ def _same_pattern(x: np.ndarray, y: np.ndarray) -> bool:
 def finalized_model(builder, world_count: int, device, prepare=None):
     """``world_count`` copies of the one-world ``builder`` replicated into a zero-gravity scene (``prepare``
     called on it first) and finalized by Newton on ``device``."""
-    import newton
+    import newton  # heavy (seconds to import), needed by the simulation only
 
     scene = newton.ModelBuilder(gravity=(0.0, 0.0, 0.0))
     if prepare is not None:
@@ -166,8 +167,6 @@ class ModelTiler:
     # ------------------------------------------------------------------------------------------ rules
     def _infer(self, v1, v2, v3, path):
         """A rule for one value from its 1-, 2- and 3-world versions (3 picks between candidate layouts)."""
-        import warp as wp
-
         if isinstance(v1, wp.array):
             if not isinstance(v2, wp.array) or v1.dtype != v2.dtype or v1.ndim != v2.ndim:
                 raise _Mismatch(f"{path}: array type changes with the world count")
@@ -233,8 +232,6 @@ class ModelTiler:
         raise _Mismatch(f"{path}: no tiling rule for a {type(v1).__name__}")
 
     def _build(self, rule, v1, w, memo):
-        import warp as wp
-
         kind = rule[0]
         if kind in ("same", "shared"):
             return v1
@@ -279,8 +276,6 @@ class ModelTiler:
 
     # ------------------------------------------------------------------------------------------ check
     def _compare(self, x, y, path):
-        import warp as wp
-
         if isinstance(x, wp.array) or isinstance(y, wp.array):
             if not (isinstance(x, wp.array) and isinstance(y, wp.array)) or x.dtype != y.dtype or x.shape != y.shape:
                 raise _Mismatch(f"{path}: tiled array differs in type or shape")
@@ -344,8 +339,6 @@ def _is_struct(v) -> bool:
 
 
 def _struct_field_equal(x, y, name) -> bool:
-    import warp as wp
-
     a, b = getattr(x, name), getattr(y, name)
     if isinstance(a, wp.array) or isinstance(b, wp.array):
         if not (isinstance(a, wp.array) and isinstance(b, wp.array)) or a.shape != b.shape:

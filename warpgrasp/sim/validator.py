@@ -43,14 +43,19 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
+import warp as wp
+from scipy.spatial.transform import Rotation
 
 from ..grasps import GraspSet
 from ..hand.setup import ROLE_CLOSE
+from ..metrics import penetration
+from . import tile
 from .config import Backend, Protocol, SqueezeMode, ValidationConfig
 from .scene import build_template, collision_mesh
-from .worlds import make_timeline
+from .worlds import WorldBatch, make_timeline
 
-__all__ = ["Protocol", "Backend", "ValidationConfig", "ValidationResult", "Validator", "validate", "sim_success_fraction"]
+__all__ = ["Protocol", "Backend", "ValidationConfig", "ValidationResult", "Validator", "add_sim_columns", "validate",
+           "sim_success_fraction"]
 
 SIX_DIRECTIONS = ("-x", "+x", "-y", "+y", "-z", "+z")
 _DIR_VECTORS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]], np.float64)
@@ -160,8 +165,6 @@ def _random_directions(seed: int, poses: np.ndarray, qs: np.ndarray) -> np.ndarr
 @contextlib.contextmanager
 def _backward_disabled():
     """Compile the kernels first loaded in this block without adjoints (simulation only)."""
-    import warp as wp
-
     old = wp.config.enable_backward
     wp.config.enable_backward = False
     try:
@@ -202,8 +205,6 @@ class Validator:
     """
 
     def __init__(self, hand, obj, config: ValidationConfig | None = None, device=None):
-        import warp as wp
-
         self.hand = hand
         self.config = config or ValidationConfig()
         self.device = wp.get_device(device)
@@ -299,8 +300,6 @@ class Validator:
         in ``uniform`` mode, every row gets :meth:`targets` at the grasp's wrist, and the grasp table is the
         squeeze (the closing goes straight from the pregrasp to the squeeze).
         """
-        from scipy.spatial.transform import Rotation
-
         q = self._columns(grasps)[sel]
         offset = np.zeros((len(sel), 3))
         planned = (self.config.squeeze_mode is SqueezeMode.PLANNED and "pregrasp_joints" in grasps.extra
@@ -324,10 +323,6 @@ class Validator:
         """(k,) deepest penetration [m] of the hand at the pregrasp (joints ``q_pre`` (k, J), wrist moved by
         ``offset`` (k, 3) in the hand frame) into the object or of the object into a link
         (``warpgrasp.metrics.penetration`` on the collision mesh), for ``max_start_penetration``."""
-        from scipy.spatial.transform import Rotation
-
-        from ..metrics import penetration
-
         if not len(sel):
             return np.zeros(0)
         pose = grasps.wrist_pose[sel].astype(np.float64)
@@ -344,10 +339,6 @@ class Validator:
         Returns:
             :class:`ValidationResult` with G rows in the input order.
         """
-        from scipy.spatial.transform import Rotation
-
-        from .worlds import WorldBatch
-
         cfg = self.config
         t_start = time.perf_counter()
         q_all = self._columns(grasps)
@@ -447,11 +438,10 @@ class Validator:
         if self.backend is Backend.MUJOCO_CPU or worlds <= 3:
             return None
         if self._tiler is None:
-            import newton
+            import newton  # heavy (seconds to import), needed by the simulation only
 
-            from .tile import ModelTiler
 
-            self._tiler = ModelTiler(self._builder, self.device, newton.solvers.SolverMuJoCo.register_custom_attributes)
+            self._tiler = tile.ModelTiler(self._builder, self.device, newton.solvers.SolverMuJoCo.register_custom_attributes)
             if not self._tiler.ok:
                 warnings.warn(f"validation models are finalized world by world (slower): {self._tiler.reason}",
                               RuntimeWarning, stacklevel=3)
@@ -544,6 +534,23 @@ def validate(grasps: GraspSet, hand, obj, config: ValidationConfig | None = None
         ``sim_phase_translation``, ``sim_phase_rotation`` and ``meta["validation"]``.
     """
     return Validator(hand, obj, config, device).run(grasps).apply_to(grasps)
+
+
+def add_sim_columns(grasps: GraspSet, validated: GraspSet) -> None:
+    """Scatter the ``sim_*`` columns of the validated valid subset back into all G rows of ``grasps``."""
+    idx = np.flatnonzero(grasps.valid)
+    for key, col in validated.extra.items():
+        if not key.startswith("sim_"):
+            continue
+        col = np.asarray(col)
+        fill = {"b": False, "f": np.nan, "i": -1, "u": 0, "U": ""}.get(col.dtype.kind)
+        if fill is None:
+            continue
+        full = np.full((len(grasps),) + col.shape[1:], fill, dtype=col.dtype)
+        full[idx] = col
+        grasps.extra[key] = full
+    if "validation" in validated.meta:
+        grasps.meta["validation"] = validated.meta["validation"]
 
 
 def sim_success_fraction(grasps: GraspSet) -> float:

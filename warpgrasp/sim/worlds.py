@@ -9,11 +9,16 @@ On CUDA two steps (state 0 -> 1 -> 0) are captured in one graph and replayed.
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass
 
 import numpy as np
+import warp as wp
+from scipy.spatial.transform import Rotation
 
 from ..kernels import validation as kv
+from .config import Backend, Protocol
+from .tile import finalized_model
 
 __all__ = ["WorldBatch", "Timeline", "make_timeline"]
 
@@ -53,8 +58,6 @@ def make_timeline(cfg, planned: bool = False) -> Timeline:
     ``close_duration``, in ``target_stairs`` stairs), has no settle and no support, and measures every check
     from the object's pose before closing. A force segment carries ``force_checks`` checks.
     """
-    from .config import Protocol
-
     segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check, stairs)
     close = (cfg.close_max_translation, cfg.close_max_rotation)
     on = 1.0 if cfg.support_frequency > 0 else 0.0
@@ -86,8 +89,6 @@ def make_timeline(cfg, planned: bool = False) -> Timeline:
 
 def _relative(root_q: np.ndarray, obj_q: np.ndarray):
     """Pose of the object in the hand root frame from (W, 7) body poses (position, quaternion x y z w)."""
-    from scipy.spatial.transform import Rotation
-
     r_root = Rotation.from_quat(root_q[:, 3:7])
     r_obj = Rotation.from_quat(obj_q[:, 3:7])
     return r_root.inv().apply(obj_q[:, :3] - root_q[:, :3]), r_root.inv() * r_obj
@@ -111,11 +112,7 @@ class WorldBatch:
     """
 
     def __init__(self, builder, layout, cfg, timeline, world_count: int, device, backend, tiler=None):
-        import newton
-        import warp as wp
-
-        from .config import Backend
-        from .tile import finalized_model
+        import newton  # heavy (seconds to import), needed by the simulation only
 
         self.layout, self.cfg, self.timeline, self.device = layout, cfg, timeline, device
         self.world_count = int(world_count)
@@ -185,8 +182,6 @@ class WorldBatch:
     def max_worlds_for_memory(builder, layout, cfg, timeline, device, backend, probe: int = 32,
                               fraction: float = 0.6, tiler=None) -> int:
         """Worlds that fit in ``fraction`` of the free memory of a CUDA ``device``, from a probe model."""
-        import gc
-
         free0 = device.free_memory
         probe_batch = WorldBatch(builder, layout, cfg, timeline, probe, device, backend, tiler=tiler)
         per_world = max((free0 - device.free_memory) / probe, 1.0)
@@ -208,8 +203,6 @@ class WorldBatch:
 
     # -------------------------------------------------------------------------------------------------
     def _launch_step(self, state_in, state_out):
-        import warp as wp
-
         wp.launch(
             kv.drive_worlds_kernel,
             dim=self.world_count,
@@ -226,8 +219,6 @@ class WorldBatch:
         self._launch_step(self.states[1], self.states[0])
 
     def _run_to(self, n_from: int, n_to: int):
-        import warp as wp
-
         pairs = (n_to - n_from) // 2
         if self.device.is_cuda:
             if self._graph is None:
@@ -262,7 +253,7 @@ class WorldBatch:
             is measured from the planned object pose, the others from the pose at the end of closing (or,
             with the timeline's ``from_initial``, from the planned pose as well).
         """
-        import newton
+        import newton  # heavy (seconds to import), needed by the simulation only
 
         lay, w = self.layout, self.world_count
         q = self._q0.copy()
@@ -291,7 +282,6 @@ class WorldBatch:
         self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
 
         ref_p = obj_q[:, :3]
-        from scipy.spatial.transform import Rotation
 
         ref_r = Rotation.from_quat(obj_q[:, 3:7])
         ref_com = ref_r.apply(lay.obj_com) + ref_p

@@ -26,7 +26,7 @@ from .approach import Approach, ApproachSettings
 from .check import Check, CheckResult, CheckSettings, Collisions
 from .closing import Closing, ClosingSettings, coupled_fingers
 from .descent import Descent, DescentSettings
-from .energy import Energy, energy_params
+from .energy import Energy, energy_of, energy_params, grasp_energies
 from .hold import HOLD_COLUMNS, HoldResult, HoldSettings, HoldStage, finger_groups
 from .measure import Measure, MeasureSettings
 from .objects import ObjectData
@@ -36,7 +36,7 @@ from .state import HandArrays, PlanState
 
 __all__ = [
     "Approach", "ApproachSettings", "Check", "CheckResult", "CheckSettings", "Closing", "ClosingSettings",
-    "Collisions", "Descent", "DescentSettings", "Energy", "HOLD_COLUMNS", "HandArrays", "HoldResult",
+    "Collisions", "Descent", "DescentSettings", "Energy", "energy_of", "grasp_energies", "HOLD_COLUMNS", "HandArrays", "HoldResult",
     "HoldSettings", "HoldStage", "Measure", "MeasureSettings", "ObjectData", "PlanState", "Sampling",
     "SamplingSettings", "Stages", "Starts", "coupled_fingers", "energy_params", "farthest_point_sample_device",
     "finger_groups", "settled",

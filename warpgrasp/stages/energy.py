@@ -4,14 +4,15 @@ descent's objective, the final energy of every grasp and ``Planner.energy`` / ``
 
 from __future__ import annotations
 
+import numpy as np
 import warp as wp
 
 from ..kernels import energy as ke
-from .measure import Measure
+from .measure import Measure, MeasureSettings
 from .objects import ObjectData
 from .state import HandArrays, PlanState
 
-__all__ = ["Energy", "energy_params"]
+__all__ = ["Energy", "energy_of", "energy_params", "grasp_energies"]
 
 
 def energy_params(hand, cfg) -> ke.EnergyParams:
@@ -69,3 +70,21 @@ class Energy:
                   inputs=[ep, s.q, a.limits.lower, a.limits.upper, a.limits.band, active],
                   outputs=[s.energy], device=d)
         return s.energy
+
+
+def energy_of(hand, config, state: PlanState) -> tuple[Energy, Measure]:
+    """The ``Energy`` of ``state`` and its ``Measure``, for ``config`` (a ``PlannerConfig`` with the hand's
+    presets filled): E* outside a planning pass."""
+    arrays = HandArrays.build(hand, config.joint_band, state.device)
+    measure = Measure(hand, arrays, MeasureSettings.from_config(config), state)
+    return Energy(arrays, energy_params(hand, config), state, measure), measure
+
+
+def grasp_energies(hand, config, obj: ObjectData, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
+    """E* (G,) float32 of grasps (G, 7) [m, (x, y, z, w)] / (G, J) [rad or m] on ``obj``, with fresh
+    nearest-neighbour matches (``Planner.energy``, ``metrics.bsm``)."""
+    state = PlanState.allocate(hand, len(wrist_pose), obj.device)
+    state.load(wrist_pose, joint_positions)
+    energy, measure = energy_of(hand, config, state)
+    measure.match(obj)
+    return energy.evaluate(obj).numpy().copy()
