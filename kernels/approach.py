@@ -8,18 +8,18 @@ from .contact import CLOSE_MOVING, CLOSE_TOUCHING, NO_GAP, HandLinks, joint_gap
 
 @wp.kernel(enable_backward=False)
 def approach_step_kernel(
-    link_gap: wp.array2d(dtype=float),  # (B, L)
+    link_gap: wp.array2d[float],  # (B, L)
     approach: wp.vec3,  # approach direction in the hand's root frame (unit)
     contact_tol: float,  # the hand touches when its nearest link is this close [m]
     penetration_tol: float,  # and overshot when a link is this deep [m]
-    active: wp.array(dtype=int),  # (B,)
-    hold: wp.array(dtype=int),  # (B,) 1: the fingers were just pre-shaped, skip this step
+    active: wp.array[int],  # (B,)
+    hold: wp.array[int],  # (B,) 1: the fingers were just pre-shaped, skip this step
     # state, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
-    step: wp.array(dtype=float),  # (B,) current step along the approach [m], > 0
-    state: wp.array(dtype=int),  # (B,) CLOSE_MOVING until the hand touches (CLOSE_TOUCHING)
-    last: wp.array(dtype=int),  # (B,) last move: +1 forward, -1 back, 0 none yet
+    wrist_pos: wp.array[wp.vec3],  # (B,) [m]
+    wrist_quat: wp.array[wp.quat],  # (B,)
+    step: wp.array[float],  # (B,) current step along the approach [m], > 0
+    state: wp.array[int],  # (B,) CLOSE_MOVING until the hand touches (CLOSE_TOUCHING)
+    last: wp.array[int],  # (B,) last move: +1 forward, -1 back, 0 none yet
 ):
     """One step of the approach: the wrist moves along its approach axis until its nearest link touches the
     object. An overlap moves it back; each reversal of direction halves the step (a bracketing search), so
@@ -49,10 +49,10 @@ def approach_step_kernel(
 
 @wp.kernel(enable_backward=False)
 def approach_moving_kernel(
-    live: wp.array(dtype=int),  # (B,)
-    state: wp.array(dtype=int),  # (B,) approach state
+    live: wp.array[int],  # (B,)
+    state: wp.array[int],  # (B,) approach state
     # output
-    moving: wp.array(dtype=int),  # (B,) 1: live and still approaching
+    moving: wp.array[int],  # (B,) 1: live and still approaching
 ):
     """The approach's active mask: live starts that have not touched yet."""
     b = wp.tid()
@@ -62,17 +62,17 @@ def approach_moving_kernel(
 @wp.kernel(enable_backward=False)
 def preshape_step_kernel(
     links: HandLinks,
-    object_gap: wp.array2d(dtype=float),  # (B, L) gaps to the object [m]
-    obstacle_gap: wp.array2d(dtype=float),  # (B, L) gaps to the obstacles [m]
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
+    object_gap: wp.array2d[float],  # (B, L) gaps to the object [m]
+    obstacle_gap: wp.array2d[float],  # (B, L) gaps to the obstacles [m]
+    lower: wp.array[float],  # (J,)
+    upper: wp.array[float],  # (J,)
     contact_tol: float,  # [m]
-    step: wp.array(dtype=float),  # (J,) joint step of one pre-shaping move [rad or m]
-    active: wp.array(dtype=int),  # (B,)
+    step: wp.array[float],  # (J,) joint step of one pre-shaping move [rad or m]
+    active: wp.array[int],  # (B,)
     # state, updated in place
-    q: wp.array2d(dtype=float),  # (B, J)
-    approach_state: wp.array(dtype=int),  # (B,) set back to CLOSE_MOVING when a joint curled
-    curled: wp.array(dtype=int),  # (B,) 1 when this call curled a joint (the approach holds still this step)
+    q: wp.array2d[float],  # (B, J)
+    approach_state: wp.array[int],  # (B,) set back to CLOSE_MOVING when a joint curled
+    curled: wp.array[int],  # (B,) 1 when this call curled a joint (the approach holds still this step)
 ):
     """Pre-shaping during the approach among obstacles: while the hand does not touch the object, every
     closing joint whose links touch an obstacle (a table under a small object) closes by one step, so the

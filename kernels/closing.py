@@ -13,23 +13,23 @@ class CoupledFingers:
     """Fingertips that one closing joint moves towards each other (read-only;
     ``warpgrasp.stages.closing.coupled_fingers``)."""
 
-    tip_body: wp.array(dtype=int)  # (T,) fingertip bodies
-    tip_links: wp.array2d(dtype=int)  # (T, L) 1 for the links on the chain from the palm to fingertip t
+    tip_body: wp.array[int]  # (T,) fingertip bodies
+    tip_links: wp.array2d[int]  # (T, L) 1 for the links on the chain from the palm to fingertip t
 
 
 @wp.kernel(enable_backward=False)
 def closing_step_kernel(
     links: HandLinks,
-    link_gap: wp.array2d(dtype=float),  # (B, L)
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
+    link_gap: wp.array2d[float],  # (B, L)
+    lower: wp.array[float],  # (J,)
+    upper: wp.array[float],  # (J,)
     contact_tol: float,  # a link this close to the object touches it [m]
     penetration_tol: float,  # a link this deep in the object overshot [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # state, updated in place
-    q: wp.array2d(dtype=float),  # (B, J)
-    step: wp.array2d(dtype=float),  # (B, J) current step of each joint [rad or m], halved on overshoot
-    state: wp.array2d(dtype=int),  # (B, J) CLOSE_MOVING, CLOSE_TOUCHING or CLOSE_LIMIT
+    q: wp.array2d[float],  # (B, J)
+    step: wp.array2d[float],  # (B, J) current step of each joint [rad or m], halved on overshoot
+    state: wp.array2d[int],  # (B, J) CLOSE_MOVING, CLOSE_TOUCHING or CLOSE_LIMIT
 ):
     """One step of the auto-grasp: every moving joint whose links are all clear of the object advances by
     its step; a joint whose links touch stops; one whose links overshot into the object backs off by half
@@ -58,12 +58,12 @@ def closing_step_kernel(
 @wp.kernel(enable_backward=False)
 def closing_restore_kernel(
     links: HandLinks,
-    link_gap: wp.array2d(dtype=float),  # (B, L)
+    link_gap: wp.array2d[float],  # (B, L)
     contact_tol: float,  # [m]
-    q_before: wp.array2d(dtype=float),  # (B, J) joints before the closing stage
-    active: wp.array(dtype=int),  # (B,)
+    q_before: wp.array2d[float],  # (B, J) joints before the closing stage
+    active: wp.array[int],  # (B,)
     # outputs
-    q: wp.array2d(dtype=float),  # (B, J) closing joints none of whose links touch go back to q_before
+    q: wp.array2d[float],  # (B, J) closing joints none of whose links touch go back to q_before
 ):
     b, j = wp.tid()
     if active[b] == 0 or links.closes[j] == 0:
@@ -75,10 +75,10 @@ def closing_restore_kernel(
 @wp.kernel(enable_backward=False)
 def closing_moving_kernel(
     links: HandLinks,
-    live: wp.array(dtype=int),  # (B,)
-    state: wp.array2d(dtype=int),  # (B, J) closing state per joint
+    live: wp.array[int],  # (B,)
+    state: wp.array2d[int],  # (B, J) closing state per joint
     # output
-    moving: wp.array(dtype=int),  # (B,) 1: live and some closing joint still moving
+    moving: wp.array[int],  # (B,) 1: live and some closing joint still moving
 ):
     """The closing stage's active mask: live starts with a closing joint still moving."""
     b = wp.tid()
@@ -95,16 +95,16 @@ def center_step_kernel(
     hand: HandData,
     links: HandLinks,
     fingers: CoupledFingers,
-    link_gap: wp.array2d(dtype=float),  # (B, L) [m]
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the gaps
+    link_gap: wp.array2d[float],  # (B, L) [m]
+    body_X: wp.array2d[wp.transform],  # (B, NB) body poses of the gaps
     contact_tol: float,  # [m]
     max_shift: float,  # largest wrist shift of one step [m]
-    step0: wp.array(dtype=float),  # (J,) first closing step of each joint [rad or m]
-    active: wp.array(dtype=int),  # (B,)
+    step0: wp.array[float],  # (J,) first closing step of each joint [rad or m]
+    active: wp.array[int],  # (B,)
     # state, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
-    state: wp.array2d(dtype=int),  # (B, J) closing state; a centred joint moves again
-    step: wp.array2d(dtype=float),  # (B, J) closing steps; a centred joint's starts over
+    wrist_pos: wp.array[wp.vec3],  # (B,) [m]
+    state: wp.array2d[int],  # (B, J) closing state; a centred joint moves again
+    step: wp.array2d[float],  # (B, J) closing steps; a centred joint's starts over
 ):
     """Centring of coupled fingers: a closing joint that moves several fingertips whose closing motions oppose
     (a parallel jaw, a mimic-coupled gripper) stops as soon as one of them touches. Then the wrist shifts along

@@ -14,14 +14,14 @@ import warp as wp
 class HandBoxes:
     """Oriented bounding boxes of the links with geometry, and the box pairs tested for self-collision."""
 
-    box_body: wp.array(dtype=int)  # (K,) body carrying the box
-    box_X: wp.array(dtype=wp.transform)  # (K,) box frame in the body frame
-    box_half: wp.array(dtype=wp.vec3)  # (K,) half extents [m]
-    box_kind: wp.array(dtype=int)  # (K,) shape inside the box: 0 box, 1 z-axis cylinder, 2 sphere, 3 hull
-    hull_planes: wp.array(dtype=wp.vec4)  # (M,) convex hull planes (n, d), n . x + d <= 0 inside, box frame
-    hull_start: wp.array(dtype=int)  # (K + 1,) CSR offsets of each shape's planes (none unless a hull)
-    pair_a: wp.array(dtype=int)  # (NP,) first box of each tested pair
-    pair_b: wp.array(dtype=int)  # (NP,) second box
+    box_body: wp.array[int]  # (K,) body carrying the box
+    box_X: wp.array[wp.transform]  # (K,) box frame in the body frame
+    box_half: wp.array[wp.vec3]  # (K,) half extents [m]
+    box_kind: wp.array[int]  # (K,) shape inside the box: 0 box, 1 z-axis cylinder, 2 sphere, 3 hull
+    hull_planes: wp.array[wp.vec4]  # (M,) convex hull planes (n, d), n . x + d <= 0 inside, box frame
+    hull_start: wp.array[int]  # (K + 1,) CSR offsets of each shape's planes (none unless a hull)
+    pair_a: wp.array[int]  # (NP,) first box of each tested pair
+    pair_b: wp.array[int]  # (NP,) second box
 
 
 @wp.func
@@ -63,10 +63,10 @@ def boxes_overlap(Xa: wp.transform, ha: wp.vec3, Xb: wp.transform, hb: wp.vec3, 
 @wp.kernel(enable_backward=False)
 def self_collision_kernel(
     boxes: HandBoxes,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    body_X: wp.array2d[wp.transform],  # (B, NB)
     tol: float,  # box shrink [m]
     # outputs
-    out_count: wp.array(dtype=int),  # (B,) accumulated number of overlapping pairs
+    out_count: wp.array[int],  # (B,) accumulated number of overlapping pairs
 ):
     b, k = wp.tid()
     ia = boxes.pair_a[k]

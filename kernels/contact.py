@@ -29,11 +29,11 @@ NO_GAP = wp.constant(1.0e6)  # gap of a link with nothing near it [m]
 class HandLinks:
     """Per-link layout of a hand's samples and shapes, and which links each joint moves (read-only)."""
 
-    link_point_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's samples
-    link_shape_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's shapes
-    joint_links: wp.array2d(dtype=int)  # (J, L) 1 where the link moves with the joint (descendant bodies)
-    closes: wp.array(dtype=int)  # (J,) 1 for joints that close the hand
-    sign: wp.array(dtype=float)  # (J,) +1 / -1: the direction that closes each joint
+    link_point_start: wp.array[int]  # (L + 1,) CSR offsets of each link's samples
+    link_shape_start: wp.array[int]  # (L + 1,) CSR offsets of each link's shapes
+    joint_links: wp.array2d[int]  # (J, L) 1 where the link moves with the joint (descendant bodies)
+    closes: wp.array[int]  # (J,) 1 for joints that close the hand
+    sign: wp.array[float]  # (J,) +1 / -1: the direction that closes each joint
 
 
 # states of the approach (per hypothesis) and of the closing stage (per joint)
@@ -73,17 +73,17 @@ def hull_signed_distance(boxes: HandBoxes, k: int, p: wp.vec3):
 @wp.kernel(enable_backward=False)
 def shape_gap_kernel(
     boxes: HandBoxes,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
+    body_X: wp.array2d[wp.transform],  # (B, NB)
     grid: wp.uint64,
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
+    obj_points: wp.array[wp.vec3],  # (N,)
     reach: float,  # object points farther than this outside a shape are ignored [m]
     inside_tol: float,  # object points deeper than this inside a shape count as a collision [m]
-    active: wp.array(dtype=int),  # (B,)
-    shape_mask: wp.array(dtype=int),  # (K,) 0 = skip this shape (it kept its last values)
+    active: wp.array[int],  # (B,)
+    shape_mask: wp.array[int],  # (K,) 0 = skip this shape (it kept its last values)
     # outputs
-    out_gap: wp.array2d(dtype=float),  # (B, K) smallest signed distance of an object point to the shape
-    out_index: wp.array2d(dtype=int),  # (B, K) that object point, -1 when none is within ``reach``
-    out_inside: wp.array2d(dtype=int),  # (B, K) object points deeper than ``inside_tol`` inside the shape
+    out_gap: wp.array2d[float],  # (B, K) smallest signed distance of an object point to the shape
+    out_index: wp.array2d[int],  # (B, K) that object point, -1 when none is within ``reach``
+    out_inside: wp.array2d[int],  # (B, K) object points deeper than ``inside_tol`` inside the shape
 ):
     b, k = wp.tid()
     if active[b] == 0 or shape_mask[k] == 0:
@@ -125,18 +125,18 @@ def shape_gap_kernel(
 
 @wp.kernel(enable_backward=False)
 def point_gap_kernel(
-    hand_points: wp.array2d(dtype=wp.vec3),  # (B, P)
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
-    nn_index: wp.array2d(dtype=int),  # (B, P)
+    hand_points: wp.array2d[wp.vec3],  # (B, P)
+    obj_points: wp.array[wp.vec3],  # (N,)
+    obj_normals: wp.array[wp.vec3],  # (N,)
+    nn_index: wp.array2d[int],  # (B, P)
     lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
     penetration_tol: float,  # samples deeper than this below the surface make a collision [m]
-    active: wp.array(dtype=int),  # (B,)
-    point_mask: wp.array(dtype=int),  # (P,) 0 = skip this sample (it kept its last gap)
+    active: wp.array[int],  # (B,)
+    point_mask: wp.array[int],  # (P,) 0 = skip this sample (it kept its last gap)
     # outputs
-    out_gap: wp.array2d(dtype=float),  # (B, P) signed distance of the sample to the surface, NO_GAP if untrusted
-    out_penetrating: wp.array(dtype=int),  # (B,) accumulated number of samples deeper than penetration_tol
-    out_depth: wp.array(dtype=float),  # (B,) deepest sample below the surface [m] (atomic max)
+    out_gap: wp.array2d[float],  # (B, P) signed distance of the sample to the surface, NO_GAP if untrusted
+    out_penetrating: wp.array[int],  # (B,) accumulated number of samples deeper than penetration_tol
+    out_depth: wp.array[float],  # (B,) deepest sample below the surface [m] (atomic max)
 ):
     b, p = wp.tid()
     if active[b] == 0 or point_mask[p] == 0:
@@ -159,16 +159,16 @@ def point_gap_kernel(
 @wp.kernel(enable_backward=False)
 def link_gap_kernel(
     links: HandLinks,
-    point_gap: wp.array2d(dtype=float),  # (B, P)
-    nn_index: wp.array2d(dtype=int),  # (B, P)
-    shape_gap: wp.array2d(dtype=float),  # (B, K)
-    shape_index: wp.array2d(dtype=int),  # (B, K)
-    active: wp.array(dtype=int),  # (B,)
+    point_gap: wp.array2d[float],  # (B, P)
+    nn_index: wp.array2d[int],  # (B, P)
+    shape_gap: wp.array2d[float],  # (B, K)
+    shape_index: wp.array2d[int],  # (B, K)
+    active: wp.array[int],  # (B,)
     # outputs
-    out_gap: wp.array2d(dtype=float),  # (B, L) the link's gap [m], NO_GAP when nothing is near
-    out_index: wp.array2d(dtype=int),  # (B, L) object point it was measured against, -1 if none
-    out_sample_gap: wp.array2d(dtype=float),  # (B, L) the gap from the link's samples alone [m]
-    out_sample_index: wp.array2d(dtype=int),  # (B, L) the object point nearest that sample, -1 if none
+    out_gap: wp.array2d[float],  # (B, L) the link's gap [m], NO_GAP when nothing is near
+    out_index: wp.array2d[int],  # (B, L) object point it was measured against, -1 if none
+    out_sample_gap: wp.array2d[float],  # (B, L) the gap from the link's samples alone [m]
+    out_sample_index: wp.array2d[int],  # (B, L) the object point nearest that sample, -1 if none
 ):
     b, l = wp.tid()
     if active[b] == 0:
@@ -194,16 +194,16 @@ def link_gap_kernel(
 @wp.kernel(enable_backward=False)
 def patch_kernel(
     links: HandLinks,
-    point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (point_gap_kernel)
-    nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
-    link_gap: wp.array2d(dtype=float),  # (B, L) each link's gap from its samples and shapes [m]
-    link_index: wp.array2d(dtype=int),  # (B, L) the object point of that gap
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
+    point_gap: wp.array2d[float],  # (B, P) gap of each hand sample [m] (point_gap_kernel)
+    nn_index: wp.array2d[int],  # (B, P) object point matched to each sample
+    link_gap: wp.array2d[float],  # (B, L) each link's gap from its samples and shapes [m]
+    link_index: wp.array2d[int],  # (B, L) the object point of that gap
+    obj_points: wp.array[wp.vec3],  # (N,) [m]
     contact_tol: float,  # samples at most this far from the object are in contact [m]
     separation: float,  # least distance between two contact points of one link [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
+    out_patch: wp.array2d[int],  # (B, L * M) object point of each link's contact points, -1 = none
 ):
     """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
     ``link_gap_kernel``, from a sample or from an object point against its exact shape, so a
@@ -239,7 +239,7 @@ def patch_kernel(
 
 
 @wp.func
-def joint_gap(links: HandLinks, link_gap: wp.array2d(dtype=float), b: int, j: int):
+def joint_gap(links: HandLinks, link_gap: wp.array2d[float], b: int, j: int):
     """Smallest gap of the links joint ``j`` moves."""
     g = float(NO_GAP)
     for l in range(link_gap.shape[1]):
@@ -250,10 +250,10 @@ def joint_gap(links: HandLinks, link_gap: wp.array2d(dtype=float), b: int, j: in
 
 @wp.kernel(enable_backward=False)
 def min_gap_kernel(
-    other: wp.array2d(dtype=float),  # (B, L) gaps of the same links to a second cloud (obstacles) [m]
-    active: wp.array(dtype=int),  # (B,)
+    other: wp.array2d[float],  # (B, L) gaps of the same links to a second cloud (obstacles) [m]
+    active: wp.array[int],  # (B,)
     # output, updated in place
-    gap: wp.array2d(dtype=float),  # (B, L) gaps to the object, becomes the nearer of the two [m]
+    gap: wp.array2d[float],  # (B, L) gaps to the object, becomes the nearer of the two [m]
 ):
     """Per link, the gap to whichever cloud is nearer: the approach and closing stages stop at obstacles too."""
     b, l = wp.tid()

@@ -28,19 +28,19 @@ from .optim import JointLimits, StepParams, take_step
 def body_energy_kernel(
     hand: HandData,
     params: EnergyParams,
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
-    wrist_dw: wp.array(dtype=wp.vec3),  # (B,) rotation offset [rad], zero while planning
-    q: wp.array2d(dtype=float),  # (B, J)
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
-    nn_index: wp.array2d(dtype=int),  # (B, P) matched object point, -1 = none
-    active: wp.array(dtype=int),  # (B,)
+    wrist_pos: wp.array[wp.vec3],  # (B,) [m]
+    wrist_quat: wp.array[wp.quat],  # (B,)
+    wrist_dw: wp.array[wp.vec3],  # (B,) rotation offset [rad], zero while planning
+    q: wp.array2d[float],  # (B, J)
+    obj_points: wp.array[wp.vec3],  # (N,)
+    obj_normals: wp.array[wp.vec3],  # (N,)
+    nn_index: wp.array2d[int],  # (B, P) matched object point, -1 = none
+    active: wp.array[int],  # (B,)
     # outputs
-    out_body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses
-    out_energy: wp.array2d(dtype=float),  # (B, NB) E_p + E_n + E_b of the body's samples
-    out_force: wp.array2d(dtype=wp.vec3),  # (B, NB) F_k
-    out_torque: wp.array2d(dtype=wp.vec3),  # (B, NB) T_k about the origin
+    out_body_X: wp.array2d[wp.transform],  # (B, NB) body poses
+    out_energy: wp.array2d[float],  # (B, NB) E_p + E_n + E_b of the body's samples
+    out_force: wp.array2d[wp.vec3],  # (B, NB) F_k
+    out_torque: wp.array2d[wp.vec3],  # (B, NB) T_k about the origin
 ):
     """Body k of start b: its pose, and over its samples E_p + E_n + E_b and the gradient wrench (F_k, T_k)."""
     b, k = wp.tid()
@@ -70,12 +70,12 @@ def body_energy_kernel(
 def force_closure_wrenches(
     hand: HandData,
     params: EnergyParams,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
-    contact_index: wp.array2d(dtype=int),  # (B, 4)
+    body_X: wp.array2d[wp.transform],  # (B, NB)
+    contact_index: wp.array2d[int],  # (B, 4)
     center: wp.vec3,
     b: int,
-    force: wp.array2d(dtype=wp.vec3),  # (B, NB) += the contacts' wrenches
-    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
+    force: wp.array2d[wp.vec3],  # (B, NB) += the contacts' wrenches
+    torque: wp.array2d[wp.vec3],  # (B, NB)
 ):
     """w_fc ||G c|| of start ``b`` (as ``kernels.energy.force_closure_kernel``); its gradient at the contacts
     goes into their bodies' wrenches. Returns the energy."""
@@ -110,24 +110,24 @@ def descent_step_kernel(
     params: EnergyParams,
     step_params: StepParams,
     limits: JointLimits,
-    step: wp.array(dtype=int),  # (1,) steps taken so far
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) from body_energy_kernel
-    body_energy: wp.array2d(dtype=float),  # (B, NB)
-    contact_index: wp.array2d(dtype=int),  # (B, 4)
+    step: wp.array[int],  # (1,) steps taken so far
+    body_X: wp.array2d[wp.transform],  # (B, NB) from body_energy_kernel
+    body_energy: wp.array2d[float],  # (B, NB)
+    contact_index: wp.array2d[int],  # (B, 4)
     center: wp.vec3,  # object centre [m]
     # outputs, updated in place
-    force: wp.array2d(dtype=wp.vec3),  # (B, NB) wrenches of body_energy_kernel (the contacts' are added here)
-    torque: wp.array2d(dtype=wp.vec3),  # (B, NB)
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
-    q: wp.array2d(dtype=float),  # (B, J) updated in place
-    grad_q: wp.array2d(dtype=float),  # (B, J) scratch: dE*/dq
-    m: wp.array2d(dtype=float),  # (B, 6 + J)
-    v: wp.array2d(dtype=float),  # (B, 6 + J)
-    energy_prev: wp.array(dtype=float),  # (B,)
-    energy_out: wp.array(dtype=float),  # (B,) E* at the pose before the step
-    active: wp.array(dtype=int),  # (B,)
-    converged: wp.array(dtype=int),  # (B,)
+    force: wp.array2d[wp.vec3],  # (B, NB) wrenches of body_energy_kernel (the contacts' are added here)
+    torque: wp.array2d[wp.vec3],  # (B, NB)
+    wrist_pos: wp.array[wp.vec3],  # (B,) updated in place
+    wrist_quat: wp.array[wp.quat],  # (B,) updated in place
+    q: wp.array2d[float],  # (B, J) updated in place
+    grad_q: wp.array2d[float],  # (B, J) scratch: dE*/dq
+    m: wp.array2d[float],  # (B, 6 + J)
+    v: wp.array2d[float],  # (B, 6 + J)
+    energy_prev: wp.array[float],  # (B,)
+    energy_out: wp.array[float],  # (B,) E* at the pose before the step
+    active: wp.array[int],  # (B,)
+    converged: wp.array[int],  # (B,)
 ):
     """Start b: E* (into ``energy_out``), dE*/d(t, w, q) by the Jacobian transpose of the body wrenches, then
     the optimiser step and the convergence test (``kernels.optim.take_step``)."""

@@ -93,13 +93,13 @@ def point_energy_grad(params: EnergyParams, x: wp.vec3, n: wp.vec3, y: wp.vec3, 
 def point_energy_kernel(
     hand: HandData,
     params: EnergyParams,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
-    obj_points: wp.array(dtype=wp.vec3),  # (N,)
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,)
-    nn_index: wp.array2d(dtype=int),  # (B, P) matched object point, -1 = none
-    active: wp.array(dtype=int),  # (B,)
+    body_X: wp.array2d[wp.transform],  # (B, NB)
+    obj_points: wp.array[wp.vec3],  # (N,)
+    obj_normals: wp.array[wp.vec3],  # (N,)
+    nn_index: wp.array2d[int],  # (B, P) matched object point, -1 = none
+    active: wp.array[int],  # (B,)
     # outputs
-    out_energy: wp.array(dtype=float),  # (B,) accumulated
+    out_energy: wp.array[float],  # (B,) accumulated
 ):
     b, p = wp.tid()
     i = nn_index[b, p]
@@ -114,8 +114,8 @@ def point_energy_kernel(
 @wp.func
 def contact_wrench(
     hand: HandData,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
-    contact_index: wp.array2d(dtype=int),  # (B, 4) hand points used as contacts, -1 = unused
+    body_X: wp.array2d[wp.transform],  # (B, NB)
+    contact_index: wp.array2d[int],  # (B, 4) hand points used as contacts, -1 = unused
     center: wp.vec3,  # object centre [m]
     b: int,
 ):
@@ -150,12 +150,12 @@ def force_closure_energy(params: EnergyParams, f: wp.vec3, t: wp.vec3):
 def force_closure_kernel(
     hand: HandData,
     params: EnergyParams,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB)
-    contact_index: wp.array2d(dtype=int),  # (B, 4) hand points used as contacts, -1 = unused
+    body_X: wp.array2d[wp.transform],  # (B, NB)
+    contact_index: wp.array2d[int],  # (B, 4) hand points used as contacts, -1 = unused
     center: wp.vec3,  # object centre [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    out_energy: wp.array(dtype=float),  # (B,) accumulated
+    out_energy: wp.array[float],  # (B,) accumulated
 ):
     b = wp.tid()
     if active[b] == 0:
@@ -168,13 +168,13 @@ def force_closure_kernel(
 @wp.kernel
 def joint_barrier_kernel(
     params: EnergyParams,
-    q: wp.array2d(dtype=float),  # (B, J)
-    lower: wp.array(dtype=float),  # (J,)
-    upper: wp.array(dtype=float),  # (J,)
-    band: wp.array(dtype=float),  # (J,) barrier width h_j [rad or m]
-    active: wp.array(dtype=int),  # (B,)
+    q: wp.array2d[float],  # (B, J)
+    lower: wp.array[float],  # (J,)
+    upper: wp.array[float],  # (J,)
+    band: wp.array[float],  # (J,) barrier width h_j [rad or m]
+    active: wp.array[int],  # (B,)
     # outputs
-    out_energy: wp.array(dtype=float),  # (B,) accumulated
+    out_energy: wp.array[float],  # (B,) accumulated
 ):
     b, j = wp.tid()
     if active[b] == 0:
@@ -189,12 +189,12 @@ def joint_barrier_kernel(
 @wp.kernel(enable_backward=False)
 def select_contacts_kernel(
     hand: HandData,
-    nn_dist: wp.array2d(dtype=float),  # (B, P) distance of each hand point to the object [m]
-    hand_points: wp.array2d(dtype=wp.vec3),  # (B, P) hand points [m]
+    nn_dist: wp.array2d[float],  # (B, P) distance of each hand point to the object [m]
+    hand_points: wp.array2d[wp.vec3],  # (B, P) hand points [m]
     fraction: float,  # share of palmar points nearest the object that are candidates (0.2)
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    out_contacts: wp.array2d(dtype=int),  # (B, 4) farthest-point sample of the candidates
+    out_contacts: wp.array2d[int],  # (B, 4) farthest-point sample of the candidates
 ):
     """Paper Sec. III-B: 4 contacts by FPS among the palmar points in the nearest ``fraction``."""
     b = wp.tid()

@@ -47,9 +47,9 @@ def _support(
     beta: float,
     hmax: float,
     b: int,
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     center: wp.vec3,
     inv_rmax: float,
     mu: float,
@@ -111,7 +111,7 @@ class EpsilonSearch:
     mu: float  # friction coefficient
     edges: int  # friction-cone edges per contact
     torsion: float  # soft-finger torsional friction over r_max (0: hard point contacts)
-    starts: wp.array(dtype=wp.spatial_vector)  # (D,) unit start directions (force, torque)
+    starts: wp.array[wp.spatial_vector]  # (D,) unit start directions (force, torque)
     refine: int  # how many of the lowest start directions are refined
     iterations: int  # subgradient steps per refined start
     step0: float  # first subgradient step [rad on the 5-sphere]
@@ -122,17 +122,17 @@ class EpsilonSearch:
 
 @wp.kernel(enable_backward=False)
 def epsilon_kernel(
-    patch: wp.array2d(dtype=int),  # (B, C) object point of each contact (kernels.hold.patch_kernel), -1 = none
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
+    patch: wp.array2d[int],  # (B, C) object point of each contact (kernels.hold.patch_kernel), -1 = none
+    obj_points: wp.array[wp.vec3],  # (N,) [m]
+    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
     center: wp.vec3,  # torque origin c, the object's centre [m]
     inv_rmax: float,  # 1 / r_max, the largest distance from c to the object [1/m]
     search: EpsilonSearch,
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    out_eps: wp.array(dtype=float),  # (B,) epsilon (0 without force closure)
-    out_contacts: wp.array(dtype=int),  # (B,) contacts counted
-    scratch: wp.array2d(dtype=float),  # (B, D) h at each start direction
+    out_eps: wp.array[float],  # (B,) epsilon (0 without force closure)
+    out_contacts: wp.array[int],  # (B,) contacts counted
+    scratch: wp.array2d[float],  # (B, D) h at each start direction
 ):
     b = wp.tid()
     if active[b] == 0:

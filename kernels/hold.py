@@ -44,10 +44,10 @@ GRIP_START = wp.constant(3.0)  # the resistance problems start from the squeeze 
 class HoldLinks:
     """Per-link and per-joint data of the hold computations (read-only)."""
 
-    link_body: wp.array(dtype=int)  # (L,) body of each URDF link
-    link_finger: wp.array(dtype=int)  # (L,) 1 where a closing joint moves the link
-    link_point_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's samples
-    effort: wp.array(dtype=float)  # (J,) drive torque (force) limit of each actuated joint [N m or N]
+    link_body: wp.array[int]  # (L,) body of each URDF link
+    link_finger: wp.array[int]  # (L,) 1 where a closing joint moves the link
+    link_point_start: wp.array[int]  # (L + 1,) CSR offsets of each link's samples
+    effort: wp.array[float]  # (J,) drive torque (force) limit of each actuated joint [N m or N]
 
 
 @wp.struct
@@ -81,8 +81,8 @@ def cone_project(f: wp.vec3, n: wp.vec3, mu: float):
 
 
 @wp.func
-def contact_data(patch: wp.array2d(dtype=int), obj_points: wp.array(dtype=wp.vec3),
-                 obj_normals: wp.array(dtype=wp.vec3), b: int, c: int):
+def contact_data(patch: wp.array2d[int], obj_points: wp.array[wp.vec3],
+                 obj_normals: wp.array[wp.vec3], b: int, c: int):
     """Object point (-1 if unused), its position and inward unit normal of contact slot ``c`` of grasp ``b``."""
     i = patch[b, c]
     if i < 0:
@@ -95,16 +95,16 @@ def evaluate(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
-    forces: wp.array2d(dtype=wp.vec3),  # (B, C) the forces evaluated
+    forces: wp.array2d[wp.vec3],  # (B, C) the forces evaluated
     w_f: wp.vec3,
     w_t: wp.vec3,  # the disturbance's torque, already over the torque scale
-    tau: wp.array2d(dtype=float),  # (B, J) out: joint torques of ``forces``
-    normal: wp.array2d(dtype=float),  # (B, L) out: normal force of each link
+    tau: wp.array2d[float],  # (B, J) out: joint torques of ``forces``
+    normal: wp.array2d[float],  # (B, L) out: normal force of each link
 ):
     """Residual wrench (force, torque / r) of ``forces`` plus the disturbance, with the joint torques and the
     links' normal forces written to ``tau`` and ``normal``."""
@@ -138,10 +138,10 @@ def wrench_gradient(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     c: int,
     p: wp.vec3,
@@ -149,7 +149,7 @@ def wrench_gradient(
     rt: wp.vec3,
     scale: float,  # weight of the wrench term (kappa / F0^2; 0 leaves it out)
     torques: float,  # weight of the torque term (1 or 0)
-    tau: wp.array2d(dtype=float),  # (B, J) joint torques of the forces the gradient is taken at
+    tau: wp.array2d[float],  # (B, J) joint torques of the forces the gradient is taken at
 ):
     """The quadratic part of dPhi/df_c at contact slot ``c`` (point ``p``) from the residual wrench (rf, rt)
     and joint torques ``tau`` of the forces it is taken at: scale (rf + rt x (p - c) / r) + J_c^T-weighted
@@ -171,17 +171,17 @@ def top_curvature(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     scale: float,
     torques: float,
-    v: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: the iterate
-    hv: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: its product
-    tau: wp.array2d(dtype=float),
-    normal: wp.array2d(dtype=float),
+    v: wp.array2d[wp.vec3],  # (B, C) scratch: the iterate
+    hv: wp.array2d[wp.vec3],  # (B, C) scratch: its product
+    tau: wp.array2d[float],
+    normal: wp.array2d[float],
 ):
     """Largest eigenvalue of the Hessian of ``scale`` |G f|^2 / 2 + ``torques`` |D J^T f|^2 / 2 by power
     iteration (``POWER_ITERATIONS`` products from the contact normals), times 1.05 for safety."""
@@ -218,22 +218,22 @@ def solve_forces(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     w_f: wp.vec3,
     w_t: wp.vec3,
     f0: float,  # force scale F0 [N]
     press: int,  # 1: every touching finger link presses with at least f0 (the squeeze)
     step: float,  # 1 / Lipschitz constant of the gradient
-    start: wp.array2d(dtype=wp.vec3),  # (B, C) forces to start from, times ``start_scale``
+    start: wp.array2d[wp.vec3],  # (B, C) forces to start from, times ``start_scale``
     start_scale: float,
-    forces: wp.array2d(dtype=wp.vec3),  # (B, C) out: the solution
-    prev: wp.array2d(dtype=wp.vec3),  # (B, C) scratch
-    tau: wp.array2d(dtype=float),  # (B, J) out: its joint torques
-    normal: wp.array2d(dtype=float),  # (B, L) out: its links' normal forces
+    forces: wp.array2d[wp.vec3],  # (B, C) out: the solution
+    prev: wp.array2d[wp.vec3],  # (B, C) scratch
+    tau: wp.array2d[float],  # (B, J) out: its joint torques
+    normal: wp.array2d[float],  # (B, L) out: its links' normal forces
 ):
     """FISTA on Phi (module docstring) from ``start_scale * start``, with gradient-based restarts of the
     momentum (O'Donoghue and Candes 2015); returns the residual wrench of the solution."""
@@ -283,23 +283,23 @@ def hold_kernel(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the grasps
-    patch: wp.array2d(dtype=int),  # (B, L * M) contact points (patch_kernel), -1 = none
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
-    active: wp.array(dtype=int),  # (B,)
+    body_X: wp.array2d[wp.transform],  # (B, NB) body poses of the grasps
+    patch: wp.array2d[int],  # (B, L * M) contact points (patch_kernel), -1 = none
+    obj_points: wp.array[wp.vec3],  # (N,) [m]
+    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
+    active: wp.array[int],  # (B,)
     # scratch
-    forces: wp.array2d(dtype=wp.vec3),  # (B, L * M)
-    prev: wp.array2d(dtype=wp.vec3),  # (B, L * M)
-    grip: wp.array2d(dtype=wp.vec3),  # (B, L * M) the squeeze's forces, where the resistance problems start
-    tau: wp.array2d(dtype=float),  # (B, J)
-    normal: wp.array2d(dtype=float),  # (B, L)
+    forces: wp.array2d[wp.vec3],  # (B, L * M)
+    prev: wp.array2d[wp.vec3],  # (B, L * M)
+    grip: wp.array2d[wp.vec3],  # (B, L * M) the squeeze's forces, where the resistance problems start
+    tau: wp.array2d[float],  # (B, J)
+    normal: wp.array2d[float],  # (B, L)
     # outputs
-    out_squeeze: wp.array2d(dtype=float),  # (B, J) squeeze torques [N m or N]
-    out_imbalance: wp.array(dtype=float),  # (B,) |net wrench| / total normal force of the squeeze forces
-    out_resist: wp.array(dtype=float),  # (B,) resistance margin (>= 1 resists every disturbance)
-    out_opposed: wp.array(dtype=int),  # (B,) 1: a finger contact's normal opposes another contact's
-    out_friction: wp.array(dtype=float),  # (B,) friction the squeeze needs: its largest |f_t| / f_n
+    out_squeeze: wp.array2d[float],  # (B, J) squeeze torques [N m or N]
+    out_imbalance: wp.array[float],  # (B,) |net wrench| / total normal force of the squeeze forces
+    out_resist: wp.array[float],  # (B,) resistance margin (>= 1 resists every disturbance)
+    out_opposed: wp.array[int],  # (B,) 1: a finger contact's normal opposes another contact's
+    out_friction: wp.array[float],  # (B,) friction the squeeze needs: its largest |f_t| / f_n
 ):
     b = wp.tid()
     J = tau.shape[1]
@@ -397,14 +397,14 @@ def hold_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_start_kernel(
-    group_links: wp.array2d(dtype=int),  # (G, L) 1 where a joint of finger g moves the link
-    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the grasp [m]
+    group_links: wp.array2d[int],  # (G, L) 1 where a joint of finger g moves the link
+    link_gap: wp.array2d[float],  # (B, L) gaps at the grasp [m]
     target: float,  # clearance of the pregrasp [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    s_lo: wp.array2d(dtype=float),  # (B, G) largest fraction known too close
-    s_hi: wp.array2d(dtype=float),  # (B, G) smallest fraction known clear (or 1)
-    s_now: wp.array2d(dtype=float),  # (B, G) fraction tried next
+    s_lo: wp.array2d[float],  # (B, G) largest fraction known too close
+    s_hi: wp.array2d[float],  # (B, G) smallest fraction known clear (or 1)
+    s_now: wp.array2d[float],  # (B, G) fraction tried next
 ):
     """Bisection start: fingers already clear at the grasp stay (s = 0); the others try the open hand first."""
     b, g = wp.tid()
@@ -424,12 +424,12 @@ def pregrasp_start_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_set_kernel(
-    joint_group: wp.array(dtype=int),  # (J,) finger of each closing joint, -1 for the others
-    q: wp.array2d(dtype=float),  # (B, J) grasp joints
-    q_open: wp.array(dtype=float),  # (J,) open hand
-    s: wp.array2d(dtype=float),  # (B, G) fraction of the way to the open hand
+    joint_group: wp.array[int],  # (J,) finger of each closing joint, -1 for the others
+    q: wp.array2d[float],  # (B, J) grasp joints
+    q_open: wp.array[float],  # (J,) open hand
+    s: wp.array2d[float],  # (B, G) fraction of the way to the open hand
     # outputs
-    q_out: wp.array2d(dtype=float),  # (B, J)
+    q_out: wp.array2d[float],  # (B, J)
 ):
     b, j = wp.tid()
     g = joint_group[j]
@@ -441,14 +441,14 @@ def pregrasp_set_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_update_kernel(
-    group_links: wp.array2d(dtype=int),  # (G, L)
-    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the fractions tried [m]
+    group_links: wp.array2d[int],  # (G, L)
+    link_gap: wp.array2d[float],  # (B, L) gaps at the fractions tried [m]
     target: float,  # [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # state, updated in place
-    s_lo: wp.array2d(dtype=float),  # (B, G)
-    s_hi: wp.array2d(dtype=float),  # (B, G)
-    s_now: wp.array2d(dtype=float),  # (B, G)
+    s_lo: wp.array2d[float],  # (B, G)
+    s_hi: wp.array2d[float],  # (B, G)
+    s_now: wp.array2d[float],  # (B, G)
 ):
     """One bisection step per finger. A finger that is not clear even when fully open keeps s = 1."""
     b, g = wp.tid()
@@ -473,10 +473,10 @@ def pregrasp_update_kernel(
 def backoff_kernel(
     approach: wp.vec3,  # approach direction in the hand's root frame (unit)
     distance: float,  # how far the wrist moves back [m]
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
-    active: wp.array(dtype=int),  # (B,)
+    wrist_quat: wp.array[wp.quat],  # (B,)
+    active: wp.array[int],  # (B,)
     # output, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    wrist_pos: wp.array[wp.vec3],  # (B,) [m]
 ):
     """The pregrasp's wrist: the grasp's moved back against its approach direction by ``distance``."""
     b = wp.tid()

@@ -21,16 +21,16 @@ class NeighborField:
 
     origin: wp.vec3  # corner of voxel (0, 0, 0) [m]
     voxel: float  # voxel edge [m]
-    seed: wp.array3d(dtype=int)  # (NX, NY, NZ) object point nearest to each voxel centre
+    seed: wp.array3d[int]  # (NX, NY, NZ) object point nearest to each voxel centre
     r_exact: float  # seeds closer than this are refined exactly [m]
     r_max: float  # farthest match [m]
     fine_origin: wp.vec3  # corner of the fine field over the object's box (plus a margin) [m]
     fine_voxel: float  # its voxel edge [m]
-    fine_seed: wp.array3d(dtype=int)  # (FX, FY, FZ) object point nearest to each fine voxel centre
+    fine_seed: wp.array3d[int]  # (FX, FY, FZ) object point nearest to each fine voxel centre
 
 
 @wp.func
-def voxel_seed(origin: wp.vec3, voxel: float, seed: wp.array3d(dtype=int), x: wp.vec3):
+def voxel_seed(origin: wp.vec3, voxel: float, seed: wp.array3d[int], x: wp.vec3):
     """The seed of the voxel holding ``x`` in a field with corner ``origin`` and edge ``voxel``; -1 outside."""
     rel = (x - origin) / voxel
     ix = int(wp.floor(rel[0]))
@@ -42,7 +42,7 @@ def voxel_seed(origin: wp.vec3, voxel: float, seed: wp.array3d(dtype=int), x: wp
 
 
 @wp.func
-def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=wp.vec3), x: wp.vec3):
+def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array[wp.vec3], x: wp.vec3):
     """Nearest point of ``points`` to ``x`` -> (index or -1, distance [m]); exact within ``r_exact``."""
     best = voxel_seed(field.origin, field.voxel, field.seed, x)
     if best < 0:
@@ -76,13 +76,13 @@ def nearest_point(grid: wp.uint64, field: NeighborField, points: wp.array(dtype=
 def nearest_neighbor_kernel(
     grid: wp.uint64,
     field: NeighborField,
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) object cloud [m]
-    queries: wp.array2d(dtype=wp.vec3),  # (B, P) hand points [m]
-    active: wp.array(dtype=int),  # (B,) 0 = skip this start
-    point_mask: wp.array(dtype=int),  # (P,) 0 = skip this hand point (it kept its last match)
+    obj_points: wp.array[wp.vec3],  # (N,) object cloud [m]
+    queries: wp.array2d[wp.vec3],  # (B, P) hand points [m]
+    active: wp.array[int],  # (B,) 0 = skip this start
+    point_mask: wp.array[int],  # (P,) 0 = skip this hand point (it kept its last match)
     # outputs
-    out_index: wp.array2d(dtype=int),  # (B, P) nearest object point, -1 if none
-    out_dist: wp.array2d(dtype=float),  # (B, P) its distance [m] (r_max if none)
+    out_index: wp.array2d[int],  # (B, P) nearest object point, -1 if none
+    out_dist: wp.array2d[float],  # (B, P) its distance [m] (r_max if none)
 ):
     b, p = wp.tid()
     if active[b] == 0 or point_mask[p] == 0:

@@ -34,10 +34,10 @@ class StepParams:
 class JointLimits:
     """A hand's joint limits and barrier bands (read-only; ``warpgrasp.stages.HandArrays``)."""
 
-    lower: wp.array(dtype=float)  # (J,) lower limits [rad or m]
-    upper: wp.array(dtype=float)  # (J,) upper limits [rad or m]
-    band: wp.array(dtype=float)  # (J,) joint-barrier widths [rad or m], 0 for locked joints
-    free: wp.array(dtype=float)  # (J,) 1 for joints the optimiser moves, 0 for locked ones
+    lower: wp.array[float]  # (J,) lower limits [rad or m]
+    upper: wp.array[float]  # (J,) upper limits [rad or m]
+    band: wp.array[float]  # (J,) joint-barrier widths [rad or m], 0 for locked joints
+    free: wp.array[float]  # (J,) 1 for joints the optimiser moves, 0 for locked ones
 
 
 @wp.func
@@ -49,7 +49,7 @@ def _clip_norm(v: wp.vec3, m: float):
 
 
 @wp.func
-def _direction(g: float, m: wp.array2d(dtype=float), v: wp.array2d(dtype=float), b: int, k: int, opt: int, b1: float, b2: float, t: float):
+def _direction(g: float, m: wp.array2d[float], v: wp.array2d[float], b: int, k: int, opt: int, b1: float, b2: float, t: float):
     if opt == OPT_MOMENTUM:
         m[b, k] = b1 * m[b, k] + g
         return m[b, k]
@@ -71,15 +71,15 @@ def take_step(
     e: float,  # E* at the current pose
     gt: wp.vec3,  # dE*/d wrist position
     gw: wp.vec3,  # dE*/d world rotation offset
-    grad_q: wp.array2d(dtype=float),  # (B, J)
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
-    q: wp.array2d(dtype=float),  # (B, J) updated in place
-    m: wp.array2d(dtype=float),  # (B, 6 + J)
-    v: wp.array2d(dtype=float),  # (B, 6 + J)
-    energy_prev: wp.array(dtype=float),  # (B,)
-    active: wp.array(dtype=int),  # (B,)
-    converged: wp.array(dtype=int),  # (B,)
+    grad_q: wp.array2d[float],  # (B, J)
+    wrist_pos: wp.array[wp.vec3],  # (B,) updated in place
+    wrist_quat: wp.array[wp.quat],  # (B,) updated in place
+    q: wp.array2d[float],  # (B, J) updated in place
+    m: wp.array2d[float],  # (B, 6 + J)
+    v: wp.array2d[float],  # (B, 6 + J)
+    energy_prev: wp.array[float],  # (B,)
+    active: wp.array[int],  # (B,)
+    converged: wp.array[int],  # (B,)
 ):
     """The convergence test, then one optimiser step of start ``b`` (shared by the taped and analytic paths)."""
     if k >= params.min_steps and wp.abs(e - energy_prev[b]) < params.eps0:
@@ -117,20 +117,20 @@ def take_step(
 def step_kernel(
     params: StepParams,
     limits: JointLimits,
-    step: wp.array(dtype=int),  # (1,) steps taken so far
-    energy: wp.array(dtype=float),  # (B,) E* at the current pose
-    grad_t: wp.array(dtype=wp.vec3),  # (B,)
-    grad_w: wp.array(dtype=wp.vec3),  # (B,)
-    grad_q: wp.array2d(dtype=float),  # (B, J)
+    step: wp.array[int],  # (1,) steps taken so far
+    energy: wp.array[float],  # (B,) E* at the current pose
+    grad_t: wp.array[wp.vec3],  # (B,)
+    grad_w: wp.array[wp.vec3],  # (B,)
+    grad_q: wp.array2d[float],  # (B, J)
     # outputs, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) updated in place
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,) updated in place
-    q: wp.array2d(dtype=float),  # (B, J) updated in place
-    m: wp.array2d(dtype=float),  # (B, 6 + J) optimiser first moment
-    v: wp.array2d(dtype=float),  # (B, 6 + J) optimiser second moment
-    energy_prev: wp.array(dtype=float),  # (B,) updated in place
-    active: wp.array(dtype=int),  # (B,) set to 0 on convergence
-    converged: wp.array(dtype=int),  # (B,) set to 1 on convergence
+    wrist_pos: wp.array[wp.vec3],  # (B,) updated in place
+    wrist_quat: wp.array[wp.quat],  # (B,) updated in place
+    q: wp.array2d[float],  # (B, J) updated in place
+    m: wp.array2d[float],  # (B, 6 + J) optimiser first moment
+    v: wp.array2d[float],  # (B, 6 + J) optimiser second moment
+    energy_prev: wp.array[float],  # (B,) updated in place
+    active: wp.array[int],  # (B,) set to 0 on convergence
+    converged: wp.array[int],  # (B,) set to 1 on convergence
 ):
     """One step from taped gradients (``wrist_pos.grad``, ``wrist_dw.grad``, ``q.grad``)."""
     b = wp.tid()
@@ -141,5 +141,5 @@ def step_kernel(
 
 
 @wp.kernel(enable_backward=False)
-def advance_counter_kernel(step: wp.array(dtype=int)):  # (1,)
+def advance_counter_kernel(step: wp.array[int]):  # (1,)
     step[0] = step[0] + 1

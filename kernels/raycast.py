@@ -7,10 +7,10 @@ import warp as wp
 def visible_from_kernel(
     mesh: wp.uint64,  # all link meshes of the posed hand, merged
     light: wp.vec3,  # light source [m]
-    points: wp.array(dtype=wp.vec3),  # (P,) surface samples of the posed hand [m]
+    points: wp.array[wp.vec3],  # (P,) surface samples of the posed hand [m]
     tol: float,  # slack on the hit distance [m]
     # outputs
-    out_visible: wp.array(dtype=int),  # (P,) 1 when the ray light -> sample first hits the hand at the sample
+    out_visible: wp.array[int],  # (P,) 1 when the ray light -> sample first hits the hand at the sample
 ):
     p = wp.tid()
     d = points[p] - light
@@ -26,15 +26,15 @@ def visible_from_kernel(
 @wp.kernel(enable_backward=False)
 def visible_count_kernel(
     mesh: wp.uint64,  # occluding link meshes of the posed hand, merged
-    lights: wp.array(dtype=wp.vec3),  # (NL,) light sources [m]
-    points: wp.array(dtype=wp.vec3),  # (P,) surface samples of the posed hand [m]
-    normals: wp.array(dtype=wp.vec3),  # (P,) their outward normals
+    lights: wp.array[wp.vec3],  # (NL,) light sources [m]
+    points: wp.array[wp.vec3],  # (P,) surface samples of the posed hand [m]
+    normals: wp.array[wp.vec3],  # (P,) their outward normals
     tol: float,  # slack on the hit distance [m]
     min_cos: float,  # a light faces a sample when the cosine between its normal and the light exceeds this
     # outputs
-    out_seen: wp.array(dtype=int),  # (P,) lights whose ray first hits the hand at the sample, accumulated
-    out_facing: wp.array(dtype=int),  # (P,) of those, lights in front of the sample's normal (cos > min_cos)
-    out_behind: wp.array(dtype=int),  # (P,) of those, lights behind it (cos < -min_cos)
+    out_seen: wp.array[int],  # (P,) lights whose ray first hits the hand at the sample, accumulated
+    out_facing: wp.array[int],  # (P,) of those, lights in front of the sample's normal (cos > min_cos)
+    out_behind: wp.array[int],  # (P,) of those, lights behind it (cos < -min_cos)
 ):
     k, p = wp.tid()
     light = lights[k]
@@ -55,11 +55,11 @@ def visible_count_kernel(
 @wp.kernel(enable_backward=False)
 def enclosure_kernel(
     mesh: wp.uint64,  # link meshes of the posed hand, merged
-    origins: wp.array(dtype=wp.vec3),  # (C,) candidate light positions [m]
-    directions: wp.array(dtype=wp.vec3),  # (D,) unit ray directions
+    origins: wp.array[wp.vec3],  # (C,) candidate light positions [m]
+    directions: wp.array[wp.vec3],  # (D,) unit ray directions
     max_dist: float,  # rays longer than this escape [m]
     # outputs
-    out_hits: wp.array(dtype=int),  # (C,) rays that hit the hand, accumulated
+    out_hits: wp.array[int],  # (C,) rays that hit the hand, accumulated
 ):
     c, k = wp.tid()
     query = wp.mesh_query_ray(mesh, origins[c], directions[k], max_dist)
@@ -70,11 +70,11 @@ def enclosure_kernel(
 @wp.kernel(enable_backward=False)
 def ray_hit_kernel(
     mesh: wp.uint64,  # link meshes of the posed hand, merged
-    origins: wp.array(dtype=wp.vec3),  # (P,) ray origins [m]
+    origins: wp.array[wp.vec3],  # (P,) ray origins [m]
     direction: wp.vec3,  # unit direction shared by every ray
     max_dist: float,  # rays longer than this escape [m]
     # outputs
-    out_hit: wp.array(dtype=int),  # (P,) 1 when the ray hits the hand
+    out_hit: wp.array[int],  # (P,) 1 when the ray hits the hand
 ):
     p = wp.tid()
     query = wp.mesh_query_ray(mesh, origins[p], direction, max_dist)

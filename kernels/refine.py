@@ -26,19 +26,19 @@ def soft_bound(v: wp.vec3, m: float):
 
 @wp.kernel
 def refine_update_kernel(
-    pos: wp.array(dtype=wp.vec3),  # (B,) wrist positions x_k [m]
-    quat: wp.array(dtype=wp.quat),  # (B,) wrist orientations (x, y, z, w)
-    q: wp.array2d(dtype=float),  # (B, J) joints [rad or m]
-    grad_t: wp.array(dtype=wp.vec3),  # (B,) dE*/dt
-    grad_w: wp.array(dtype=wp.vec3),  # (B,) dE*/dw, world-frame rotation offset
-    grad_q: wp.array2d(dtype=float),  # (B, J) dE*/dq
+    pos: wp.array[wp.vec3],  # (B,) wrist positions x_k [m]
+    quat: wp.array[wp.quat],  # (B,) wrist orientations (x, y, z, w)
+    q: wp.array2d[float],  # (B, J) joints [rad or m]
+    grad_t: wp.array[wp.vec3],  # (B,) dE*/dt
+    grad_w: wp.array[wp.vec3],  # (B,) dE*/dw, world-frame rotation offset
+    grad_q: wp.array2d[float],  # (B, J) dE*/dq
     lr: wp.vec3,  # (lr_t, lr_r, lr_q) of this step
     bound: wp.vec3,  # (max_t, max_r, max_q): the step's smooth bounds [m, rad, rad or m]
     limits: JointLimits,  # joint limits, and 1 for joints that move, 0 for locked ones (``free``)
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (B,) x_{k+1}
-    out_quat: wp.array(dtype=wp.quat),  # (B,) unit
-    out_q: wp.array2d(dtype=float),  # (B, J) projected onto the joint limits
+    out_pos: wp.array[wp.vec3],  # (B,) x_{k+1}
+    out_quat: wp.array[wp.quat],  # (B,) unit
+    out_q: wp.array2d[float],  # (B, J) projected onto the joint limits
 ):
     """One plain gradient step (no momentum), each part shortened smoothly by ``soft_bound`` (not clipped, so
     the step stays a smooth map); joints are projected onto their limits."""
@@ -52,20 +52,20 @@ def refine_update_kernel(
 
 @wp.kernel(enable_backward=False)
 def fd_offset_kernel(
-    pos: wp.array(dtype=wp.vec3),  # (B,) state x_k
-    quat: wp.array(dtype=wp.quat),  # (B,)
-    q: wp.array2d(dtype=float),  # (B, J)
-    dir_t: wp.array(dtype=wp.vec3),  # (B,) direction a_b (adjoint of the step's gradient input)
-    dir_w: wp.array(dtype=wp.vec3),  # (B,)
-    dir_q: wp.array2d(dtype=float),  # (B, J)
+    pos: wp.array[wp.vec3],  # (B,) state x_k
+    quat: wp.array[wp.quat],  # (B,)
+    q: wp.array2d[float],  # (B, J)
+    dir_t: wp.array[wp.vec3],  # (B,) direction a_b (adjoint of the step's gradient input)
+    dir_w: wp.array[wp.vec3],  # (B,)
+    dir_q: wp.array2d[float],  # (B, J)
     h: float,  # length of the offset s |a_b| in (m, rad) state units
     sign: float,  # +1 or -1
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (B,) t + sign s a_t
-    out_quat: wp.array(dtype=wp.quat),  # (B,) the state's quaternion (the offset goes into out_dw)
-    out_dw: wp.array(dtype=wp.vec3),  # (B,) sign s a_w
-    out_q: wp.array2d(dtype=float),  # (B, J) q + sign s a_q
-    out_seed: wp.array(dtype=float),  # (B,) sign / (2 s): the energy's adjoint seed of this side
+    out_pos: wp.array[wp.vec3],  # (B,) t + sign s a_t
+    out_quat: wp.array[wp.quat],  # (B,) the state's quaternion (the offset goes into out_dw)
+    out_dw: wp.array[wp.vec3],  # (B,) sign s a_w
+    out_q: wp.array2d[float],  # (B, J) q + sign s a_q
+    out_seed: wp.array[float],  # (B,) sign / (2 s): the energy's adjoint seed of this side
 ):
     """One side of the central difference (g(x + s a) - g(x - s a)) / 2s, s = h / |a_b| per grasp."""
     b = wp.tid()
@@ -87,14 +87,14 @@ def fd_offset_kernel(
 
 @wp.kernel(enable_backward=False)
 def load_state_kernel(
-    pos: wp.array(dtype=wp.vec3),  # (B,)
-    quat: wp.array(dtype=wp.quat),  # (B,)
-    q: wp.array2d(dtype=float),  # (B, J)
+    pos: wp.array[wp.vec3],  # (B,)
+    quat: wp.array[wp.quat],  # (B,)
+    q: wp.array2d[float],  # (B, J)
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (B,) copies (values only, never gradients)
-    out_quat: wp.array(dtype=wp.quat),
-    out_dw: wp.array(dtype=wp.vec3),  # (B,) zeroed
-    out_q: wp.array2d(dtype=float),
+    out_pos: wp.array[wp.vec3],  # (B,) copies (values only, never gradients)
+    out_quat: wp.array[wp.quat],
+    out_dw: wp.array[wp.vec3],  # (B,) zeroed
+    out_q: wp.array2d[float],
 ):
     b = wp.tid()
     out_pos[b] = pos[b]
@@ -106,13 +106,13 @@ def load_state_kernel(
 
 @wp.kernel(enable_backward=False)
 def add_state_kernel(
-    pos: wp.array(dtype=wp.vec3),  # (B,)
-    quat: wp.array(dtype=wp.quat),  # (B,)
-    q: wp.array2d(dtype=float),  # (B, J)
+    pos: wp.array[wp.vec3],  # (B,)
+    quat: wp.array[wp.quat],  # (B,)
+    q: wp.array2d[float],  # (B, J)
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (B,) += pos
-    out_quat: wp.array(dtype=wp.quat),  # (B,) += quat
-    out_q: wp.array2d(dtype=float),  # (B, J) += q
+    out_pos: wp.array[wp.vec3],  # (B,) += pos
+    out_quat: wp.array[wp.quat],  # (B,) += quat
+    out_q: wp.array2d[float],  # (B, J) += q
 ):
     b = wp.tid()
     out_pos[b] = out_pos[b] + pos[b]
@@ -123,9 +123,9 @@ def add_state_kernel(
 
 @wp.kernel(enable_backward=False)
 def copy_vec3_kernel(
-    src: wp.array(dtype=wp.vec3),  # (N,)
+    src: wp.array[wp.vec3],  # (N,)
     # outputs
-    dst: wp.array(dtype=wp.vec3),  # (N,) values only, never gradients (unlike wp.copy)
+    dst: wp.array[wp.vec3],  # (N,) values only, never gradients (unlike wp.copy)
 ):
     i = wp.tid()
     dst[i] = src[i]

@@ -6,13 +6,13 @@ import warp as wp
 
 @wp.kernel(enable_backward=False)
 def farthest_point_kernel(
-    points: wp.array(dtype=wp.vec3),  # (N,) cloud [m]
-    candidates: wp.array(dtype=int),  # (M,) indices of the points that may be chosen
+    points: wp.array[wp.vec3],  # (N,) cloud [m]
+    candidates: wp.array[int],  # (M,) indices of the points that may be chosen
     first: int,  # position in ``candidates`` of the first sample
     k: int,  # samples to draw
-    dist: wp.array(dtype=float),  # (M,) scratch: squared distance to the nearest sample so far
+    dist: wp.array[float],  # (M,) scratch: squared distance to the nearest sample so far
     # outputs
-    out_index: wp.array(dtype=int),  # (k,) positions in ``candidates``, in selection order
+    out_index: wp.array[int],  # (k,) positions in ``candidates``, in selection order
 ):
     _block, lane = wp.tid()
     stride = wp.block_dim()

@@ -21,7 +21,7 @@ from warpgrasp.stages import check as stage_check
 
 
 @wp.kernel
-def _sd_kernel(kind: int, X: wp.transform, half: wp.vec3, x: wp.array(dtype=wp.vec3), out: wp.array(dtype=float)):
+def _sd_kernel(kind: int, X: wp.transform, half: wp.vec3, x: wp.array[wp.vec3], out: wp.array[float]):
     i = wp.tid()
     out[i] = kt.shape_signed_distance(kind, X, half, x[i])
 

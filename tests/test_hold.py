@@ -17,7 +17,7 @@ from warpgrasp.stages import HOLD_COLUMNS, ObjectData, finger_groups
 
 
 @wp.kernel
-def _project_kernel(f: wp.array(dtype=wp.vec3), n: wp.array(dtype=wp.vec3), mu: float, out: wp.array(dtype=wp.vec3)):
+def _project_kernel(f: wp.array[wp.vec3], n: wp.array[wp.vec3], mu: float, out: wp.array[wp.vec3]):
     i = wp.tid()
     out[i] = kh.cone_project(f[i], n[i], mu)
 
@@ -83,11 +83,11 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
 
 # ----------------------------------------------------------------------------------- contact forces
 @wp.kernel
-def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d(dtype=wp.transform),
-                  patch: wp.array2d(dtype=int), pts: wp.array(dtype=wp.vec3), nrm: wp.array(dtype=wp.vec3),
-                  w_f: wp.array(dtype=wp.vec3), w_t: wp.array(dtype=wp.vec3), f0: float, press: int,
-                  steps: wp.array(dtype=float), start: wp.array2d(dtype=wp.vec3), forces: wp.array2d(dtype=wp.vec3),
-                  prev: wp.array2d(dtype=wp.vec3), tau: wp.array2d(dtype=float), normal: wp.array2d(dtype=float)):
+def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d[wp.transform],
+                  patch: wp.array2d[int], pts: wp.array[wp.vec3], nrm: wp.array[wp.vec3],
+                  w_f: wp.array[wp.vec3], w_t: wp.array[wp.vec3], f0: float, press: int,
+                  steps: wp.array[float], start: wp.array2d[wp.vec3], forces: wp.array2d[wp.vec3],
+                  prev: wp.array2d[wp.vec3], tau: wp.array2d[float], normal: wp.array2d[float]):
     b = wp.tid()
     kh.solve_forces(hand, links, params, body_X, patch, pts, nrm, b, w_f[b], w_t[b], f0, press, steps[b], start, 0.0,
                     forces, prev, tau, normal)

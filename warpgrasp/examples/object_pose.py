@@ -44,12 +44,12 @@ W_PRIOR = 0.5  # weight of the prior ||p - p_estimate||^2 [1/m^2]; E* is ~3e-3 h
 
 @wp.kernel
 def hand_in_body_kernel(
-    body_q: wp.array(dtype=wp.transform),  # (bodies,) Newton body poses, world frame
+    body_q: wp.array[wp.transform],  # (bodies,) Newton body poses, world frame
     body: int,
-    hand_world: wp.array(dtype=wp.transform),  # (G,) wrist poses, world frame
+    hand_world: wp.array[wp.transform],  # (G,) wrist poses, world frame
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (G,) wrist positions in the body frame [m]
-    out_quat: wp.array(dtype=wp.quat),  # (G,) wrist orientations in the body frame (x, y, z, w)
+    out_pos: wp.array[wp.vec3],  # (G,) wrist positions in the body frame [m]
+    out_quat: wp.array[wp.quat],  # (G,) wrist orientations in the body frame (x, y, z, w)
 ):
     i = wp.tid()
     X = wp.transform_inverse(body_q[body]) * hand_world[i]
@@ -59,13 +59,13 @@ def hand_in_body_kernel(
 
 @wp.kernel
 def loss_kernel(
-    energy: wp.array(dtype=float),  # (G,) E* of each grasp
-    body_q: wp.array(dtype=wp.transform),  # (bodies,)
+    energy: wp.array[float],  # (G,) E* of each grasp
+    body_q: wp.array[wp.transform],  # (bodies,)
     body: int,
     estimate: wp.vec3,  # estimated body position [m]
     w_prior: float,
     # outputs
-    loss: wp.array(dtype=float),  # (1,) sum of E* + w_prior |p - estimate|^2
+    loss: wp.array[float],  # (1,) sum of E* + w_prior |p - estimate|^2
 ):
     i = wp.tid()
     wp.atomic_add(loss, 0, energy[i])
@@ -76,8 +76,8 @@ def loss_kernel(
 
 @wp.kernel(enable_backward=False)
 def descend_kernel(
-    joint_q: wp.array(dtype=float),  # (7,) free joint: position, quaternion (x, y, z, w); updated in place
-    grad: wp.array(dtype=float),  # (7,) dloss/djoint_q
+    joint_q: wp.array[float],  # (7,) free joint: position, quaternion (x, y, z, w); updated in place
+    grad: wp.array[float],  # (7,) dloss/djoint_q
     lr_pos: float,
     max_pos: float,
     lr_rot: float,
