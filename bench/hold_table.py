@@ -7,12 +7,11 @@ closing moved the object, and how well the planner's resistance margin predicts 
         --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'
 
 ``--hands`` takes bundled names, URDF paths or hand folders, and ``shared`` for every folder of
-``../shared/hands``. ``--planner NAME=JSON`` (repeatable) plans with ``PlannerConfig`` overrides (``"_points"``: the object cloud's
-samples for that variant), ``--validate
-NAME=JSON`` (repeatable) simulates with ``ValidationConfig.preset(protocol, **overrides)``; every planner
-variant meets every validation variant (one Validator per hand, object and physics, reused). Rows go to
-``--out``/rows.jsonl as they finish (a rerun skips finished rows); the summary table is printed last and written
-to ``--out``/summary.json.
+``../shared/hands``. ``--planner NAME=JSON`` (repeatable) plans with ``PlannerConfig`` overrides (``"_points"``:
+the object cloud's samples for that variant), ``--validate NAME=JSON`` (repeatable) simulates with
+``ValidationConfig.preset(protocol, **overrides)``; every planner variant meets every validation variant (one
+Validator per hand, object and physics, reused). Rows go to ``--out``/rows.jsonl as they finish (a rerun skips
+finished rows); the summary table is printed last and written to ``--out``/summary.json.
 
 Columns: valid = planner-valid grasps per start; held/valid, held/start = simulated successes; shift =
 median displacement of the object by the closing [mm] and its rotation [deg] (``sim_close_shift_mm``,
@@ -120,8 +119,8 @@ def margin_table(rows: list[dict]) -> list[dict]:
         held = np.concatenate([r["held"] for r in mine]).astype(bool)
         for lo, hi in MARGIN_BINS:
             sel = (m >= lo) & (m < hi)
-            out.append({"planner": planner, "validate": validate, "margin": f"[{lo:g}, {hi:g})", "grasps": int(sel.sum()),
-                        "held_fraction": float(held[sel].mean()) if sel.any() else None})
+            out.append({"planner": planner, "validate": validate, "margin": f"[{lo:g}, {hi:g})",
+                        "grasps": int(sel.sum()), "held_fraction": float(held[sel].mean()) if sel.any() else None})
     return out
 
 
@@ -133,7 +132,8 @@ def print_tables(lines: list[dict], margins: list[dict], device: str) -> None:
         shift = "-" if r["close_shift_mm_median"] is None else f"{r['close_shift_mm_median']:.1f}"
         rot = "-" if r["close_rot_deg_median"] is None else f"{r['close_rot_deg_median']:.1f}"
         print(f"{Path(r['hand']).name[:24]:24s} {r['planner'][:10]:10s} {r['validate'][:14]:14s} {r['starts']:6d} "
-              f"{r['valid_per_start']:6.2f} {r['held_per_valid']:7.2f} {r['held_per_start']:7.2f} {shift:>8s} {rot:>7s} "
+              f"{r['valid_per_start']:6.2f} {r['held_per_valid']:7.2f} {r['held_per_start']:7.2f} "
+              f"{shift:>8s} {rot:>7s} "
               f"{r['plan_s']:7.1f} {r['sim_s']:7.1f}")
     print("\nheld per valid grasp by the planner's resist_margin (pooled)")
     for r in margins:
@@ -182,8 +182,8 @@ def main(argv=None) -> int:
             for vname in dict.fromkeys(v for _, v in todo):
                 vover = dict(validations[vname])
                 cfg = ValidationConfig.preset(vover.pop("protocol", "dexgraspbench"), **vover)
-                physics = json.dumps({k: v for k, v in cfg.to_dict().items() if k not in ("squeeze_mode", "squeeze_gain")},
-                                     sort_keys=True)
+                closing = ("squeeze_mode", "squeeze_gain")
+                physics = json.dumps({k: v for k, v in cfg.to_dict().items() if k not in closing}, sort_keys=True)
                 if physics not in validators:
                     validators[physics] = Validator(hand, obj_path, cfg, device=args.device)
                 val = validators[physics]
@@ -209,7 +209,8 @@ def main(argv=None) -> int:
                     with rows_path.open("a") as f:
                         f.write(json.dumps(row) + "\n")
                     print(f"{Path(hand_name).name} {obj_path.stem} {pname} {vname}: valid {len(valid)}/{len(g)} "
-                          f"held {int(res.success[valid].sum())} ({plan_s[pname]:.1f} s plan, {row['sim_s']:.1f} s sim)",
+                          f"held {int(res.success[valid].sum())} ({plan_s[pname]:.1f} s plan, "
+                          f"{row['sim_s']:.1f} s sim)",
                           flush=True)
     lines, margins = summary(rows), margin_table(rows)
     (args.out / "summary.json").write_text(json.dumps({"lines": lines, "margins": margins}, indent=1))

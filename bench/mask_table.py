@@ -114,9 +114,9 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
                                  "violation": info.violation, "occluded": info.occluded,
                                  "second_plane": info.second_normal is not None,
                                  "second_violation": info.second_violation, "mirrored_points": info.mirrored_points}
-            clouds = {"partial": lambda: (part, obst), "completed": lambda: (comp, obst),
-                      "fused": lambda: view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed),
-                      "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg)}
+            clouds = {"partial": lambda: (part, obst), "completed": lambda: (comp, obst),  # noqa: B023 (called below)
+                      "fused": lambda: view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed),  # noqa: B023
+                      "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg)}  # noqa: B023
             conditions = [(lab, clouds[lab]()) for lab in labels if lab not in row]
             for label, (obj, obstacles) in conditions:
                 tic = time.perf_counter()
@@ -140,12 +140,14 @@ def pooled(rows: list[dict], label: str, validated: bool) -> dict:
     held = sum(r[label]["sim_success"] or 0 for r in rows) if validated else None
     eps = [r[label]["eps_mean"] for r in rows if r[label]["eps_mean"] is not None]
     good = held if validated else fc
-    return {"starts": starts, "valid": valid / max(starts, 1), "fc": fc / max(valid, 1), "eps": float(np.mean(eps)) if eps else None,
+    return {"starts": starts, "valid": valid / max(starts, 1), "fc": fc / max(valid, 1),
+            "eps": float(np.mean(eps)) if eps else None,
             "held": None if held is None else held / max(starts, 1), "good": good / max(starts, 1)}
 
 
 def table(results: dict, validated: bool) -> str:
-    head = f"{'hand':<12}{'cloud':<9}{'objects':>8}{'starts':>8}{'valid %':>9}{'FC|valid':>9}{'eps':>7}{'held %':>8}{'good %':>8}{'part/full':>10}"
+    head = (f"{'hand':<12}{'cloud':<9}{'objects':>8}{'starts':>8}{'valid %':>9}{'FC|valid':>9}{'eps':>7}{'held %':>8}"
+            f"{'good %':>8}{'part/full':>10}")
     lines = [head, "-" * len(head)]
     for hand, rows in results.items():
         full = pooled(rows, "full", validated)
@@ -154,7 +156,8 @@ def table(results: dict, validated: bool) -> str:
             ratio = s["good"] / full["good"] if full["good"] else float("nan")
             held = "-" if s["held"] is None else f"{100 * s['held']:.1f}"
             eps = "-" if s["eps"] is None else f"{s['eps']:.3f}"
-            lines.append(f"{hand:<12}{label:<9}{len(rows):>8}{s['starts']:>8}{100 * s['valid']:>9.1f}{s['fc']:>9.2f}{eps:>7}"
+            lines.append(f"{hand:<12}{label:<9}{len(rows):>8}{s['starts']:>8}{100 * s['valid']:>9.1f}{s['fc']:>9.2f}"
+                         f"{eps:>7}"
                          f"{held:>8}{100 * s['good']:>8.1f}{(f'{ratio:.2f}' if label != 'full' else ''):>10}")
     return "\n".join(lines)
 

@@ -100,7 +100,8 @@ def main(argv=None) -> int:
                 results[name][sigma] = report["overall"]
     print()
     print(table(results, args.sigmas, ev))
-    print("\nvalid = planner-valid (the paper counts valid after physics simulation); time = planning s per valid grasp")
+    print("\nvalid = planner-valid (the paper counts valid after physics simulation); "
+          "time = planning s per valid grasp")
     return 0
 
 

@@ -11,10 +11,11 @@ dev meshes by stem (``../shared/objects/dev``) or bundled names. Each plan: ``--
 ``joint_positions``, ``energy``, ``valid``, ``start_point`` and every ``extra`` column: dtype, shape and bytes),
 not ``meta`` (it holds timings). ``--validate N`` simulates the N best valid grasps of the first hand on the first
 object with the ``dexgraspbench`` preset and hashes ``success``, ``simulated``, ``failed_phase``,
-``translation``, ``rotation`` and the phase arrays. Unless ``--no-extras``, the first hand on the first object
-also hashes ``refine`` of its plan, a plan among obstacles (a table cloud), ``energy`` and ``collides``. ``--time R`` times ``Planner.plan`` of 64 starts of the
-bundled Barrett and SVH on the bundled can (warm: after one untimed plan), median of R. Prints one line per
-entry; ``--out`` writes them as JSON; ``--compare`` exits 1 when a hash differs from the given file's.
+``translation``, ``rotation`` and the phase arrays. Unless ``--no-extras``, the first hand on the first object also
+hashes ``refine`` of its plan, a plan among obstacles (a table cloud), ``energy`` and ``collides``. ``--time R``
+times ``Planner.plan`` of 64 starts of the bundled Barrett and SVH on the bundled can (warm: after one untimed
+plan), median of R. Prints one line per entry; ``--out`` writes them as JSON; ``--compare`` exits 1 when a hash
+differs from the given file's.
 """
 
 from __future__ import annotations
@@ -144,7 +145,8 @@ def main(argv=None) -> int:
 
         hand, obj_name, grasps = first
         best = grasps.best(args.validate)
-        res = Validator(hand, object_path(obj_name), ValidationConfig.preset("dexgraspbench"), device=args.device).run(best)
+        validator = Validator(hand, object_path(obj_name), ValidationConfig.preset("dexgraspbench"), device=args.device)
+        res = validator.run(best)
         arrays = {"success": res.success, "simulated": res.simulated, "failed_phase": res.failed_phase,
                   "translation": res.translation, "rotation": res.rotation,
                   "phase_translation": res.phase_translation, "phase_rotation": res.phase_rotation,
@@ -152,8 +154,8 @@ def main(argv=None) -> int:
         key = f"validate/{hand.name}/{obj_name}/best{args.validate}"
         result["hashes"][key] = array_hash(arrays)
         result["validation"] = {"success": res.success.tolist(), "failed_phase": [str(f) for f in res.failed_phase]}
-        print(f"{key:40s} {result['hashes'][key]}  success {res.success.tolist()} failed {[str(f) for f in res.failed_phase]}",
-              flush=True)
+        failed = [str(f) for f in res.failed_phase]
+        print(f"{key:40s} {result['hashes'][key]}  success {res.success.tolist()} failed {failed}", flush=True)
     if args.time:
         result["plan_s"] = {}
         can = ObjectCloud.from_file(REPO / "assets" / "objects" / "can.obj", num_points=args.points, seed=0)

@@ -63,7 +63,7 @@ def run_warp(planner, obj, starts, repeats, seed=0):
     planner.plan(obj, num_starts=starts, seed=seed)  # warm-up: compilation, object data
     times, last = [], None
     base = peak_reset(planner.device)
-    for r in range(repeats):
+    for _ in range(repeats):
         wp.synchronize_device(planner.device)
         t0 = time.perf_counter()
         last = planner.plan(obj, num_starts=starts, seed=seed)
@@ -218,7 +218,8 @@ def main(argv=None) -> int:
         for hname in args.hands:
             prof = kernel_profile(Planner(Hand.load(hname), PlannerConfig(device=args.device, **overrides)),
                                   ObjectCloud.from_file(ASSETS_DIR / "objects" / args.objects[0],
-                                                       num_points=max(args.object_points or 10000, 2 * prof_n), seed=0), prof_n)
+                                                       num_points=max(args.object_points or 10000, 2 * prof_n), seed=0),
+                                                       prof_n)
             details.setdefault("kernel_profile", {})[hname] = prof
             print(f"kernel time, {hname}, {prof_n} starts (eager, uncaptured):")
             for name, ms, n in prof[:12]:
@@ -228,7 +229,8 @@ def main(argv=None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(details, indent=2))
 
-    head = f"{'card':<24} {'hand':<11} {'object':<9} {'starts':>6} {'s':>7} {'valid':>6} {'valid/s':>9} {'ms/valid':>9} {'peakMB':>8} {'opt s':>7} {'col s':>6} {'torch s':>8} {'x torch':>8}"
+    head = (f"{'card':<24} {'hand':<11} {'object':<9} {'starts':>6} {'s':>7} {'valid':>6} {'valid/s':>9} "
+            f"{'ms/valid':>9} {'peakMB':>8} {'opt s':>7} {'col s':>6} {'torch s':>8} {'x torch':>8}")
     lines = [head]
     for r in rows:
         w, t = r["warp"], r["torch"]
@@ -241,12 +243,14 @@ def main(argv=None) -> int:
                 ratio = f"{(t['seconds'] / t['valid']) / (w['seconds'] / w['valid']):.1f}"
         elif t:
             ts = "err"
-        lines.append(f"{card[:24]:<24} {r['hand']:<11} {r['object'][:9]:<9} {r['starts']:>6} {w['seconds']:>7.3f} {w['valid']:>6} "
-                     f"{vps:>9.1f} {msv:>9.2f} {w['peak_mb']:>8.1f} {w['optimisation_s']:>7.3f} {w['collision_s']:>6.3f} {ts:>8} {ratio:>8}")
+        lines.append(f"{card[:24]:<24} {r['hand']:<11} {r['object'][:9]:<9} {r['starts']:>6} {w['seconds']:>7.3f} "
+                     f"{w['valid']:>6} {vps:>9.1f} {msv:>9.2f} {w['peak_mb']:>8.1f} {w['optimisation_s']:>7.3f} "
+                     f"{w['collision_s']:>6.3f} {ts:>8} {ratio:>8}")
     table = "\n".join(lines)
     if not args.no_record and not args.quick:
         with open(HERE / "RESULTS.md", "a") as f:
-            f.write(f"\n## plan_speed {details['date']} on {card}{' (' + ' '.join(args.overrides) + ')' if args.overrides else ''}"
+            overrides = " (" + " ".join(args.overrides) + ")" if args.overrides else ""
+            f.write(f"\n## plan_speed {details['date']} on {card}{overrides}"
                     f"\n\n```\n{table}\n```\n")
     print(table)
     return 0

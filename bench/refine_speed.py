@@ -54,7 +54,8 @@ def coarse(planner, obj, n: int, args, seed: int = 0):
     dq = tf.quat_from_axis_angle(axis / np.linalg.norm(axis, axis=1, keepdims=True), rng.normal(0, args.noise_r, n))
     pose[:, 3:] = tf.quat_multiply(dq, pose[:, 3:])
     h = planner.hand
-    q = good.joint_positions[idx] + rng.normal(0, args.noise_q, (n, len(h.joint_names))) * (h.joint_upper - h.joint_lower)
+    noise = rng.normal(0, args.noise_q, (n, len(h.joint_names))) * (h.joint_upper - h.joint_lower)
+    q = good.joint_positions[idx] + noise
     return pose.astype(np.float32), np.clip(q, h.joint_lower, h.joint_upper).astype(np.float32)
 
 
@@ -86,19 +87,23 @@ def main(argv=None) -> int:
         planner = wg.Planner(wg.Hand.load(name), wg.PlannerConfig(device=str(device)))
         pose, q = coarse(planner, obj, args.grasps, args)
         c = planner.refine(obj, pose, q, steps=0, closing=False)  # the coarse grasps, as they are
-        cfg, e = planner.config, c.extra  # the validity test without its convergence requirement (coarse grasps never converged)
-        before_valid = ((e["box_points"] == 0) & (e["self_collisions"] == 0) & (e["penetration_estimate"] <= cfg.penetration_tolerance)
+        # the validity test without its convergence requirement (coarse grasps never converged)
+        cfg, e = planner.config, c.extra
+        before_valid = ((e["box_points"] == 0) & (e["self_collisions"] == 0)
+                        & (e["penetration_estimate"] <= cfg.penetration_tolerance)
                         & (e["contact_links"] >= cfg.min_contact_links) & (e["eps"] > cfg.min_epsilon)).mean()
         row = {"hand": name, "device": str(device), "grasps": args.grasps, "steps": args.steps}
-        t, r = timed(lambda: planner.refine(obj, pose, q, steps=args.steps, closing=False), args.repeats, sync)
-        row.update(refine_descent_s=t, bsm_before=float(np.median(r.extra["energy_initial"])), bsm_after=float(np.median(r.energy)),
+        t, r = timed(lambda: planner.refine(obj, pose, q, steps=args.steps, closing=False), args.repeats, sync)  # noqa: B023 (timed within this iteration)
+        row.update(refine_descent_s=t, bsm_before=float(np.median(r.extra["energy_initial"])),
+                   bsm_after=float(np.median(r.energy)),
                    valid_before=float(before_valid), valid_after_descent=float(r.valid.mean()))
-        t, r = timed(lambda: planner.refine(obj, pose, q, steps=args.steps, closing=True), 1, sync)
-        row.update(refine_closing_s=t, valid_after_closing=float(r.valid.mean()), bsm_after_closing=float(np.median(r.energy)))
+        t, r = timed(lambda: planner.refine(obj, pose, q, steps=args.steps, closing=True), 1, sync)  # noqa: B023 (timed within this iteration)
+        row.update(refine_closing_s=t, valid_after_closing=float(r.valid.mean()),
+                   bsm_after_closing=float(np.median(r.energy)))
         pos = wp.array(pose[:, :3], dtype=wp.vec3, device=device)
         quat = wp.array(pose[:, 3:], dtype=wp.quat, device=device)
         qq = wp.array(q, dtype=float, device=device)
-        t, _ = timed(lambda: planner.refine_arrays(obj, pos, quat, qq, steps=args.steps), args.repeats, sync)
+        t, _ = timed(lambda: planner.refine_arrays(obj, pos, quat, qq, steps=args.steps), args.repeats, sync)  # noqa: B023 (timed within this iteration)
         row["refine_arrays_s"] = t
         try:
             import torch
@@ -109,7 +114,9 @@ def main(argv=None) -> int:
             P, Q = torch.tensor(pose, device=dev), torch.tensor(q, device=dev)
             tsync = (lambda: torch.cuda.synchronize()) if device.is_cuda else (lambda: None)  # noqa: E731
             with torch.no_grad():
-                t, _ = timed(lambda: wgt.refine(planner, obj, P, Q, steps=args.steps), args.repeats, lambda: (tsync(), sync()))
+                # noqa comments: each lambda is timed within this iteration
+                t, _ = timed(lambda: wgt.refine(planner, obj, P, Q, steps=args.steps), args.repeats,  # noqa: B023
+                             lambda: (tsync(), sync()))  # noqa: B023
             row["torch_refine_s"] = t
         except ImportError:
             row["torch_refine_s"] = None
@@ -118,13 +125,16 @@ def main(argv=None) -> int:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(rows, indent=1))
-    head = f"{'hand':<11}{'refine 50 (ms)':>15}{'+closing (ms)':>14}{'arrays (ms)':>12}{'torch (ms)':>11}{'BSM before':>11}{'after':>9}{'valid before':>13}{'after':>7}"
+    head = (f"{'hand':<11}{'refine 50 (ms)':>15}{'+closing (ms)':>14}{'arrays (ms)':>12}{'torch (ms)':>11}"
+            f"{'BSM before':>11}{'after':>9}{'valid before':>13}{'after':>7}")
     print("\n" + head + "\n" + "-" * len(head))
     for r in rows:
         tt = "-" if r["torch_refine_s"] is None else f"{1e3 * r['torch_refine_s']:.1f}"
-        print(f"{r['hand']:<11}{1e3 * r['refine_descent_s']:>15.1f}{1e3 * r['refine_closing_s']:>14.1f}{1e3 * r['refine_arrays_s']:>12.1f}"
-              f"{tt:>11}{r['bsm_before']:>11.4f}{r['bsm_after']:>9.4f}{100 * r['valid_before']:>12.1f}%{100 * r['valid_after_closing']:>6.1f}%")
-    print(f"device {device}; {args.grasps} grasps x {args.steps} steps; best of {args.repeats}; valid after = with closing")
+        print(f"{r['hand']:<11}{1e3 * r['refine_descent_s']:>15.1f}{1e3 * r['refine_closing_s']:>14.1f}"
+              f"{1e3 * r['refine_arrays_s']:>12.1f}{tt:>11}{r['bsm_before']:>11.4f}{r['bsm_after']:>9.4f}"
+              f"{100 * r['valid_before']:>12.1f}%{100 * r['valid_after_closing']:>6.1f}%")
+    print(f"device {device}; {args.grasps} grasps x {args.steps} steps; best of {args.repeats}; "
+          "valid after = with closing")
     return 0
 
 

@@ -174,11 +174,13 @@ def main(argv=None) -> int:
     grasps_dir = args.out / "grasps"
     grasps_dir.mkdir(exist_ok=True)
     tic = time.perf_counter()
-    build_dataset(hand, train_files, args.out / "dataset", DatasetConfig(starts=args.starts, object_points=args.object_points,
+    build_dataset(hand, train_files, args.out / "dataset",
+                  DatasetConfig(starts=args.starts, object_points=args.object_points,
                                                                         device=args.device), progress=False)
     t_data = time.perf_counter() - tic
     samples = samples_from_dataset(args.out / "dataset")
-    print(f"training samples: {len(samples)} valid grasps on {len(samples.names)} objects ({t_data:.0f} s to plan/load)")
+    print(f"training samples: {len(samples)} valid grasps on {len(samples.names)} objects "
+          f"({t_data:.0f} s to plan/load)")
     eval_set = []
     for f in eval_files:
         obj = ObjectCloud.from_mesh(f, num_points=args.object_points, seed=0)
@@ -212,12 +214,14 @@ def main(argv=None) -> int:
         joint[arm] = {}
         for k in ("eps_exact", "eps_device", "bsm", "valid"):
             v = np.array([per_seed[s][arm][k] for s in args.seeds])
-            joint[arm][f"{k}_mean"], joint[arm][f"{k}_std"] = float(v.mean()), float(v.std(ddof=1) if len(v) > 1 else 0.0)
+            joint[arm][f"{k}_mean"] = float(v.mean())
+            joint[arm][f"{k}_std"] = float(v.std(ddof=1) if len(v) > 1 else 0.0)
             joint[arm][f"{k}_per_seed"] = v.tolist()
     result = {"device": str(planner.device), "eval_grasps": sum(len(i) for _, _, i in eval_set),
               "train_objects": samples.names, "train_samples": len(samples), "parameters": n_params,
               "settings": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
-              "refine_table": refine_rows, "joint_training": joint, "per_seed": {str(s): v for s, v in per_seed.items()},
+              "refine_table": refine_rows, "joint_training": joint,
+              "per_seed": {str(s): v for s, v in per_seed.items()},
               "histories": {str(s): v for s, v in histories.items()}, "dataset_seconds": t_data,
               "total_seconds": time.perf_counter() - tic0}
     (args.out / "refine_table.json").write_text(json.dumps(result, indent=1) + "\n")
@@ -230,7 +234,8 @@ def main(argv=None) -> int:
         h = histories[s]["supervised"]
         if len(h) > 1:
             assert h[-1]["supervised"] < h[0]["supervised"], f"seed {s}: supervised loss did not fall"
-    print(f"\nparameters {n_params}; total {result['total_seconds']:.0f} s; details in {args.out / 'refine_table.json'}\n")
+    print(f"\nparameters {n_params}; total {result['total_seconds']:.0f} s; "
+          f"details in {args.out / 'refine_table.json'}\n")
     print(table(result, args))
     return 0
 

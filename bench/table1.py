@@ -36,7 +36,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
 SHARED_HANDS = REPO.parent / "shared" / "hands"
-PAPER_OTHERS = [("ISF (B)", 0.159, 61.9, 2.13), ("EigenGrasp (B)", 0.237, None, 18.75), ("DexGraspNet*", 0.1145, 18.0, 2.47)]
+PAPER_OTHERS = [("ISF (B)", 0.159, 61.9, 2.13), ("EigenGrasp (B)", 0.237, None, 18.75),
+                ("DexGraspNet*", 0.1145, 18.0, 2.47)]
 FIELDS = ("starts", "valid", "valid_fraction", "eps_mean", "eps_force_closure_fraction", "penetration_mm_mean",
           "penetration_mm_median", "penetration_mm_p95", "seconds", "ms_per_valid_grasp")
 

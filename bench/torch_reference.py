@@ -188,7 +188,8 @@ class TorchPlanner:
         return torch.cat(out).cpu().numpy().astype(np.float32)
 
     def match(self, obj, wrist_pose: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Dense matches at the given poses: nn index (G, P) (-1 beyond nn_max_radius), distance (G, P), contacts (G, 4)."""
+        """Dense matches at the given poses: nn index (G, P) (-1 beyond nn_max_radius), distance (G, P), contacts
+        (G, 4)."""
         o = self._object(obj)
         pose = torch.tensor(np.asarray(wrist_pose, np.float32).reshape(-1, 7), device=self.device)
         qq = torch.tensor(np.asarray(q, np.float32).reshape(len(pose), self.J), device=self.device)

@@ -210,7 +210,8 @@ def main(argv=None) -> int:
             r = Validator(hand, mesh, cfg, device=device).run(grasps)
             wall = time.perf_counter() - t
             m = r.meta
-            row = dict(settings=extra, hand=name, worlds=n, protocol=args.protocol, device=str(device), backend=m["backend"],
+            row = dict(settings=extra, hand=name, worlds=n, protocol=args.protocol, device=str(device),
+                       backend=m["backend"],
                        worlds_per_model=m["worlds_per_model"], wall_s=wall, build_s=m["model_build_s"],
                        simulate_s=m["simulate_s"], grasps_per_second=n / wall,
                        sim_grasps_per_second=n / m["simulate_s"] if m["simulate_s"] > 0 else 0.0,

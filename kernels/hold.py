@@ -15,13 +15,14 @@ test and the pregrasp (host code in ``warpgrasp.stages.hold``).
   link l and f_c,t the tangential part of f_c (the last two sums in the squeeze only). *Squeeze*: w = 0 and
   F0 = 1 N: every touching finger link presses with at least F0 while the forces balance (net wrench ~ 0, so
   closing onto them does not shove the object), by opposing normals before friction (weight t): a squeeze
-  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most loaded joint carries ``squeeze_effort`` of its limit.
+  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most
+  loaded joint carries ``squeeze_effort`` of its limit.
   *Resistance*: for each disturbance w_d (a force of ``disturbance`` N along -x, +x, -y, +y, -z, +z of the
   object frame, then, with ``arm`` > 0, a torque of ``disturbance * arm`` N m about each axis both ways), the
-  forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is resisted when the residual stays under
-  ``RESIDUAL_TOL`` of |w_d|, with margin tau_max / max |tau| (>= 1: the drives can hold it). A grasp's margin
-  is the least over the disturbances (0 when one cannot be balanced). Palm links (moved by no actuated joint)
-  carry any force: the wrist holds them.
+  forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is
+  resisted when the residual stays under ``RESIDUAL_TOL`` of |w_d|, with margin tau_max / max |tau| (>= 1: the
+  drives can hold it). A grasp's margin is the least over the disturbances (0 when one cannot be balanced). Palm
+  links (moved by no actuated joint) carry any force: the wrist holds them.
 * **Pregrasp** (``pregrasp_*_kernel``): per finger (the closing joints that move the same fingertips), the
   smallest fraction s of the way from the grasp back to the open hand at which every link the finger moves
   clears the object by ``pregrasp_gap``, by bisection.
@@ -256,8 +257,8 @@ def solve_forces(
             i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
             if i < 0:
                 continue
-            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale, 1.0,
-                                tau)
+            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale,
+                                1.0, tau)
             l = c // M
             if press != 0:
                 y = prev[b, c]

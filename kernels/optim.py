@@ -49,7 +49,8 @@ def _clip_norm(v: wp.vec3, m: float):
 
 
 @wp.func
-def _direction(g: float, m: wp.array2d[float], v: wp.array2d[float], b: int, k: int, opt: int, b1: float, b2: float, t: float):
+def _direction(g: float, m: wp.array2d[float], v: wp.array2d[float], b: int, k: int, opt: int, b1: float, b2: float,
+               t: float):
     if opt == OPT_MOMENTUM:
         m[b, k] = b1 * m[b, k] + g
         return m[b, k]

@@ -47,7 +47,8 @@ def refine_update_kernel(
     out_quat[b] = rotate_by(soft_bound(-lr[1] * grad_w[b], bound[1]), quat[b])
     for j in range(q.shape[1]):
         d = -lr[2] * limits.free[j] * grad_q[b, j]
-        out_q[b, j] = wp.clamp(q[b, j] + d / wp.sqrt(1.0 + d * d / (bound[2] * bound[2])), limits.lower[j], limits.upper[j])
+        out_q[b, j] = wp.clamp(q[b, j] + d / wp.sqrt(1.0 + d * d / (bound[2] * bound[2])), limits.lower[j],
+                               limits.upper[j])
 
 
 @wp.kernel(enable_backward=False)

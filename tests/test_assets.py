@@ -156,7 +156,7 @@ def test_kinematics_equal_public(hand):
     lo = np.array([urdf.joint_map[n].limit.lower for n in names])
     hi = np.array([urdf.joint_map[n].limit.upper for n in names])
     for _ in range(10):
-        cfg = dict(zip(names, lo + (hi - lo) * rng.random(len(names))))
+        cfg = dict(zip(names, lo + (hi - lo) * rng.random(len(names)), strict=True))
         urdf.update_cfg(cfg)
         pub.update_cfg(cfg)
         for ln in pub.link_map:

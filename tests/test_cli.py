@@ -184,7 +184,8 @@ def _plan_case(tmp_path, case):
 
 PLAN_CASES = ["empty .npy", "empty .npz", "png renamed .obj", "png renamed .npy", "out under a regular file",
               "out in a folder that cannot be written", "out is a folder", "out not .npz", "device cuda without CUDA",
-              "unknown device", "negative starts", "zero object points", "unknown object", "unknown hand", "missing urdf"]
+              "unknown device", "negative starts", "zero object points", "unknown object", "unknown hand",
+              "missing urdf"]
 
 
 @pytest.mark.parametrize("case", PLAN_CASES)
@@ -355,8 +356,8 @@ def test_validate_best_simulates_only_the_best_grasps_with_a_progress_bar(tmp_pa
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     fast = ["--set", "close_duration=0.1", "--set", "settle_duration=0.05", "--set", "lift_duration=0.1",
             "--set", "hold_duration=0.1", "--set", "shake_duration=0.1"]
-    code, out, err = _run(["validate", str(src), "--hand", "barrett", "--object", str(tmp_path / "box.obj"), "--best", "1",
-                           "--device", "cpu", "--out", str(tmp_path / "v.npz"), *fast], capsys)
+    code, out, err = _run(["validate", str(src), "--hand", "barrett", "--object", str(tmp_path / "box.obj"), "--best",
+                           "1", "--device", "cpu", "--out", str(tmp_path / "v.npz"), *fast], capsys)
     assert code == 0, err
     assert "validated 1 of 3 grasps" in out and "simulating" in "\n".join(err)
     v = GraspSet.load(tmp_path / "v.npz")

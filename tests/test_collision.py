@@ -43,7 +43,8 @@ def _count_inside(device, odata, frames, halves, kinds, tol):
     body_X = wp.array(np.array([[[0, 0, 0, 0, 0, 0, 1.0]]], np.float32), dtype=wp.transform, device=device)
     out = wp.zeros((1, K), dtype=int, device=device)
     wp.launch(kt.shape_gap_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, 0.0, tol,
-                                                     wp.ones(1, dtype=int, device=device), wp.ones(K, dtype=int, device=device)],
+                                                     wp.ones(1, dtype=int, device=device),
+                                                     wp.ones(K, dtype=int, device=device)],
               outputs=[wp.zeros((1, K), dtype=float, device=device), wp.zeros((1, K), dtype=int, device=device), out],
               device=device)
     return out.numpy()[0]
@@ -72,12 +73,12 @@ def test_cylinder_and_sphere_containment_match_trimesh(device):
     boxes = [_random_box(rng) for _ in range(K)]
     kinds = np.array([1 + k % 2 for k in range(K)], np.int32)
     halves = []
-    for (T, h), kind in zip(boxes, kinds):
+    for (_, h), kind in zip(boxes, kinds, strict=True):
         r = max(h[0], 0.01)
         halves.append(np.array([r, r, h[2]]) if kind == 1 else np.array([r, r, r]))
     got = _count_inside(device, odata, [T for T, _ in boxes], halves, kinds, tol)
     in_box = 0
-    for k, ((T, _), kind, h) in enumerate(zip(boxes, kinds, halves)):
+    for k, ((T, _), kind, h) in enumerate(zip(boxes, kinds, halves, strict=True)):
         if kind == 1:
             shape = trimesh.creation.cylinder(radius=h[0] - tol, height=2 * (h[2] - tol), sections=256, transform=T)
         else:
@@ -144,7 +145,7 @@ def test_all_pairs_sat_gives_the_pair_by_pair_answer():
         Tb[0, 3] = 2 * h[0] + (0.0 if k % 2 == 0 else 1e-12)
         A.append((Ta, h))
         B.append((Tb, h))
-    for k in range(40):  # the same rotation for both: every edge pair parallel
+    for _ in range(40):  # the same rotation for both: every edge pair parallel
         T, h = _random_box(rng)
         T2 = T.copy()
         T2[:3, 3] += T[:3, 0] * rng.uniform(0.0, 0.1)
@@ -157,4 +158,5 @@ def test_all_pairs_sat_gives_the_pair_by_pair_answer():
         got = boxes_overlap_many(Ta, ha, Tb, hb, tol)
         assert got.dtype == bool and 50 < ref.sum() < len(A) - 50
         np.testing.assert_array_equal(got, ref)
-    assert boxes_overlap_many(np.zeros((0, 4, 4)), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros((0, 3))).shape == (0,)
+    none = boxes_overlap_many(np.zeros((0, 4, 4)), np.zeros((0, 3)), np.zeros((0, 4, 4)), np.zeros((0, 3)))
+    assert none.shape == (0,)

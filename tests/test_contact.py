@@ -43,7 +43,7 @@ def test_shape_signed_distance(device, kind):
     rng = np.random.default_rng(kind)
     q = rng.normal(size=4)
     T = tf.pose_to_matrix(np.concatenate([rng.uniform(-0.02, 0.02, 3), q / np.linalg.norm(q)]))
-    half = np.array([0.02, 0.02, 0.04]) if kind == 1 else (np.full(3, 0.03) if kind == 2 else np.array([0.01, 0.02, 0.03]))
+    half = {0: np.array([0.01, 0.02, 0.03]), 1: np.array([0.02, 0.02, 0.04]), 2: np.full(3, 0.03)}[kind]
     x = rng.uniform(-0.06, 0.06, (4000, 3))
     out = wp.zeros(len(x), dtype=float, device=device)
     wp.launch(_sd_kernel, len(x), inputs=[kind, wp.transform(*tf.matrix_to_transform7(T)), wp.vec3(*half),
@@ -122,7 +122,8 @@ def test_link_gaps_match_a_brute_force_reference(barrett, sphere, device):
             ref = sample[barrett.point_link == link].min() if (barrett.point_link == link).any() else 1e6
             for k in np.flatnonzero(barrett.box_link == link):
                 d = _sd_reference(int(barrett.box_kind[k]), frames[b, k], barrett.box_half[k], pts)
-                near = np.linalg.norm(pts - frames[b, k][:3, 3], axis=1) <= np.linalg.norm(barrett.box_half[k]) + cfg.contact_tolerance
+                reach = np.linalg.norm(barrett.box_half[k]) + cfg.contact_tolerance
+                near = np.linalg.norm(pts - frames[b, k][:3, 3], axis=1) <= reach
                 if near.any() and d[near].min() <= cfg.contact_tolerance:
                     ref = min(ref, d[near].min())
             if ref < 0.008:  # matches are exact within nn_exact_radius (1 cm)

@@ -33,7 +33,9 @@ def _objects(tmp: Path, names=("box", "can", "sphere"), bad: bool = True) -> Pat
 
 def _shards(ds: Path) -> list[Path]:
     """The finished shards <object>.npz (not the temp files of one being written)."""
-    return sorted(p for p in (ds / "grasps").glob("*.npz") if p.name.count(".") == 1) if (ds / "grasps").is_dir() else []
+    if not (ds / "grasps").is_dir():
+        return []
+    return sorted(p for p in (ds / "grasps").glob("*.npz") if p.name.count(".") == 1)
 
 
 def _same(a: GraspSet, b: GraspSet) -> None:

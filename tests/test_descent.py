@@ -28,7 +28,8 @@ def cloud():
 
 
 def _gripper(tmp_path):
-    body = _box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025") + _box("right", "0.01 0.02 0.05", "0 0 0.025")
+    body = (_box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025")
+            + _box("right", "0.01 0.02 0.05", "0 0 0.025"))
     body += _joint("jl", "hand", "left", "-0.006 0 0.015", "-1 0 0", 0.0, 0.04, "prismatic")
     body += _joint("jr", "hand", "right", "0.006 0 0.015", "1 0 0", 0.0, 0.04, "prismatic")
     return Hand.from_urdf(_write(tmp_path, body, "gripper.urdf"), HandConfig(num_points=400))
@@ -79,7 +80,7 @@ def test_analytic_gradient_matches_tape(which, squared, cloud, barrett, svh, tmp
     pose, q = _states(Planner(hand, cfg), cloud, 8, np.random.default_rng(0))
     tape = _gradients(hand, cfg, cloud, pose, q, taped=True)
     mine = _gradients(hand, cfg, cloud, pose, q, taped=False)
-    for name, a, b in zip(("energy", "d/dt", "d/dw", "d/dq"), tape, mine):
+    for name, a, b in zip(("energy", "d/dt", "d/dw", "d/dq"), tape, mine, strict=True):
         assert np.isfinite(b).all(), name
         scale = max(float(np.abs(a).max()), 1e-3)
         np.testing.assert_allclose(b, a, atol=2e-5 * scale, rtol=1e-4, err_msg=name)

@@ -124,17 +124,20 @@ def test_energy_term_value_and_gradient(barrett, sphere_cloud, term, device):
             up[b, k] += h["t"]
             dn[b, k] -= h["t"]
             fd = (energy_at(up, q)[b] - energy_at(dn, q)[b]) / (2 * h["t"])
-            assert fd == pytest.approx(g_t[b, k], rel=3e-2, abs=2e-3 * max(float(np.abs(g_t).max()), 1e-3)), (term, "t", b, k)
+            tol = 2e-3 * max(float(np.abs(g_t).max()), 1e-3)
+            assert fd == pytest.approx(g_t[b, k], rel=3e-2, abs=tol), (term, "t", b, k)
             dw = np.zeros((B, 3))
             dw[b, k] = h["w"]
             fd = (energy_at(pose, q, dw)[b] - energy_at(pose, q, -dw)[b]) / (2 * h["w"])
-            assert fd == pytest.approx(g_w[b, k], rel=3e-2, abs=2e-3 * max(float(np.abs(g_w).max()), 1e-3)), (term, "R", b, k)
+            tol = 2e-3 * max(float(np.abs(g_w).max()), 1e-3)
+            assert fd == pytest.approx(g_w[b, k], rel=3e-2, abs=tol), (term, "R", b, k)
         for j in range(q.shape[1]):
             up, dn = q.copy(), q.copy()
             up[b, j] += h["q"]
             dn[b, j] -= h["q"]
             fd = (energy_at(pose, up)[b] - energy_at(pose, dn)[b]) / (2 * h["q"])
-            assert fd == pytest.approx(g_q[b, j], rel=3e-2, abs=2e-3 * max(float(np.abs(g_q).max()), 1e-3)), (term, "q", b, j)
+            tol = 2e-3 * max(float(np.abs(g_q).max()), 1e-3)
+            assert fd == pytest.approx(g_q[b, j], rel=3e-2, abs=tol), (term, "q", b, j)
 
 
 def test_planner_energy_arrays_on_a_tape(barrett, sphere_cloud):

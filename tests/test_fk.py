@@ -17,7 +17,7 @@ def _yourdfpy_links(hand, q: np.ndarray) -> np.ndarray:
 
     urdf = yourdfpy.URDF.load(str(hand.urdf_path), build_scene_graph=True, load_meshes=False)
     assert sorted(urdf.actuated_joint_names) == sorted(hand.joint_names)
-    urdf.update_cfg({n: float(v) for n, v in zip(hand.joint_names, q)})
+    urdf.update_cfg({n: float(v) for n, v in zip(hand.joint_names, q, strict=True)})
     return np.stack([urdf.get_transform(link, hand.tree.root_link) for link in hand.link_names])
 
 

@@ -96,7 +96,8 @@ LINK = '<link name="{n}"><collision><geometry><box size="0.02 0.02 0.05"/></geom
 
 def _joint(name, parent, child, jtype="revolute", extra=""):
     return (f'<joint name="{name}" type="{jtype}"><parent link="{parent}"/><child link="{child}"/>'
-            f'<origin xyz="0 0 0.05"/><axis xyz="1 0 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/>{extra}</joint>\n')
+            f'<origin xyz="0 0 0.05"/><axis xyz="1 0 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/>'
+            f'{extra}</joint>\n')
 
 
 def test_missing_file(tmp_path):
@@ -165,8 +166,8 @@ def test_mesh_paths_outside_the_hand_folder_are_refused(tmp_path):
     trimesh.creation.box(extents=(0.02, 0.02, 0.02)).export(outside / "link.stl")
     hand_dir = tmp_path / "hand"
     hand_dir.mkdir()
-    body = ('<link name="palm"><collision><geometry><mesh filename="../elsewhere/link.stl"/></geometry></collision></link>\n'
-            + LINK.format(n="f") + _joint("j", "palm", "f"))
+    body = ('<link name="palm"><collision><geometry><mesh filename="../elsewhere/link.stl"/></geometry></collision>'
+            '</link>\n' + LINK.format(n="f") + _joint("j", "palm", "f"))
     path = _write(hand_dir, body)
     with pytest.raises(ValueError, match="outside the hand's folder"):
         Hand.from_urdf(path)

@@ -49,7 +49,7 @@ def _assert_same(a: Hand, b: Hand):
             assert va.dtype == vb.dtype and va.shape == vb.shape and np.array_equal(va, vb), k
         else:
             assert type(va) is type(vb) and va == vb, k
-    for ma, mb in zip(a.link_meshes, b.link_meshes):
+    for ma, mb in zip(a.link_meshes, b.link_meshes, strict=True):
         assert (ma is None) == (mb is None)
         if ma is not None:
             for attr in ("vertices", "faces", "face_normals"):
@@ -192,7 +192,7 @@ def test_a_cached_bundled_hand_plans_measures_and_draws_like_the_built_one(tmp_p
     plans = [Planner(h, PlannerConfig(device="cpu")).plan(obj, num_starts=3, seed=0) for h in (built, cached)]
     np.testing.assert_array_equal(plans[0].wrist_pose, plans[1].wrist_pose)
     np.testing.assert_array_equal(plans[0].valid, plans[1].valid)
-    pen = [metrics.penetration(p, h, obj.mesh) for p, h in zip(plans, (built, cached))]
+    pen = [metrics.penetration(p, h, obj.mesh) for p, h in zip(plans, (built, cached), strict=True)]
     np.testing.assert_array_equal(pen[0].object_in_hand, pen[1].object_in_hand)
     np.testing.assert_array_equal(pen[0].hand_in_object, pen[1].hand_in_object)
     assert cached.describe().splitlines()[1:] == built.describe().splitlines()[1:]

@@ -32,7 +32,8 @@ def _write(tmp_path, body, name="h.urdf"):
 def _arm_hand(tmp_path):
     """A dummy root, a forearm and a wrist joint above a palm facing +x; two fingers along +z that flex
     about y, one with its axis negated (so it closes with the opposite sign)."""
-    body = '<link name="world"/>\n' + _box("forearm", "0.04 0.04 0.2", "0 0 0.1") + _box("palm", "0.02 0.08 0.08", "0 0 0.04")
+    body = ('<link name="world"/>\n' + _box("forearm", "0.04 0.04 0.2", "0 0 0.1")
+            + _box("palm", "0.02 0.08 0.08", "0 0 0.04"))
     body += '<joint name="fix" type="fixed"><parent link="world"/><child link="forearm"/></joint>\n'
     body += _joint("wrist", "forearm", "palm", "0 0 0.2", "0 1 0", -0.5, 0.5)
     for f, (y, sign) in enumerate(((0.025, 1), (-0.025, -1))):
@@ -105,7 +106,8 @@ def test_claw_spread_and_flexion(tmp_path):
 
 def test_parallel_gripper_whose_zero_is_shut(tmp_path):
     """Prismatic jaws that meet at 0 and open to 4 cm: they close with sign -1 and open at the limit."""
-    body = _box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025") + _box("right", "0.01 0.02 0.05", "0 0 0.025")
+    body = (_box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025")
+            + _box("right", "0.01 0.02 0.05", "0 0 0.025"))
     body += _joint("jl", "hand", "left", "-0.006 0 0.015", "-1 0 0", 0.0, 0.04, "prismatic")
     body += _joint("jr", "hand", "right", "0.006 0 0.015", "1 0 0", 0.0, 0.04, "prismatic")
     hand = Hand.from_urdf(_write(tmp_path, body, "gripper.urdf"), HandConfig(num_points=400))
@@ -158,7 +160,7 @@ def test_serial_closing_joints(tmp_path):
     from warpgrasp.sim import serial_closing_joints
 
     hand = _arm_hand(tmp_path)
-    share = dict(zip(hand.joint_names, serial_closing_joints(hand)))
+    share = dict(zip(hand.joint_names, serial_closing_joints(hand), strict=True))
     assert all(share[n] == 2 for n in ("f0_1", "f0_2", "f1_1", "f1_2"))
 
     class Duck:  # a hand without derived roles gets the whole margin at every joint
@@ -214,7 +216,7 @@ def test_public_hand_palm_and_approach(folder):
     assert palm in {hand.link_names[i] for i in np.flatnonzero(hand.tree.link_body == hand.palm_body)}
     cos = hand.approach @ np.asarray(approach, float) / np.linalg.norm(approach)
     assert cos > 0.9, (folder, hand.approach)  # within 25 degrees of the documented palm direction
-    assert sorted(n for n, lk in zip(hand.joint_names, hand.locked_joint) if lk) == sorted(locked)
+    assert sorted(n for n, lk in zip(hand.joint_names, hand.locked_joint, strict=True) if lk) == sorted(locked)
     # a real palmar map: a share of the hand, fingertips weighted 1, the palm's face included, arm excluded
     assert 0.1 < hand.palmar[hand.in_hand].mean() < 0.7
     assert np.sum(hand.palmar & (hand.point_body == hand.palm_body)) >= 15
@@ -234,22 +236,22 @@ def test_public_hand_palm_and_approach(folder):
 def test_public_hand_joint_roles():
     """The roles and signs SOURCE.md documents: spread joints, and the D'Claw's per-finger sign quirks."""
     barrett = public_hand("barrett")
-    role = dict(zip(barrett.joint_names, barrett.joint_role))
+    role = dict(zip(barrett.joint_names, barrett.joint_role, strict=True))
     assert role["bh_j11_joint"] == ROLE_SPREAD and {role[f"bh_j{f}2_joint"] for f in "123"} == {ROLE_CLOSE}
     allegro = public_hand("allegro_left")
-    role = dict(zip(allegro.joint_names, allegro.joint_role))
+    role = dict(zip(allegro.joint_names, allegro.joint_role, strict=True))
     assert all(role[f"joint_{j}.0"] == ROLE_SPREAD for j in (0, 4, 8))
     assert all(role[f"joint_{j}.0"] == ROLE_CLOSE for j in (1, 2, 3, 5, 6, 7, 9, 10, 11, 12, 14, 15))
     dclaw = public_hand("dclaw")
-    sign = dict(zip(dclaw.joint_names, dclaw.closing_sign))
-    role = dict(zip(dclaw.joint_names, dclaw.joint_role))
+    sign = dict(zip(dclaw.joint_names, dclaw.closing_sign, strict=True))
+    role = dict(zip(dclaw.joint_names, dclaw.joint_role, strict=True))
     # SOURCE.md: a positive joint_fi_1 closes fingers 2 and 3 but opens finger 1; a positive joint_fi_2
     # closes fingers 1 and 3 but opens finger 2
     assert [sign[f"joint_f{i}_1"] for i in (1, 2, 3)] == [-1, 1, 1]
     assert [sign[f"joint_f{i}_2"] for i in (1, 2, 3)] == [1, -1, 1]
     assert all(role[f"joint_f{i}_0"] == ROLE_SPREAD for i in (1, 2, 3))
     shadow = public_hand("shadow_left")
-    role = dict(zip(shadow.joint_names, shadow.joint_role))
+    role = dict(zip(shadow.joint_names, shadow.joint_role, strict=True))
     assert all(role[f"{f}J4"] == ROLE_SPREAD for f in ("FF", "MF", "RF", "LF"))
     assert all(role[f"{f}J{k}"] == ROLE_CLOSE for f in ("FF", "MF", "RF", "LF") for k in (1, 2, 3))
 

@@ -1,6 +1,6 @@
-"""The hold stage (``warpgrasp.stages.hold``, ``kernels.hold``): contact patches (``kernels.contact``), the contact-force problems of the
-squeeze and the resistance test, the pregrasp, and the centring of coupled fingers; each against an independent
-NumPy or scipy reference."""
+"""The hold stage (``warpgrasp.stages.hold``, ``kernels.hold``): contact patches (``kernels.contact``), the
+contact-force problems of the squeeze and the resistance test, the pregrasp, and the centring of coupled fingers;
+each against an independent NumPy or scipy reference."""
 
 from __future__ import annotations
 
@@ -61,7 +61,8 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
     link_gap = rng.uniform(-0.001, 0.006, (B, L)).astype(np.float32)
     link_index = rng.integers(-1, N, (B, L)).astype(np.int32)
     out = wp.full((B, L * M), -1, dtype=int)
-    wp.launch(kt.patch_kernel, (B, L), inputs=[barrett.link_data("cpu"), wp.array(gap, dtype=float), wp.array(nn, dtype=int),
+    wp.launch(kt.patch_kernel, (B, L),
+              inputs=[barrett.link_data("cpu"), wp.array(gap, dtype=float), wp.array(nn, dtype=int),
               wp.array(link_gap, dtype=float), wp.array(link_index, dtype=int), wp.array(pts, dtype=wp.vec3), tol, sep,
               wp.ones(B, dtype=int)], outputs=[out])
     got = out.numpy().reshape(B, L, M)
@@ -123,7 +124,8 @@ def _jacobian(hand, pose, q, point, link):
         qp, qm = q.astype(np.float64).copy(), q.astype(np.float64).copy()
         qp[0, j] += h
         qm[0, j] -= h
-        out[:, j] = ((hand.body_transforms(pose, qp)[0, body] @ local) - (hand.body_transforms(pose, qm)[0, body] @ local))[:3] / (2 * h)
+        up, down = hand.body_transforms(pose, qp)[0, body] @ local, hand.body_transforms(pose, qm)[0, body] @ local
+        out[:, j] = (up - down)[:3] / (2 * h)
     return out
 
 
@@ -145,10 +147,12 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
             Jc = _jacobian(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, c]], c // (C // L))
             lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
         steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
-    wp.launch(_solve_kernel, B, inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
+    wp.launch(_solve_kernel, B,
+              inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
               wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
               wp.array(w_f.astype(np.float32), dtype=wp.vec3), wp.array(w_t.astype(np.float32), dtype=wp.vec3), f0,
-              press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau, normal])
+              press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau,
+              normal])
     return forces.numpy(), tau.numpy(), normal.numpy(), np.array(steps)
 
 
@@ -167,7 +171,7 @@ def _numpy_fista(hand, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, ef
     def grad(f):
         rf = w_f + f.sum(0)
         rt = w_t + np.cross(P - c0, f).sum(0) / rho
-        tau = sum(J.T @ fi for J, fi in zip(Js, f))
+        tau = sum(J.T @ fi for J, fi in zip(Js, f, strict=True))
         normal = np.zeros(L)
         for i, c in enumerate(cs):
             normal[c // M] += f[i] @ inward[i]
@@ -231,8 +235,8 @@ def test_contact_forces_match_a_numpy_reference(barrett):
         w_t = np.zeros((B, 3))
         forces, tau, _, steps = _launch_solve(barrett, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, 60)
         for b in range(B):
-            cs, f_ref, tau_ref = _numpy_fista(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w_f[b], w_t[b],
-                                              f0, press, params, effort, steps[b], 60)
+            cs, f_ref, tau_ref = _numpy_fista(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w_f[b],
+                                              w_t[b], f0, press, params, effort, steps[b], 60)
             np.testing.assert_allclose(forces[b, cs], f_ref, atol=2e-3 * max(1.0, np.abs(f_ref).max()))
             np.testing.assert_allclose(tau[b], tau_ref, atol=2e-3 * max(0.1, np.abs(tau_ref).max()))
 

@@ -38,10 +38,11 @@ def _in(name: str, prefixes) -> bool:
     return any(name == p or name.startswith(p + ".") for p in prefixes)
 
 
-def _modules() -> dict[str, Path]:
-    """Module name -> file of every module of the package (folders without ``__init__.py`` are scripts)."""
+def _modules(folders: dict = PACKAGE_FOLDERS) -> dict[str, Path]:
+    """Module name -> file of every module of the packages ``folders`` (name -> folder; sub-folders without
+    ``__init__.py`` hold scripts, not modules)."""
     out = {}
-    for pkg, folder in PACKAGE_FOLDERS.items():
+    for pkg, folder in folders.items():
         for path in sorted(folder.rglob("*.py")):
             rel = path.relative_to(folder)
             if not all((folder / Path(*rel.parts[:i]) / "__init__.py").is_file() for i in range(len(rel.parts))):
@@ -58,10 +59,13 @@ MODULES = _modules()
 
 class _Import:
     def __init__(self, module, target, name, node, nested, line):
-        self.module, self.target, self.name, self.node, self.nested, self.line = module, target, name, node, nested, line
+        self.module, self.target, self.name = module, target, name
+        self.node, self.nested, self.line = node, nested, line
 
     def __repr__(self):
-        return f"{MODULES[self.module].relative_to(ROOT)}:{self.node.lineno}: {self.line.strip()}"
+        path = MODULES.get(self.module)
+        where = path.relative_to(ROOT) if path is not None else self.module
+        return f"{where}:{self.node.lineno}: {self.line.strip()}"
 
 
 def _parents(tree):
@@ -72,9 +76,11 @@ def _parents(tree):
     return parent
 
 
-def _imports(module: str) -> list[_Import]:
-    """Every import of ``module``: (importer, target module, imported name or None, node, nested in a def)."""
-    path = MODULES[module]
+def _imports(module: str, modules: dict | None = None) -> list[_Import]:
+    """Every import of ``module`` (of ``modules``, the package's by default): importer, target module, imported
+    name (None for a module), node, and whether it sits inside a function or class."""
+    modules = MODULES if modules is None else modules
+    path = modules[module]
     source = path.read_text()
     lines = source.splitlines()
     tree = ast.parse(source)
@@ -100,7 +106,7 @@ def _imports(module: str) -> list[_Import]:
             base = ".".join(anchor + ([node.module] if node.module else []))
         for alias in node.names:
             sub = f"{base}.{alias.name}"
-            out.append(_Import(module, sub, None, node, nested, line) if sub in MODULES
+            out.append(_Import(module, sub, None, node, nested, line) if sub in modules
                        else _Import(module, base, alias.name, node, nested, line))
     return out
 
@@ -152,12 +158,50 @@ def test_the_parser_sees_the_package():
     assert "warpgrasp.stages" in planner and "warpgrasp.config" in planner
 
 
-def test_no_import_cycles():
-    graph = {m: {i.target for i in _project(IMPORTS[m]) if i.target in MODULES and i.target != m} for m in MODULES}
-    for m, imports in IMPORTS.items():  # an import of a module from itself is a cycle too
-        if any(i.target == m for i in imports):
+def _cycle_violations(modules, imports) -> list[list[str]]:
+    graph = {m: {i.target for i in _project(imports[m]) if i.target in modules and i.target != m} for m in modules}
+    for m, found in imports.items():  # an import of a module from itself is a cycle too
+        if any(i.target == m for i in found):
             graph[m].add(m)
-    cycles = _cycles(graph)
+    return _cycles(graph)
+
+
+def _private_violations(modules, imports) -> list:
+    bad = [i for m in modules for i in _project(imports[m])
+           if i.name and i.name.startswith("_") and not i.name.startswith("__") and i.target != m]
+    for m, path in modules.items():  # ``mod._name`` on a module imported as ``mod``
+        tree = ast.parse(path.read_text())
+        aliases = {}
+        for i in _project(imports[m]):
+            if i.name is None and i.target in modules and i.target != m:
+                for alias in i.node.names:
+                    if isinstance(i.node, ast.Import):
+                        aliases[alias.asname or alias.name.split(".")[0]] = i
+                    elif i.target.endswith("." + alias.name):
+                        aliases[alias.asname or alias.name] = i
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                    and node.attr.startswith("_") and not node.attr.startswith("__")):
+                bad.append(f"{path}:{node.lineno}: {node.value.id}.{node.attr}")
+    return bad
+
+
+def _nested_violations(modules, imports) -> list:
+    bad = []
+    for m, found in imports.items():
+        lines = modules[m].read_text().splitlines()
+        for i in found:
+            if not i.nested:
+                continue
+            above = lines[i.node.lineno - 2] if i.node.lineno > 1 else ""
+            commented = "#" in i.line or above.strip().startswith("#")
+            if not (_in(i.target, LAZY_ALLOWED) and commented):
+                bad.append(i)
+    return bad
+
+
+def test_no_import_cycles():
+    cycles = _cycle_violations(MODULES, IMPORTS)
     assert not cycles, "import cycles among the package's modules: " + "; ".join(" <-> ".join(c) for c in cycles)
 
 
@@ -169,38 +213,33 @@ def test_low_level_modules_import_nothing_above_them():
 
 
 def test_no_private_names_across_modules():
-    bad = [i for m in MODULES for i in _project(IMPORTS[m])
-           if i.name and i.name.startswith("_") and not i.name.startswith("__") and i.target != m]
-    for m, path in MODULES.items():  # ``mod._name`` on a module imported as ``mod``
-        tree = ast.parse(path.read_text())
-        aliases = {}
-        for i in _project(IMPORTS[m]):
-            if i.name is None and i.target in MODULES and i.target != m:
-                for alias in i.node.names:
-                    if isinstance(i.node, ast.Import):
-                        aliases[alias.asname or alias.name.split(".")[0]] = i
-                    elif i.target.endswith("." + alias.name):
-                        aliases[alias.asname or alias.name] = i
-        for node in ast.walk(tree):
-            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
-                    and node.attr.startswith("_") and not node.attr.startswith("__")):
-                bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: {node.value.id}.{node.attr}")
+    bad = _private_violations(MODULES, IMPORTS)
     assert not bad, "private names used across modules:\n" + "\n".join(sorted(set(map(str, bad))))
 
 
 def test_imports_are_at_module_level():
-    bad = []
-    for m, imports in IMPORTS.items():
-        lines = MODULES[m].read_text().splitlines()
-        for i in imports:
-            if not i.nested:
-                continue
-            above = lines[i.node.lineno - 2] if i.node.lineno > 1 else ""
-            commented = "#" in i.line or above.strip().startswith("#")
-            if not (_in(i.target, LAZY_ALLOWED) and commented):
-                bad.append(i)
+    bad = _nested_violations(MODULES, IMPORTS)
     assert not bad, ("imports inside functions (only torch, ray, viser and newton may be, with a comment):\n"
                      + "\n".join(sorted(set(map(repr, bad)))))
+
+
+def test_the_checks_catch_violations(tmp_path):
+    """The checkers on a small package that breaks every rule: a circle, a private import and a private
+    attribute across modules, a project import inside a function, an uncommented lazy newton import."""
+    pkg = tmp_path / "warpgrasp"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from .b import helper\n\n_secret = 1\n")
+    (pkg / "b.py").write_text("from . import a\n\n\ndef helper():\n    from .a import _secret\n    import newton\n"
+                              "    return a._secret\n")
+    (pkg / "c.py").write_text("def ok():\n    import torch  # optional extra\n")
+    modules = _modules({"warpgrasp": pkg})
+    imports = {m: _imports(m, modules) for m in modules}
+    assert _cycle_violations(modules, imports) == [["warpgrasp.a", "warpgrasp.b"]]
+    private = list(map(str, _private_violations(modules, imports)))
+    assert any("_secret" in p and "from .a import" in p for p in private) and any("a._secret" in p for p in private)
+    nested = sorted(i.line.strip() for i in _nested_violations(modules, imports))
+    assert nested == ["from .a import _secret", "import newton"]
 
 
 @pytest.mark.skipif(not (ROOT / "warpgrasp" / "__init__.py").is_file(), reason="not a source checkout")
@@ -212,7 +251,7 @@ def test_checkout_exposes_kernels_and_assets_only():
     if Path(warpgrasp.__file__).resolve().parent != ROOT / "warpgrasp":
         pytest.skip("warpgrasp is imported from elsewhere")
     installed = (ROOT / "warpgrasp" / "kernels").exists()
-    assert Path(warpgrasp.kernels.__file__).resolve().parent == (ROOT / "warpgrasp" / "kernels" if installed else ROOT / "kernels")
-    assert Path(warpgrasp.assets.__file__).resolve().parent == (ROOT / "warpgrasp" / "assets" if installed else ROOT / "assets")
+    for sub, module in (("kernels", warpgrasp.kernels), ("assets", warpgrasp.assets)):
+        assert Path(module.__file__).resolve().parent == (ROOT / "warpgrasp" / sub if installed else ROOT / sub)
     for name in ("warpgrasp.bench", "warpgrasp.tests", "warpgrasp.README"):
         assert importlib.util.find_spec(name) is None, name

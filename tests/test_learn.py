@@ -79,7 +79,8 @@ def test_outputs_are_valid_grasps(barrett, samples):
     pose0, q0 = predict(GraspNet(barrett), obj, obj.points[idx], obj.normals[idx], num_points=256)
     R = tf.quat_to_matrix(pose0[:, 3:].astype(np.float64))
     np.testing.assert_allclose(R @ barrett.approach, -obj.normals[idx], atol=1e-5)
-    np.testing.assert_allclose(q0, np.broadcast_to(0.5 * (barrett.joint_lower + barrett.joint_upper), q0.shape), atol=1e-5)
+    np.testing.assert_allclose(q0, np.broadcast_to(0.5 * (barrett.joint_lower + barrett.joint_upper), q0.shape),
+                               atol=1e-5)
 
 
 def test_energy_gradient_reaches_the_parameters(barrett, planner, samples):

@@ -322,8 +322,10 @@ def test_with_noise_keeps_normals_consistent():
 @pytest.mark.parametrize("name, content, message", [
     ("empty.npy", b"", "empty.npy is empty (0 bytes), not a NumPy .npy file"),
     ("empty.npz", b"", "empty.npz is empty (0 bytes), not a NumPy .npz file"),
-    ("picture.npy", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.npy is not a NumPy .npy file (it looks like a PNG image)"),
-    ("picture.npz", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.npz is not a NumPy .npz file (it looks like a PNG image)"),
+    ("picture.npy", b"\x89PNG\r\n\x1a\n" + bytes(64),
+     "picture.npy is not a NumPy .npy file (it looks like a PNG image)"),
+    ("picture.npz", b"\x89PNG\r\n\x1a\n" + bytes(64),
+     "picture.npz is not a NumPy .npz file (it looks like a PNG image)"),
     ("picture.obj", b"\x89PNG\r\n\x1a\n" + bytes(64), "picture.obj is not a mesh (it looks like a PNG image)"),
     ("empty.stl", b"", "empty.stl is empty (0 bytes), not a mesh"),
     ("truncated.npz", b"PK\x03\x04" + bytes(20), "truncated.npz as a NumPy .npz file"),

@@ -141,9 +141,11 @@ def test_out_of_memory_splits_then_reports(barrett, monkeypatch):
     real = planner_mod.Stages
     calls = []
 
-    def fake(hand, cfg, num, device, open_q, limit=[3]):
+    limit = 3  # most hypotheses that "fit"
+
+    def fake(hand, cfg, num, device, open_q):
         calls.append(num)
-        if num > limit[0]:
+        if num > limit:
             raise RuntimeError("Failed to allocate 123 bytes on device 'cpu'")
         return real(hand, cfg, num, device, open_q)
 

@@ -158,14 +158,15 @@ def test_refine_arrays_gradient_matches_finite_differences(barrett, sphere, froz
 
     def loss(out):
         state = (out.wrist_pos, out.wrist_quat, out.joint_q)
-        return sum((a.numpy().astype(np.float64) * wi).sum() for a, wi in zip(state, w)) \
+        return sum((a.numpy().astype(np.float64) * wi).sum() for a, wi in zip(state, w, strict=True)) \
             + 100.0 * out.energy.numpy().astype(np.float64).sum()
 
     x = warp_state(pose, q)
     tape = wp.Tape()
     with tape:
         out = planner.refine_arrays(sphere, *x, steps=3)
-    seeds = {a: wp.array(wi.astype(np.float32), dtype=a.dtype) for a, wi in zip((out.wrist_pos, out.wrist_quat, out.joint_q), w)}
+    arrays = (out.wrist_pos, out.wrist_quat, out.joint_q)
+    seeds = {a: wp.array(wi.astype(np.float32), dtype=a.dtype) for a, wi in zip(arrays, w, strict=True)}
     seeds[out.energy] = wp.full(B, 100.0, dtype=float)
     tape.backward(grads=seeds)
     grad = np.concatenate([a.grad.numpy() for a in x], 1)
@@ -173,7 +174,8 @@ def test_refine_arrays_gradient_matches_finite_differences(barrett, sphere, froz
 
     def at(v):
         frozen_matches()
-        return loss(planner.refine_arrays(sphere, *warp_state(v[:, :7].astype(np.float32), v[:, 7:].astype(np.float32), grad=False), steps=3))
+        state = warp_state(v[:, :7].astype(np.float32), v[:, 7:].astype(np.float32), grad=False)
+        return loss(planner.refine_arrays(sphere, *state, steps=3))
 
     eps = 1e-4
     for _ in range(4):
@@ -209,10 +211,12 @@ def test_refine_arrays_object_point_gradient(barrett, sphere, frozen_matches):
         values = []
         for sign in (1, -1):
             frozen_matches()
-            values.append(run(pts0 + sign * eps * d[:, :3], nrm0 + sign * eps * d[:, 3:], False)[2].numpy().astype(np.float64).sum())
+            energy = run(pts0 + sign * eps * d[:, :3], nrm0 + sign * eps * d[:, 3:], False)[2]
+            values.append(energy.numpy().astype(np.float64).sum())
         fd = (values[0] - values[1]) / (2 * eps)
         g = grad[:, part]
-        _directional_check(fd, float((grad * d).sum()), np.linalg.norm(g) * np.linalg.norm(d) / np.sqrt(3 * touched.sum()))
+        _directional_check(fd, float((grad * d).sum()),
+                           np.linalg.norm(g) * np.linalg.norm(d) / np.sqrt(3 * touched.sum()))
 
 
 def test_refine_arrays_descends_and_records_nothing_without_grads(barrett, can):

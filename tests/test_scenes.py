@@ -103,7 +103,7 @@ def test_place_objects_rest_on_the_table():
     meshes = [trimesh.load(OBJ / f"{n}.obj", force="mesh") for n in ("box", "can")]
     poses, settled = place_objects(meshes, np.random.default_rng(3), SceneConfig(settle_time=1.0))
     assert settled
-    for m, p in zip(meshes, poses):
+    for m, p in zip(meshes, poses, strict=True):
         v = m.vertices @ tf.quat_to_matrix(p[3:].astype(np.float64)).T + p[:3]
         assert -0.004 < v[:, 2].min() < 0.004  # resting on z = 0, not sunk in nor floating
     c = poses[:, :2]
@@ -165,7 +165,8 @@ def test_scenes_end_to_end(tmp_path, can_planner):
     assert np.percentile(dist, 95) < 2e-3
     g = can_planner.plan(part, num_starts=4, seed=0, obstacles=obstacles)
     local = to_object_frame(g, sc["object_poses"][0])
-    back = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64)) @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
+    world = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64))
+    back = world @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
     np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.wrist_pose[:, :3], atol=1e-5)
     m = measure(local, can_planner.hand, meshes[0])
     assert m["starts"] == 4 and 0 <= m["valid"] <= 4 and 0.0 <= m["valid_success_fraction"] <= 1.0
@@ -215,7 +216,8 @@ def test_preshape_step_matches_numpy(can_planner):
     arr = lambda a, t=float: wp.array(a, dtype=t, device=d)  # noqa: E731
     q, st, curled = arr(q0), arr(state, int), wp.zeros(B, dtype=int, device=d)
     wp.launch(preshape_step_kernel, B, inputs=[hand.link_data(d), arr(obj_gap), arr(obs_gap), arr(lo), arr(hi), tol,
-                                              arr(step), wp.ones(B, dtype=int, device=d)], outputs=[q, st, curled], device=d)
+                                              arr(step), wp.ones(B, dtype=int, device=d)], outputs=[q, st, curled],
+                                              device=d)
     closes = hand.joint_role == 0
     moves = hand.joint_links.astype(bool)  # (J, L)
     ref = q0.copy()

@@ -33,4 +33,5 @@ def test_quat_multiply_matches_matrices():
     a, b = rng.normal(size=(2, 50, 4))
     a /= np.linalg.norm(a, axis=1, keepdims=True)
     b /= np.linalg.norm(b, axis=1, keepdims=True)
-    np.testing.assert_allclose(tf.quat_to_matrix(tf.quat_multiply(a, b)), tf.quat_to_matrix(a) @ tf.quat_to_matrix(b), atol=1e-12)
+    np.testing.assert_allclose(tf.quat_to_matrix(tf.quat_multiply(a, b)), tf.quat_to_matrix(a) @ tf.quat_to_matrix(b),
+                               atol=1e-12)

@@ -1,6 +1,7 @@
 """Tests of warpgrasp.sim on the CPU (C MuJoCo backend, a few worlds, shortened phases).
 
-The designed grasp: the bundled Barrett hand, palm up, under a 10 x 6 x 5 cm box 2 mm above the palm, the three fingers closed to where they first touch the box (found here by forward kinematics with
+The designed grasp: the bundled Barrett hand, palm up, under a 10 x 6 x 5 cm box 2 mm above the palm, the three fingers
+closed to where they first touch the box (found here by forward kinematics with
 yourdfpy, independently of Newton). Variants: the same grasp with the hand 5 cm further away, and the hand
 1 m away (the object has no hand). Durations are shortened (``FAST``); a full-length run is marked slow.
 """
@@ -388,7 +389,8 @@ def test_nonconvex_object_is_decomposed_and_effort_reaches_mujoco(designed):
     hand = designed[0]
     parts = [trimesh.creation.box((0.02, 0.06, 0.06), transform=trimesh.transformations.translation_matrix((x, 0, 0)))
              for x in (-0.04, 0.04)]
-    parts.append(trimesh.creation.box((0.10, 0.06, 0.02), transform=trimesh.transformations.translation_matrix((0, 0, -0.04))))
+    parts.append(trimesh.creation.box((0.10, 0.06, 0.02),
+                                      transform=trimesh.transformations.translation_matrix((0, 0, -0.04))))
     u_shape = trimesh.boolean.union(parts, engine="manifold") if trimesh.boolean.engines_available else None
     if u_shape is None or not u_shape.is_watertight:
         u_shape = trimesh.util.concatenate(parts)
@@ -399,7 +401,8 @@ def test_nonconvex_object_is_decomposed_and_effort_reaches_mujoco(designed):
         shapes = [s for s in range(len(builder.shape_body)) if builder.shape_body[s] == layout.obj_body]
         counts[mode] = len(shapes)
         if mode == "coacd":
-            volume = sum(trimesh.Trimesh(builder.shape_source[s].vertices, builder.shape_source[s].indices.reshape(-1, 3)).convex_hull.volume for s in shapes)
+            parts = [builder.shape_source[s] for s in shapes]
+            volume = sum(trimesh.Trimesh(p.vertices, p.indices.reshape(-1, 3)).convex_hull.volume for p in parts)
             assert volume < 1.3 * u_shape.volume, (volume, u_shape.volume)  # the hull would be 0.10 x 0.06 x 0.06
     assert counts["convex_hull"] == 1 and counts["coacd"] >= 3, counts
     v = Validator(hand, u_shape, ValidationConfig(joint_effort=0.7, **FAST), device="cpu")

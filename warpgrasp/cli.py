@@ -137,8 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
     def common(p, starts):
         p.add_argument("--starts", type=positive_int, default=starts, help="start poses (farthest-point sampled)")
         add_device_argument(p)
-        p.add_argument("--seed", type=int, default=0, help="seed of the start poses and of the object's surface samples")
-        p.add_argument("--object-points", type=positive_int, default=4096, help="surface samples when the object is a mesh")
+        p.add_argument("--seed", type=int, default=0,
+                       help="seed of the start poses and of the object's surface samples")
+        p.add_argument("--object-points", type=positive_int, default=4096,
+                       help="surface samples when the object is a mesh")
 
     p = sub.add_parser("plan", help="plan grasps of a hand on an object",
                        description="Plan grasps of one hand on one object and write them as a GraspSet .npz; "

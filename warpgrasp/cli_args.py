@@ -176,7 +176,8 @@ def _check_writable_folder(folder: Path, flag: str, path: Path) -> None:
     try:
         fd, tmp = tempfile.mkstemp(prefix=".warpgrasp-write-test-", dir=base)
     except OSError as exc:
-        raise UsageError(f"{flag} {path}: cannot create a file in {base}: {exc.strerror or type(exc).__name__}") from None
+        reason = exc.strerror or type(exc).__name__
+        raise UsageError(f"{flag} {path}: cannot create a file in {base}: {reason}") from None
     os.close(fd)
     os.remove(tmp)
 

@@ -31,7 +31,8 @@ from .config import PlannerConfig
 from .stages import ObjectData, grasp_energies
 
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
-           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration", "wrench_space_epsilon"]
+           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration",
+           "wrench_space_epsilon"]
 
 _RANK_RTOL = 1e-9  # singular value / largest one below which the wrench set is flat (no 6-D interior)
 _OFFSET_TOL = 1e-10  # hull facets closer than this to the origin count as passing through it
@@ -75,7 +76,8 @@ def friction_cone_edges(normals_inward, mu: float = 0.5, cone_edges: int = 8) ->
     n = n / np.where(length > 0, length, 1.0)
     t1, t2 = _tangent_basis(n)
     angle = 2.0 * np.pi * np.arange(cone_edges) / cone_edges
-    edges = n[:, None, :] + mu * (np.cos(angle)[None, :, None] * t1[:, None] + np.sin(angle)[None, :, None] * t2[:, None])
+    side = np.cos(angle)[None, :, None] * t1[:, None] + np.sin(angle)[None, :, None] * t2[:, None]  # (C, E, 3)
+    edges = n[:, None, :] + mu * side
     return edges / np.sqrt(1.0 + mu * mu)
 
 

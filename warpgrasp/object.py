@@ -230,7 +230,8 @@ def _read_numpy(path: Path, magic: bytes, kind: str, read):
             raise
         raise ValueError(f"cannot read {path} as a {kind} file: {str(exc).splitlines()[0]}") from None
     except (OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        raise ValueError(f"cannot read {path} as a {kind} file ({type(exc).__name__}: {exc}); is it truncated?") from None
+        raise ValueError(f"cannot read {path} as a {kind} file ({type(exc).__name__}: {exc}); "
+                         "is it truncated?") from None
 
 
 def _read_mesh(path: Path) -> trimesh.Trimesh:

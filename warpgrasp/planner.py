@@ -68,7 +68,8 @@ class Planner:
         self._objects = {}
 
     # ------------------------------------------------------------------ planning
-    def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None, obstacles=None) -> GraspSet:
+    def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None,
+             obstacles=None) -> GraspSet:
         """Plan from ``num_starts`` farthest-point-sampled starts (restricted to ``mask`` (N,) bool if given).
 
         Args:
@@ -195,7 +196,8 @@ class Planner:
         return np.concatenate(out)
 
     # ------------------------------------------------------------------ start poses (the sampling stage)
-    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0, obj=None) -> tuple[np.ndarray, np.ndarray]:
+    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0,
+                    obj=None) -> tuple[np.ndarray, np.ndarray]:
         """Start poses (S K, 7) and open joints (S K, J) aiming the palm at ``points`` (S, 3) along ``-normals``
         from ``d_gripper``, K = ``config.rolls``; see ``Sampling.start_poses``."""
         return self.sampling.start_poses(points, normals, seed, obj=obj)
@@ -284,7 +286,8 @@ def _free_memory(device) -> int:
         return _FALLBACK_FREE_MEMORY
 
 
-def plan_grasps(hand, obj, num_starts: int = 256, seed: int = 0, config: PlannerConfig | None = None, **overrides) -> GraspSet:
+def plan_grasps(hand, obj, num_starts: int = 256, seed: int = 0, config: PlannerConfig | None = None,
+                **overrides) -> GraspSet:
     """One-call planning: ``Planner(hand, config with overrides).plan(obj, num_starts, seed)``."""
     cfg = replace(config or PlannerConfig(), **overrides)
     return Planner(hand, cfg).plan(obj, num_starts=num_starts, seed=seed)

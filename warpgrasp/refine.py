@@ -252,8 +252,8 @@ class _Unroll:
         b, m, ha, d = self.state, self.measure, self.arrays, self.planner.device
         x = x0
         for k in range(steps):
-            wp.launch(kr.load_state_kernel, self.B, inputs=list(x), outputs=[b.wrist_pos, b.wrist_quat, b.wrist_dw, b.q],
-                      device=d)
+            wp.launch(kr.load_state_kernel, self.B, inputs=list(x),
+                      outputs=[b.wrist_pos, b.wrist_quat, b.wrist_dw, b.q], device=d)
             if k % self.rematch == 0:
                 m.match(self.fwd_view, b.all_active)
                 if tape is not None:

@@ -298,7 +298,8 @@ def render_rgbd(meshes, instance_ids, intrinsics, cam_to_world, size: tuple[int,
     inst = wp.zeros(shape, dtype=wp.int32, device=device)
     wp.launch(_kernels.rgbd_kernel, dim=shape,
               inputs=[mesh.id, wp.array(ids[face_mesh].astype(np.int32), dtype=wp.int32, device=device),
-                      wp.array(colors, dtype=wp.vec3, device=device), wp.array(Ks.astype(np.float32), dtype=wp.mat33, device=device),
+                      wp.array(colors, dtype=wp.vec3, device=device),
+                      wp.array(Ks.astype(np.float32), dtype=wp.mat33, device=device),
                       wp.array(xf, dtype=wp.transform, device=device), float(max_depth)],
               outputs=[depth, rgb, inst], device=device)
     return {"depth": depth.numpy().astype(np.float32), "instance": inst.numpy().astype(np.int32),
@@ -392,7 +393,7 @@ def annotate(image: np.ndarray, title: str, legend=(), row_labels=(), col_labels
     draw = ImageDraw.Draw(canvas)
     draw.text((8, 6), title, fill=(0, 0, 0), font=big)
     x, y = 8, 30
-    for (color, text), w in zip(legend, legend_w):
+    for (color, text), w in zip(legend, legend_w, strict=True):
         if x + w > width - 8:
             x, y = 8, y + 18
         rgb = tuple(int(round(255 * float(c))) for c in color)

@@ -75,7 +75,8 @@ def add_show_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-OBJECT_COLOR, HAND_COLOR, CONTACT_COLOR, APPROACH_COLOR = (0.78, 0.78, 0.72), (0.25, 0.45, 0.85), (0.9, 0.05, 0.05), (0.0, 0.7, 0.1)
+OBJECT_COLOR, HAND_COLOR = (0.78, 0.78, 0.72), (0.25, 0.45, 0.85)
+CONTACT_COLOR, APPROACH_COLOR = (0.9, 0.05, 0.05), (0.0, 0.7, 0.1)
 VIEW_NAMES = ("front", "side", "top", "oblique")
 
 

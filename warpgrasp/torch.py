@@ -21,7 +21,8 @@ import warp as wp
 try:
     import torch as _torch
 except ImportError as exc:  # pragma: no cover - exercised only without torch
-    raise ImportError("warpgrasp.torch needs PyTorch: pip install 'warpgrasp[torch]' (or a CPU build of torch)") from exc
+    raise ImportError("warpgrasp.torch needs PyTorch: pip install 'warpgrasp[torch]' (or a CPU build of torch)") \
+        from exc
 
 __all__ = ["energy", "refine", "Refined"]
 
@@ -29,12 +30,12 @@ __all__ = ["energy", "refine", "Refined"]
 class Refined(NamedTuple):
     """Result of :func:`refine`: wrist_pose (G, 7), joints (G, J), energy (G,), in the inputs' dtype."""
 
-    wrist_pose: "_torch.Tensor"
-    joints: "_torch.Tensor"
-    energy: "_torch.Tensor"
+    wrist_pose: _torch.Tensor
+    joints: _torch.Tensor
+    energy: _torch.Tensor
 
 
-def energy(planner, obj, wrist_pose: "_torch.Tensor", joints: "_torch.Tensor") -> "_torch.Tensor":
+def energy(planner, obj, wrist_pose: _torch.Tensor, joints: _torch.Tensor) -> _torch.Tensor:
     """E* (G,) of grasps (G, 7) [m, (x, y, z, w)] and joints (G, J) [rad or m], differentiable in both.
 
     The gradient with respect to the quaternion is tangent to the unit sphere (E* normalises it).
@@ -43,7 +44,7 @@ def energy(planner, obj, wrist_pose: "_torch.Tensor", joints: "_torch.Tensor") -
     return _Energy.apply((planner, obj), wrist_pose, joints)
 
 
-def refine(planner, obj, wrist_pose: "_torch.Tensor", joints: "_torch.Tensor", steps: int = 10, **kwargs) -> Refined:
+def refine(planner, obj, wrist_pose: _torch.Tensor, joints: _torch.Tensor, steps: int = 10, **kwargs) -> Refined:
     """``Planner.refine_arrays`` on tensors: ``steps`` plain gradient steps of E* from (G, 7) / (G, J).
 
     Differentiable in ``wrist_pose`` and ``joints`` through all three outputs; ``kwargs`` go to
@@ -90,7 +91,8 @@ class _Refine(_torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad_pose, grad_joints, grad_energy):
         out, d = ctx.out, ctx.out.energy.device
-        seeds = {out.wrist_pos: _as_warp(grad_pose[:, :3], wp.vec3), out.wrist_quat: _as_warp(grad_pose[:, 3:], wp.quat),
+        seeds = {out.wrist_pos: _as_warp(grad_pose[:, :3], wp.vec3),
+                 out.wrist_quat: _as_warp(grad_pose[:, 3:], wp.quat),
                  out.joint_q: _as_warp(grad_joints, wp.float32), out.energy: _as_warp(grad_energy, wp.float32)}
         with _stream_of(d):
             ctx.tape.zero()
@@ -111,7 +113,8 @@ def _check(planner, wrist_pose, joints):
             raise ValueError(f"{name} is on {t.device} (Warp {device}), the planner on {planner.device}")
         if not bool(_torch.isfinite(t).all()):
             raise ValueError(f"{name} contains NaN or inf")
-    if wrist_pose.ndim != 2 or wrist_pose.shape[1] != 7 or joints.shape != (wrist_pose.shape[0], J) or len(wrist_pose) == 0:
+    G = wrist_pose.shape[0] if wrist_pose.ndim else 0
+    if wrist_pose.ndim != 2 or wrist_pose.shape[1] != 7 or joints.shape != (G, J) or G == 0:
         raise ValueError(f"expected wrist_pose (G, 7) and joints (G, {J}) with G >= 1, got {tuple(wrist_pose.shape)} "
                          f"and {tuple(joints.shape)}")
 

@@ -30,9 +30,12 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     # candidate quaternions scaled by 4*component; pick the best-conditioned one per row
     cand = np.stack([
         np.stack([m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1], 1 + tr], 1),
-        np.stack([1 + 2 * diag[:, 0] - tr, m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 2, 1] - m[:, 1, 2]], 1),
-        np.stack([m[:, 0, 1] + m[:, 1, 0], 1 + 2 * diag[:, 1] - tr, m[:, 1, 2] + m[:, 2, 1], m[:, 0, 2] - m[:, 2, 0]], 1),
-        np.stack([m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1], 1 + 2 * diag[:, 2] - tr, m[:, 1, 0] - m[:, 0, 1]], 1),
+        np.stack([1 + 2 * diag[:, 0] - tr, m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0],
+                  m[:, 2, 1] - m[:, 1, 2]], 1),
+        np.stack([m[:, 0, 1] + m[:, 1, 0], 1 + 2 * diag[:, 1] - tr, m[:, 1, 2] + m[:, 2, 1],
+                  m[:, 0, 2] - m[:, 2, 0]], 1),
+        np.stack([m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1], 1 + 2 * diag[:, 2] - tr,
+                  m[:, 1, 0] - m[:, 0, 1]], 1),
     ], 1)  # (n, 4 candidates, 4)
     pick = np.argmax(np.stack([tr, diag[:, 0], diag[:, 1], diag[:, 2]], 1), 1)
     q = cand[np.arange(len(m)), pick]

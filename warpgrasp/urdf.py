@@ -20,7 +20,8 @@ import numpy as np
 import trimesh
 import yourdfpy
 
-__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE", "JOINT_PRISMATIC"]
+__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE",
+           "JOINT_PRISMATIC"]
 
 JOINT_FIXED = 0
 JOINT_REVOLUTE = 1
@@ -377,5 +378,6 @@ def mesh_files(tree: KinematicTree, prefer: str = "collision", mesh_roots=()) ->
         for e in _geometry_elements(link, prefer):
             g = e.geometry
             if g is not None and g.box is None and g.cylinder is None and g.sphere is None and g.mesh is not None:
-                out.append((link.name, g.mesh.filename, _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)))
+                out.append((link.name, g.mesh.filename,
+                            _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)))
     return out

@@ -30,9 +30,9 @@ import argparse
 import json
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -100,7 +100,8 @@ def _quality_order(columns: dict[str, np.ndarray], show_all: bool) -> np.ndarray
     return idx[np.lexsort((energy, -eps))]
 
 
-def _make_group(name, objects, wrist, file_joints, q, object_index, columns, hand_joints, show_all, where) -> GraspGroup:
+def _make_group(name, objects, wrist, file_joints, q, object_index, columns, hand_joints, show_all,
+                where) -> GraspGroup:
     """Check the joints and object indices of raw rows, reorder the joints to the hand's, sort best first."""
     file_joints = [str(j) for j in file_joints]
     missing = [j for j in hand_joints if j not in file_joints]
@@ -136,7 +137,7 @@ def _scene_group(path: Path, hand_joints, show_all: bool) -> GraspGroup:
             raise ValueError(f"{path} is not a warpgrasp scene file: missing {missing}")
         poses = np.asarray(f["object_poses"], np.float64).reshape(-1, 7)
         objects = [SceneObject(str(n), str(m), tf.pose_to_matrix(p))
-                   for n, m, p in zip(f["object_names"], f["object_meshes"], poses)]
+                   for n, m, p in zip(f["object_names"], f["object_meshes"], poses, strict=True)]
         cols = {k: f[f"grasp_{k}"] for k in _COLUMNS if f"grasp_{k}" in f.files}
         return _make_group(path.stem, objects, f["grasp_wrist"], f["joint_names"], f["grasp_q"], f["grasp_object"],
                            cols, hand_joints, show_all, str(path))
@@ -182,7 +183,8 @@ def open_source(path, object: str | None = None) -> ViewSource:
             raise ValueError(f"{path / 'index.json'} is not a warpgrasp dataset index (format {index.get('format')!r})")
         done = {n: e for n, e in index.get("objects", {}).items() if e.get("status") == "done"}
         if not done:
-            raise ValueError(f"dataset {path} has no object with status 'done' ({len(index.get('objects', {}))} listed)")
+            listed = len(index.get("objects", {}))
+            raise ValueError(f"dataset {path} has no object with status 'done' ({listed} listed)")
 
         def load_dataset(name, hand_joints, show_all):
             entry = done[name]
@@ -279,7 +281,7 @@ class GraspViewer:
         self._hand_nodes = [None if m is None else self.server.scene.add_mesh_simple(
             f"/hand/{name}", np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32),
             color=(64, 115, 217), visible=False)
-            for name, m in zip(self.hand.link_names, self.hand.link_meshes)]
+            for name, m in zip(self.hand.link_names, self.hand.link_meshes, strict=True)]
         self._set_group(group)
 
     # ------------------------------------------------------------------ public
@@ -316,7 +318,7 @@ class GraspViewer:
                 self._info.content = f"**{self.group.name}**: no {what} (try --all)"
                 return
             T = self.hand.link_transforms(self.group.wrist_pose[i : i + 1], self.group.joint_positions[i : i + 1])[0]
-            for h, Tl in zip(self._hand_nodes, T):
+            for h, Tl in zip(self._hand_nodes, T, strict=True):
                 if h is not None:
                     h.position, h.wxyz, h.visible = Tl[:3, 3], _wxyz(Tl[:3, :3]), True
             pts = self._contact_points(i)
@@ -385,7 +387,8 @@ class GraspViewer:
             n = len(group)
             rank = np.linspace(0.0, 1.0, max(n, 1))[:, None]  # 0 best .. 1 worst
             colors = ((1 - rank) * [30, 180, 60] + rank * [220, 40, 30]).astype(np.uint8)[:n]
-            self._wrists = scene.add_point_cloud("/grasps/wrists", group.wrist_pose[:, :3].astype(np.float32).reshape(-1, 3),
+            self._wrists = scene.add_point_cloud("/grasps/wrists",
+                                                 group.wrist_pose[:, :3].astype(np.float32).reshape(-1, 3),
                                                  colors.reshape(-1, 3), point_size=0.04 * min(radii),
                                                  point_shape="circle", visible=n > 0)
             self._slider.max = max(n - 1, 1)

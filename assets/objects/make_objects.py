@@ -122,7 +122,8 @@ def main() -> None:
         lo, hi = back.bounds[:, 2] * 1000
         rows.append(
             f"| `{name}.obj` | {desc} | {ext[0]:.1f} x {ext[1]:.1f} x {ext[2]:.1f} | {lo:+.1f} .. {hi:+.1f} "
-            f"| {len(back.faces)} | {len(back.vertices)} | {back.volume * 1e6:.2f} | {os.path.getsize(path) / 1024:.0f} |"
+            f"| {len(back.faces)} | {len(back.vertices)} | {back.volume * 1e6:.2f} "
+            f"| {os.path.getsize(path) / 1024:.0f} |"
         )
     print("| file | shape | extent x, y, z [mm] | z range [mm] | faces | vertices | volume [cm^3] | size [KiB] |")
     print("|---|---|---|---|---|---|---|---|")

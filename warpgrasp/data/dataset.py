@@ -16,9 +16,9 @@ Layout of ``out`` (format ``warpgrasp-dataset/1``):
 * ``summary.json``: the totals of the index and the wall time of the last run.
 
 Rerunning the same command skips every shard whose settings hash matches and redoes the missing ones; a run
-killed at any moment loses at most the object in progress. One run per folder at a time. A run with a different hand or settings is refused
-unless ``overwrite`` (which removes the old shards first). An unreadable or non-watertight mesh is recorded as
-``failed`` with the reason, and the run goes on.
+killed at any moment loses at most the object in progress. One run per folder at a time. A run with a different
+hand or settings is refused unless ``overwrite`` (which removes the old shards first). An unreadable or
+non-watertight mesh is recorded as ``failed`` with the reason, and the run goes on.
 """
 
 from __future__ import annotations
@@ -157,8 +157,8 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
             if not overwrite:
                 diff = sorted(k for k in set(settings) | set(old.get("settings", {}))
                               if settings.get(k) != old.get("settings", {}).get(k))
-                raise ValueError(f"{out} holds a dataset made with other settings (differing: {', '.join(diff) or '?'}); "
-                                 "use another folder or --overwrite to rebuild it")
+                raise ValueError(f"{out} holds a dataset made with other settings (differing: "
+                                 f"{', '.join(diff) or '?'}); use another folder or --overwrite to rebuild it")
             for shard in (out / "grasps").glob("*.npz"):
                 shard.unlink()
             index_path.unlink()
@@ -189,7 +189,8 @@ def build_dataset(hand, objects, out, config: DatasetConfig | None = None, plann
             else:
                 grasps = grasps_or_bytes
                 grasps.save(shard)
-            entries[f.stem] = dict(mesh=str(f), shard=f"grasps/{f.stem}.npz", status="done", error=None, **_stats(grasps))
+            entries[f.stem] = dict(mesh=str(f), shard=f"grasps/{f.stem}.npz", status="done", error=None,
+                                   **_stats(grasps))
         else:
             entries[f.stem] = {"mesh": str(f), "shard": None, "status": "failed", "error": error}
         write_json(index_path, index)

@@ -56,8 +56,8 @@ def _task(hand_spec: tuple, pcfg_dict: dict, cfg_dict: dict, path: str, sha: str
     return Path(path).stem, shard_bytes(grasps), None
 
 
-def run_ray(hand, pcfg, cfg, todo: list[Path], sha: str, record, address: str | None = None, options: dict | None = None,
-            validation_config=None) -> None:
+def run_ray(hand, pcfg, cfg, todo: list[Path], sha: str, record, address: str | None = None,
+            options: dict | None = None, validation_config=None) -> None:
     """Run ``todo`` objects as Ray tasks and call ``record(path, shard_bytes | None, error | None)`` per object.
 
     Args:
@@ -91,7 +91,8 @@ def run_ray(hand, pcfg, cfg, todo: list[Path], sha: str, record, address: str | 
                 try:
                     _, data, error = ray.get(ref)
                 except Exception as exc:  # the task failed after its retries: report it, keep going
-                    record(f, None, f"task failed: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
+                    record(f, None,
+                           f"task failed: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
                     continue
                 record(f, data, error)
     finally:

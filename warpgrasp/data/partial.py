@@ -81,7 +81,8 @@ def to_object_frame(grasps, pose: np.ndarray):
     """A copy of scene-frame ``grasps`` moved into the frame of the object at ``pose`` (7,) [x y z qx qy qz qw]."""
     T_inv = np.linalg.inv(tf.pose_to_matrix(np.asarray(pose, np.float64)))
     out = grasps.subset(np.arange(len(grasps)))
-    out.wrist_pose = tf.matrix_to_pose(T_inv @ tf.pose_to_matrix(grasps.wrist_pose.astype(np.float64))).astype(np.float32)
+    pose = T_inv @ tf.pose_to_matrix(grasps.wrist_pose.astype(np.float64))
+    out.wrist_pose = tf.matrix_to_pose(pose).astype(np.float32)
     out.start_point = (np.asarray(grasps.start_point, np.float64) @ T_inv[:3, :3].T + T_inv[:3, 3]).astype(np.float32)
     return out
 
@@ -108,7 +109,8 @@ def measure(grasps, hand, mesh, planner=None, validate: bool = False, validation
     if validate:
         held = 0
         if len(valid):
-            held = int(np.asarray(physics(valid, hand, obj, validation_config, device=device).extra["sim_success"]).sum())
+            simulated = physics(valid, hand, obj, validation_config, device=device)
+            held = int(np.asarray(simulated.extra["sim_success"]).sum())
         out["sim_success"] = held
     good = out["sim_success"] if validate else out["fc"]
     out["valid_success_fraction"] = good / max(len(grasps), 1)

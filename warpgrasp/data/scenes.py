@@ -166,7 +166,7 @@ def scene_clouds(meshes, poses: np.ndarray, cfg: SceneConfig):
         (list of N ``ObjectCloud``, the table ``ObjectCloud``).
     """
     objs = [ObjectCloud.from_mesh(_posed(m, p), num_points=cfg.object_points, seed=cfg.seed + i)
-            for i, (m, p) in enumerate(zip(meshes, poses))]
+            for i, (m, p) in enumerate(zip(meshes, poses, strict=True))]
     return objs, table_cloud(cfg.table_half_size, cfg.table_spacing)
 
 
@@ -188,7 +188,7 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     s = cfg.table_half_size
     table = trimesh.creation.box(extents=(2 * s, 2 * s, 0.02))
     table.apply_translation((0.0, 0.0, -0.01))
-    posed = [_posed(m, p) for m, p in zip(meshes, poses)]
+    posed = [_posed(m, p) for m, p in zip(meshes, poses, strict=True)]
     centre = np.array([*np.asarray(poses, np.float64)[:, :2].mean(0), 0.04])
     K = pinhole_intrinsics(h, w, cfg.fov_deg)
     Ts = []
@@ -208,7 +208,8 @@ def render_scene(meshes, poses: np.ndarray, cfg: SceneConfig, rng: np.random.Gen
     depth = img["depth"]
     if cfg.depth_noise > 0:
         hit = depth > 0
-        depth = np.where(hit, depth + rng.normal(0.0, 1.0, depth.shape) * cfg.depth_noise * depth, 0.0).astype(np.float32)
+        noisy = depth + rng.normal(0.0, 1.0, depth.shape) * cfg.depth_noise * depth
+        depth = np.where(hit, noisy, 0.0).astype(np.float32)
     inst = img["instance"].astype(np.int16)
     return {"depth": depth, "rgb": img["rgb"], "instance": inst, "intrinsics": Ks.astype(np.float32),
             "extrinsics": Ts.astype(np.float32)}
@@ -272,19 +273,22 @@ def build_scenes(dataset, out, config: SceneConfig | None = None, *, hand=None, 
             keep = ~hit
             counts.append({"object": n, "carried": int(len(g)), "kept": int(keep.sum())})
             rowidx = _rows_in_shard(shards[n], g)
-            wrist.append(gw[keep]), q.append(g.joint_positions[keep]), owner.append(np.full(int(keep.sum()), i, np.int32))
+            wrist.append(gw[keep])
+            q.append(g.joint_positions[keep])
+            owner.append(np.full(int(keep.sum()), i, np.int32))
             eps.append(np.asarray(g.extra.get("eps", np.zeros(len(g))), np.float32)[keep]), row.append(rowidx[keep])
             sim.append(np.asarray(g.extra.get("sim_success", np.zeros(len(g), bool)), bool)[keep])
         images = render_scene(ms, poses, cfg, rng, device)
         meta = {"format": SCENE_FORMAT, "settings": settings, "scene": k, "settled": settled, "objects": counts}
         J = len(hand.joint_names)
-        atomic_save_npz(path, object_names=np.array(chosen), object_meshes=np.array([index["objects"][n]["mesh"] for n in chosen]),
+        atomic_save_npz(path, object_names=np.array(chosen),
+                        object_meshes=np.array([index["objects"][n]["mesh"] for n in chosen]),
                         object_poses=poses.astype(np.float32), grasp_wrist=np.concatenate(wrist).reshape(-1, 7),
                         grasp_q=np.concatenate(q).reshape(-1, J), grasp_object=np.concatenate(owner),
                         grasp_eps=np.concatenate(eps), grasp_index=np.concatenate(row).astype(np.int32),
                         grasp_sim_success=np.concatenate(sim), joint_names=np.array(hand.joint_names),
-                        hand_name=np.array(hand.name), hand_urdf=np.array(str(hand.urdf_path)), table_height=np.float32(0.0),
-                        meta=np.array(json.dumps(meta)), **images)
+                        hand_name=np.array(hand.name), hand_urdf=np.array(str(hand.urdf_path)),
+                        table_height=np.float32(0.0), meta=np.array(json.dumps(meta)), **images)
         rows[path.name] = {"settled": settled, "objects": counts}
     summary = {"format": SCENE_FORMAT, "dataset": settings["dataset"], "scenes": rows,
                "grasps_kept": int(sum(c["kept"] for r in rows.values() for c in r["objects"])),

@@ -83,7 +83,8 @@ def plan_object(planner, path, cfg: DatasetConfig, settings_sha256: str = "", va
         grasps.extra["sim_success"] = np.zeros(len(grasps), bool)
         if grasps.num_valid:
             vcfg = validation_config or ValidationConfig.preset(cfg.protocol)
-            add_sim_columns(grasps, validate(grasps.subset(grasps.valid), planner.hand, obj, vcfg, device=planner.device))
+            add_sim_columns(grasps,
+                            validate(grasps.subset(grasps.valid), planner.hand, obj, vcfg, device=planner.device))
     grasps.meta["dataset"] = {"settings_sha256": settings_sha256, "mesh": str(path.resolve()),
                               "seconds": time.perf_counter() - tic}
     return grasps

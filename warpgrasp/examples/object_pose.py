@@ -118,7 +118,8 @@ class Example:
 
         true = np.array([0.4, 0.1, 0.2, *tf.quat_from_axis_angle(np.array([0.0, 0.0, 1.0]), 0.3)])  # world pose
         hand = tf.pose_to_matrix(true[None])[0] @ tf.pose_to_matrix(grasps.wrist_pose[g : g + 1].astype(np.float64))[0]
-        self.hand_world = wp.array([_transform7(tf.matrix_to_pose(hand[None])[0])], dtype=wp.transform, device=self.device)
+        self.hand_world = wp.array([_transform7(tf.matrix_to_pose(hand[None])[0])], dtype=wp.transform,
+                                   device=self.device)
         rot = tf.quat_from_axis_angle(OFFSET_AXIS / np.linalg.norm(OFFSET_AXIS), np.radians(OFFSET_DEG))
         start = np.concatenate([true[:3] + OFFSET_M, tf.quat_multiply(rot, true[3:])])
         self.true, self.estimate = true, start
@@ -145,7 +146,8 @@ class Example:
         wp.launch(hand_in_body_kernel, 1, inputs=[self.state.body_q, self.body, self.hand_world],
                   outputs=[self.pos, self.quat], device=self.device)
         self.energy = self.planner.energy_arrays(self.obj, self.pos, self.quat, self.q)
-        wp.launch(loss_kernel, 1, inputs=[self.energy, self.state.body_q, self.body, wp.vec3(*self.estimate[:3]), W_PRIOR],
+        wp.launch(loss_kernel, 1,
+                  inputs=[self.energy, self.state.body_q, self.body, wp.vec3(*self.estimate[:3]), W_PRIOR],
                   outputs=[self.loss], device=self.device)
 
     def loss_at(self, pose: np.ndarray) -> float:

@@ -8,8 +8,9 @@ sha256 of:
 * the URDF's bytes and the bytes of every mesh file it references (in the order they are read);
 * every ``HandConfig`` field;
 * the set-up code (``warpgrasp/hand/*.py``, ``urdf.py``, ``collision_host.py``, ``transforms.py``,
-  ``object.py`` (its farthest-point sampler), ``kernels/raycast.py``), the warpgrasp version and the versions of the libraries the set-up calls
-  (NumPy, SciPy, trimesh, Warp): editing the set-up code or upgrading one of them invalidates every entry.
+  ``object.py`` (its farthest-point sampler), ``kernels/raycast.py``), the warpgrasp version and the versions of the
+  libraries the set-up calls (NumPy, SciPy, trimesh, Warp): editing the set-up code or upgrading one of them
+  invalidates every entry.
 
 The key is stored inside the entry too. An entry that cannot be read (truncated, corrupt, written by other
 code) or whose stored key differs is ignored and rebuilt; entries are written to a temporary file and

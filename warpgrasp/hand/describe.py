@@ -92,8 +92,8 @@ def render(hand, path, size: int = 260, device=None) -> Path:
     palm = hand.link_names[hand.palm_link]
     title = (f"hand {hand.name}: palm {palm}, {len(hand.joint_names)} joints, {int(hand.palmar.sum())} of "
              f"{hand.num_points} samples palmar, d_gripper {hand.d_gripper * 1000:.0f} mm")
-    legend = [(LINK, "links"), (PALMAR, "palmar samples"), (TIP, "palmar fingertip samples"), (DORSAL, "dorsal samples"),
-              (APPROACH, "approach from the palm centre"), (LIGHT, "palmar-map lights")]
+    legend = [(LINK, "links"), (PALMAR, "palmar samples"), (TIP, "palmar fingertip samples"),
+              (DORSAL, "dorsal samples"), (APPROACH, "approach from the palm centre"), (LIGHT, "palmar-map lights")]
     image = annotate(image, title, legend, row_labels=[label for _, label in ROWS], col_labels=VIEW_NAMES,
                      tile=(size, size))
     return write_png(path, image)

@@ -279,7 +279,8 @@ class Hand:
             roles.role[j], roles.sign[j] = setup.ROLE_CLOSE, 1.0 if s > 0 else -1.0
         for name in cfg.spread_joints or ():
             roles.role[self.joint_index([name])[0]] = setup.ROLE_SPREAD
-        self.joint_role, self.closing_sign, self.joint_closure = roles.role, roles.sign.astype(np.float32), roles.closure
+        self.joint_role, self.closing_sign = roles.role, roles.sign.astype(np.float32)
+        self.joint_closure = roles.closure
         self.spread_joint = roles.role == setup.ROLE_SPREAD
         opened, closed = setup.open_closed(lo, hi, roles, lock_value, band=0.0, beyond_zero=cfg.open_beyond_zero)
         self.open_q, self.closed_q = opened.astype(np.float32), closed.astype(np.float32)
@@ -311,9 +312,11 @@ class Hand:
         if not (self.point_weight > 0).any():
             raise ValueError(f"hand {self.name}: no surface point is visible from the grasp cavity (palmar map empty)")
         palm_links = np.flatnonzero(tree.link_body == palm)
-        score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li) for li in palm_links]
+        score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li)
+                 for li in palm_links]
         self.palm_link = int(palm_links[int(np.argmax(score))]) if len(palm_links) else 0
-        self.d_gripper = float(cfg.d_gripper) if cfg.d_gripper is not None else setup.standoff(self, self.open_q, centre, on_tip)
+        self.d_gripper = (float(cfg.d_gripper) if cfg.d_gripper is not None
+                          else setup.standoff(self, self.open_q, centre, on_tip))
         self.self_pairs = self._self_collision_pairs()
 
     # ------------------------------------------------------------------ on-disk cache (hand/cache.py)
@@ -356,7 +359,7 @@ class Hand:
                 return False
         except (KeyError, ValueError):
             return False
-        it = iter(zip(vertices, faces))
+        it = iter(zip(vertices, faces, strict=True))
         self.link_meshes = [trimesh.Trimesh(*next(it), process=False) if h else None for h in have]
         for k, v in arrays.items():
             if k.startswith("scalar__"):
@@ -474,8 +477,8 @@ class Hand:
         order = np.argsort(self.point_body, kind="stable").astype(np.int32)
         hd.body_points = wp.array(order, dtype=int, device=device)
         hd.palmar_points = wp.array(np.flatnonzero(self.point_weight > 0).astype(np.int32), dtype=int, device=device)
-        hd.body_point_start = wp.array(np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32),
-                                       dtype=int, device=device)
+        starts = np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32)
+        hd.body_point_start = wp.array(starts, dtype=int, device=device)
         hb = HandBoxes()
         hb.box_body = wp.array(self.box_body, dtype=int, device=device)
         hb.box_X = wp.array(tf.matrix_to_transform7(self.box_T), dtype=wp.transform, device=device)
@@ -498,8 +501,10 @@ class Hand:
             return self._device_cache[key]
         L = len(self.link_names)
         hl = HandLinks()
-        hl.link_point_start = wp.array(np.searchsorted(self.point_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
-        hl.link_shape_start = wp.array(np.searchsorted(self.box_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
+        hl.link_point_start = wp.array(np.searchsorted(self.point_link, np.arange(L + 1)).astype(np.int32), dtype=int,
+                                       device=device)
+        hl.link_shape_start = wp.array(np.searchsorted(self.box_link, np.arange(L + 1)).astype(np.int32), dtype=int,
+                                       device=device)
         hl.joint_links = wp.array(self.joint_links.astype(np.int32), dtype=int, device=device)
         hl.closes = wp.array((self.joint_role == setup.ROLE_CLOSE).astype(np.int32), dtype=int, device=device)
         hl.sign = wp.array(self.closing_sign.astype(np.float32), dtype=float, device=device)

@@ -35,9 +35,9 @@ from scipy.spatial import Delaunay, QhullError, cKDTree
 from ..kernels.raycast import enclosure_kernel, ray_hit_kernel, visible_count_kernel
 from ..object import farthest_point_indices
 
-__all__ = ["ROLE_CLOSE", "ROLE_SPREAD", "ROLE_LOCKED", "FACE_COS", "JointRoles", "points_at", "fingertip_bodies", "palm_body",
-           "wrist_joints", "closing_half", "palm_frame", "flat_faces", "dominant_normal", "joint_roles", "open_closed", "cavity_lights", "palmar_map", "palm_surface",
-           "point_weights", "standoff", "descendants"]
+__all__ = ["ROLE_CLOSE", "ROLE_SPREAD", "ROLE_LOCKED", "FACE_COS", "JointRoles", "points_at", "fingertip_bodies",
+           "palm_body", "wrist_joints", "closing_half", "palm_frame", "flat_faces", "dominant_normal", "joint_roles",
+           "open_closed", "cavity_lights", "palmar_map", "palm_surface", "point_weights", "standoff", "descendants"]
 
 ROLE_CLOSE, ROLE_SPREAD, ROLE_LOCKED = 0, 1, 2
 """Joint roles: closes the hand along ``sign``; turns a finger sideways (kept at its neutral value when
@@ -197,7 +197,8 @@ def palm_frame(hand, q_ref: np.ndarray, palm: int, tips: np.ndarray, locked: np.
     # displacement from the URDF zero (q_ref) to the likely closing limits (fingers curl towards the palm's front)
     shut = np.where(half_hi < hi, lo, np.where(half_lo > lo, hi, q_ref))
     shut[locked] = q_ref[locked]
-    move = (_tip_centres(hand, _body_frames(hand, shut), tips) - _tip_centres(hand, _body_frames(hand, q_ref), tips)).mean(0)
+    shut_tips = _tip_centres(hand, _body_frames(hand, shut), tips)
+    move = (shut_tips - _tip_centres(hand, _body_frames(hand, q_ref), tips)).mean(0)
     faces = flat_faces(n[on_palm], facing.astype(np.float64))
     big = [f for f in faces if f[1] >= 0.3 * faces[0][1]]  # comparable lit area only: the move breaks ties
     d = move / np.linalg.norm(move) if np.linalg.norm(move) > 1e-6 else np.zeros(3)
@@ -366,7 +367,7 @@ def cavity_lights(hand, q: np.ndarray, in_hand: np.ndarray, count: int = _LIGHTS
     lo, hi = x.min(0), x.max(0)
     size = float((hi - lo).max())
     step = size / 28.0
-    axes = [np.arange(a + 0.5 * step, b, step) for a, b in zip(lo, hi)]
+    axes = [np.arange(a + 0.5 * step, b, step) for a, b in zip(lo, hi, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
     try:
         grid = grid[Delaunay(x).find_simplex(grid) >= 0]
@@ -438,7 +439,8 @@ def palm_surface(hand, q: np.ndarray, palm: int, approach: np.ndarray) -> np.nda
     hit = wp.zeros(len(cand), dtype=int, device=dev)
     origins = x[cand] + _RAY_OFFSET * approach
     size = float(np.ptp(x, axis=0).max())
-    wp.launch(ray_hit_kernel, len(cand), inputs=[wmesh.id, wp.array(origins.astype(np.float32), dtype=wp.vec3, device=dev),
+    wp.launch(ray_hit_kernel, len(cand),
+              inputs=[wmesh.id, wp.array(origins.astype(np.float32), dtype=wp.vec3, device=dev),
               wp.vec3(*approach.astype(np.float32)), _RAY_REACH * size], outputs=[hit], device=dev)
     out[cand] = hit.numpy() == 0
     return out

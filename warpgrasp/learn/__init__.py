@@ -20,8 +20,8 @@ __all__ = ["GraspNet", "GraspSamples", "TrainConfig", "matrix_to_quat", "predict
            "samples_from_dataset", "supervised_loss", "train"]
 
 _WHERE = {"GraspNet": "model", "matrix_to_quat": "model", "rotation_6d_to_matrix": "model",
-          "GraspSamples": "training", "TrainConfig": "training", "predict": "training", "samples_from_dataset": "training",
-          "supervised_loss": "training", "train": "training"}
+          "GraspSamples": "training", "TrainConfig": "training", "predict": "training",
+          "samples_from_dataset": "training", "supervised_loss": "training", "train": "training"}
 
 
 def __getattr__(name: str):

@@ -24,7 +24,8 @@ try:
     import torch
     from torch import nn
 except ImportError as exc:  # pragma: no cover - exercised only without torch
-    raise ImportError("warpgrasp.learn needs PyTorch: pip install 'warpgrasp[torch]' (or a CPU build of torch)") from exc
+    raise ImportError("warpgrasp.learn needs PyTorch: pip install 'warpgrasp[torch]' (or a CPU build of torch)") \
+        from exc
 
 from .. import transforms as tf
 
@@ -68,7 +69,7 @@ def matrix_to_quat(R: torch.Tensor) -> torch.Tensor:
 
 def _mlp(sizes: list[int], last_relu: bool) -> nn.Sequential:
     layers = []
-    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
         layers.append(nn.Linear(a, b))
         if last_relu or i + 2 < len(sizes):
             layers.append(nn.ReLU())

@@ -143,10 +143,12 @@ def _cloud(obj, n: int, gen: torch.Generator, device) -> tuple[torch.Tensor, tor
     N = len(obj)
     idx = torch.randperm(N, generator=gen)[:n] if N >= n else torch.randint(N, (n,), generator=gen)
     idx = idx.numpy()
-    return (torch.as_tensor(obj.points[idx], device=device)[None], torch.as_tensor(obj.normals[idx], device=device)[None])
+    return (torch.as_tensor(obj.points[idx], device=device)[None],
+            torch.as_tensor(obj.normals[idx], device=device)[None])
 
 
-def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = None, planner=None, log=None) -> list[dict]:
+def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = None, planner=None,
+          log=None) -> list[dict]:
     """Train ``net`` in place on ``samples``; the last ``config.joint_epochs`` epochs add lambda * E*.
 
     Args:
@@ -168,7 +170,8 @@ def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = Non
     device = next(net.parameters()).device
     gen = torch.Generator().manual_seed(int(cfg.seed))
     as_t = lambda a: torch.as_tensor(np.ascontiguousarray(a), dtype=torch.float32, device=device)  # noqa: E731
-    start, normal, pose_t, q_t = (as_t(a) for a in (samples.start, samples.start_normal, samples.wrist_pose, samples.joints))
+    start, normal, pose_t, q_t = (as_t(a) for a in (samples.start, samples.start_normal, samples.wrist_pose,
+                                                    samples.joints))
     R_t = as_t(tf.quat_to_matrix(samples.wrist_pose[:, 3:].astype(np.float64)))  # (M, 3, 3)
     by_object = [np.flatnonzero(samples.object_index == o) for o in range(len(samples.objects))]
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)

@@ -58,10 +58,11 @@ def add_validate_parser(subparsers) -> argparse.ArgumentParser:
     add_hand_arguments(p)
     p.add_argument("--object", required=True, dest="object_path",
                    help="object mesh (obj, stl, ...) in metres, or a bundled object (can, can.obj)")
-    p.add_argument("--protocol", type=protocol_value, default=Protocol.PAPER.value, metavar="{%s}" % ",".join(
-                   m.value for m in Protocol), help="paper: lift, hold, random gravity; six-direction: forces along +-x, +-y, "
-                                                    "+-z (this project's 10 g setting); dexgraspbench: DexGraspBench's "
-                                                    "own evaluation and physics (ValidationConfig.preset)")
+    p.add_argument("--protocol", type=protocol_value, default=Protocol.PAPER.value,
+                   metavar="{" + ",".join(m.value for m in Protocol) + "}",
+                   help="paper: lift, hold, random gravity; six-direction: forces along +-x, +-y, +-z (this "
+                        "project's 10 g setting); dexgraspbench: DexGraspBench's own evaluation and physics "
+                        "(ValidationConfig.preset)")
     add_device_argument(p)
     p.add_argument("--out", required=True, help="output .npz: the input plus sim_success and per-grasp details")
     p.add_argument("--all", action="store_true", help="also simulate grasps marked invalid")

@@ -285,7 +285,8 @@ def build_template(hand, mesh, cfg):
     hand_shapes = len(builder.shape_material_mu)
 
     mass, com, inertia = object_mass_properties(mesh, cfg.density, cfg.object_mass)
-    obj_body = builder.add_body(mass=mass, com=com.tolist(), inertia=inertia.tolist(), lock_inertia=True, label="object")
+    obj_body = builder.add_body(mass=mass, com=com.tolist(), inertia=inertia.tolist(), lock_inertia=True,
+                                label="object")
     shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1)
     obj_shape = builder.add_shape_mesh(
         obj_body,

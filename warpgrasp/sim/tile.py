@@ -195,7 +195,7 @@ class ModelTiler:
                 raise _Mismatch(f"{path}: list length is not affine in the world count")
             for layout in ("tail", "head"):
                 cand = _repeat_list(v1, layout, a, c, 3)
-                if len(cand) == len(v3) and all(_plain_equal(x, y) for x, y in zip(cand, v3)):
+                if len(cand) == len(v3) and all(_plain_equal(x, y) for x, y in zip(cand, v3, strict=True)):
                     return ("list", layout, a, c, type(v1))
             raise _Mismatch(f"{path}: list is not one world's items repeated")
         if isinstance(v1, dict):
@@ -296,7 +296,7 @@ class ModelTiler:
         if isinstance(x, (list, tuple)) and not isinstance(x, str):
             if len(x) != len(y):
                 raise _Mismatch(f"{path}: tiled list length differs")
-            for i, (a, b) in enumerate(zip(x, y)):
+            for i, (a, b) in enumerate(zip(x, y, strict=True)):
                 if not _plain_equal(a, b):
                     self._compare(a, b, f"{path}[{i}]")
             return

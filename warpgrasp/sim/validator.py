@@ -156,7 +156,7 @@ def _grasp_seed(seed: int, pose: np.ndarray, q: np.ndarray) -> int:
 
 def _random_directions(seed: int, poses: np.ndarray, qs: np.ndarray) -> np.ndarray:
     out = np.empty((len(poses), 3))
-    for i, (p, q) in enumerate(zip(poses, qs)):
+    for i, (p, q) in enumerate(zip(poses, qs, strict=True)):
         v = np.random.default_rng(_grasp_seed(seed, p, q)).normal(size=3)
         out[i] = v / max(np.linalg.norm(v), 1e-12)
     return out
@@ -441,7 +441,8 @@ class Validator:
             import newton  # heavy (seconds to import), needed by the simulation only
 
 
-            self._tiler = tile.ModelTiler(self._builder, self.device, newton.solvers.SolverMuJoCo.register_custom_attributes)
+            self._tiler = tile.ModelTiler(self._builder, self.device,
+                                          newton.solvers.SolverMuJoCo.register_custom_attributes)
             if not self._tiler.ok:
                 warnings.warn(f"validation models are finalized world by world (slower): {self._tiler.reason}",
                               RuntimeWarning, stacklevel=3)

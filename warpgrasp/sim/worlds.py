@@ -81,7 +81,7 @@ def make_timeline(cfg, planned: bool = False) -> Timeline:
         for _ in range(cfg.force_checks):
             segs.append((_steps(part, cfg.dt), full, full, 0, 0, 0, 0, 0, ("force", *lim), 0))
     ends = np.cumsum([s[0] for s in segs]).astype(np.int32)
-    checks = [(int(e), *s[8]) for e, s in zip(ends, segs) if s[8] is not None]
+    checks = [(int(e), *s[8]) for e, s in zip(ends, segs, strict=True) if s[8] is not None]
     return Timeline(ends, np.array([s[1:3] for s in segs], np.float32), np.array([s[3:5] for s in segs], np.float32),
                     np.array([s[5] for s in segs], np.int32), np.array([s[6:8] for s in segs], np.float32), checks,
                     np.array([s[9] for s in segs], np.int32), cfg.protocol is Protocol.DEXGRASPBENCH)

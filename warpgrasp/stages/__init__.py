@@ -36,8 +36,8 @@ from .state import HandArrays, PlanState
 
 __all__ = [
     "Approach", "ApproachSettings", "Check", "CheckResult", "CheckSettings", "Closing", "ClosingSettings",
-    "Collisions", "Descent", "DescentSettings", "Energy", "energy_of", "grasp_energies", "HOLD_COLUMNS", "HandArrays", "HoldResult",
-    "HoldSettings", "HoldStage", "Measure", "MeasureSettings", "ObjectData", "PlanState", "Sampling",
+    "Collisions", "Descent", "DescentSettings", "Energy", "energy_of", "grasp_energies", "HOLD_COLUMNS", "HandArrays",
+    "HoldResult", "HoldSettings", "HoldStage", "Measure", "MeasureSettings", "ObjectData", "PlanState", "Sampling",
     "SamplingSettings", "Stages", "Starts", "coupled_fingers", "energy_params", "farthest_point_sample_device",
     "finger_groups", "settled",
 ]

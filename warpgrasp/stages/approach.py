@@ -109,6 +109,6 @@ class Approach:
         pre-shaping step (``kernels.approach.preshape_step_kernel``)."""
         m, a, s = self.measure, self.arrays, self.state
         wp.launch(ka.preshape_step_kernel, s.B,
-                  inputs=[a.links, m.link_gap, m.obstacle_gap, a.limits.lower, a.limits.upper, self.settings.contact_tolerance,
-                          self.preshape_step, active],
+                  inputs=[a.links, m.link_gap, m.obstacle_gap, a.limits.lower, a.limits.upper,
+                          self.settings.contact_tolerance, self.preshape_step, active],
                   outputs=[s.q, self.status, self.curled], device=s.device)

@@ -142,7 +142,8 @@ class Check:
         search.mu, search.edges = settings.mu, settings.cone_edges
         search.starts = wp.array(EPSILON_STARTS, dtype=wp.spatial_vector, device=d)
         search.refine, search.iterations = EPSILON_REFINE, EPSILON_ITERATIONS
-        search.step0, search.decay, search.beta0, search.beta1 = EPSILON_STEP0, EPSILON_DECAY, EPSILON_BETA0, EPSILON_BETA1
+        search.step0, search.decay = EPSILON_STEP0, EPSILON_DECAY
+        search.beta0, search.beta1 = EPSILON_BETA0, EPSILON_BETA1
         search.torsion = 0.0  # torsional_friction / r_max, set per object in collisions()
         self.eps_search = search
 

@@ -68,7 +68,8 @@ class Closing:
     def __init__(self, hand, arrays: HandArrays, settings: ClosingSettings, state: PlanState, measure: Measure):
         self.hand, self.arrays, self.settings, self.state, self.measure = hand, arrays, settings, state, measure
         d, B, J = state.device, state.B, state.q.shape[1]
-        self.step0 = (settings.step * (hand.joint_upper - hand.joint_lower)).astype(np.float32)  # only closing joints step
+        span = hand.joint_upper - hand.joint_lower
+        self.step0 = (settings.step * span).astype(np.float32)  # first step of each joint (only closing joints step)
         self.step0_d = wp.array(self.step0, dtype=float, device=d)
         self.step = wp.zeros((B, J), dtype=float, device=d)
         """(B, J) current step of each joint [rad or m]."""

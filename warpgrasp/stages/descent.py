@@ -113,8 +113,8 @@ class Descent:
         wp.launch(kd.descent_step_kernel, s.B,
                   inputs=[a.data, ep, self.step_params, a.limits, s.step_count, s.body_X, self.body_energy,
                           self.measure.contacts, obj.center],
-                  outputs=[self.body_force, self.body_torque, s.wrist_pos, s.wrist_quat, s.q, self.grad_q, self.m, self.v,
-                           s.energy_prev, s.energy, s.active, s.converged], device=d, record_tape=False)
+                  outputs=[self.body_force, self.body_torque, s.wrist_pos, s.wrist_quat, s.q, self.grad_q, self.m,
+                           self.v, s.energy_prev, s.energy, s.active, s.converged], device=d, record_tape=False)
         wp.launch(ko.advance_counter_kernel, 1, inputs=[s.step_count], device=d, record_tape=False)
 
     def step_taped(self, obj: ObjectData):
@@ -126,7 +126,8 @@ class Descent:
             self.energy.evaluate(obj)
         tape.backward(grads={s.energy: self.ones})
         wp.launch(ko.step_kernel, s.B,
-                  inputs=[self.step_params, a.limits, s.step_count, s.energy, s.wrist_pos.grad, s.wrist_dw.grad, s.q.grad],
+                  inputs=[self.step_params, a.limits, s.step_count, s.energy, s.wrist_pos.grad, s.wrist_dw.grad,
+                          s.q.grad],
                   outputs=[s.wrist_pos, s.wrist_quat, s.q, self.m, self.v, s.energy_prev, s.active, s.converged],
                   device=d)
         wp.launch(ko.advance_counter_kernel, 1, inputs=[s.step_count], device=d)

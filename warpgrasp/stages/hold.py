@@ -230,7 +230,8 @@ class HoldStage:
         st, hand = self.settings, self.hand
         wrist, q = self.state.pose()
         B, J = q.shape
-        out = {"pregrasp_pose": wrist.copy(), "pregrasp_joints": q.copy(), "squeeze_torque": np.zeros((B, J), np.float32),
+        out = {"pregrasp_pose": wrist.copy(), "pregrasp_joints": q.copy(),
+               "squeeze_torque": np.zeros((B, J), np.float32),
                "resist_margin": np.zeros(B, np.float32), "squeeze_imbalance": np.zeros(B, np.float32),
                "squeeze_friction": np.zeros(B, np.float32), "opposed": np.zeros(B, bool)}
         if st.enabled and valid.any():

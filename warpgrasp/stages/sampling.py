@@ -109,7 +109,8 @@ class Sampling:
         wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed, obj=obj)
         return Starts(obj.points[idx], wrist, q, np.repeat(obj.normals[idx], self.settings.rolls, axis=0))
 
-    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0, obj=None) -> tuple[np.ndarray, np.ndarray]:
+    def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0,
+                    obj=None) -> tuple[np.ndarray, np.ndarray]:
         """Start poses aiming the palm at ``points`` (S, 3) along ``-normals`` from ``d_gripper``.
 
         With ``aligned_rolls`` and the object ``obj`` given, the first roll of each start turns the hand's
