@@ -38,7 +38,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
 SHARED_HANDS = REPO.parent / "shared" / "hands"
-PAPER_OTHERS = [("ISF (B)", 0.159, 61.9, 2.13), ("EigenGrasp (B)", 0.237, None, 18.75), ("DexGraspNet*", 0.1145, 18.0, 2.47)]
+PAPER_OTHERS = [("ISF (B)", 0.159, 61.9, 2.13), ("EigenGrasp (B)", 0.237, None, 18.75),
+                ("DexGraspNet*", 0.1145, 18.0, 2.47)]
 FIELDS = ("starts", "valid", "valid_fraction", "eps_mean", "eps_force_closure_fraction", "penetration_mm_mean",
           "penetration_mm_median", "penetration_mm_p95", "seconds", "ms_per_valid_grasp")
 
@@ -160,7 +161,8 @@ def main(argv=None) -> int:
     hook = None
     protocols = ["paper", "six-direction", "dexgraspbench"] if args.protocol == ["all"] else list(args.protocol)
     if args.validate:
-        from warpgrasp.sim import ValidationConfig, validate as physics
+        from warpgrasp.sim import ValidationConfig
+        from warpgrasp.sim import validate as physics
 
         def simulate(grasps, hand, obj):  # the first protocol's sim_* columns, and each one's sim_success_<name>
             out = None
@@ -195,7 +197,8 @@ def main(argv=None) -> int:
           f"per start ({protocols[0]} protocol)" if args.validate else "\n(no --validate: sim column empty)")
     if args.validate:
         print("\nheld per start by protocol: " + "; ".join(
-            f"{r['hand']}: " + ", ".join(f"{p} {100 * v:.1f} %" for p, v in r["sim_by_protocol"].items()) for r in rows))
+            f"{r['hand']}: " + ", ".join(f"{p} {100 * v:.1f} %" for p, v in r["sim_by_protocol"].items())
+            for r in rows))
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table.json").write_text(json.dumps(rows, indent=1))
     return 0

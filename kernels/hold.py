@@ -1,9 +1,8 @@
 """What makes a planned grasp hold: contact patches, the contact forces of the squeeze, the wrench-resistance
-test and the pregrasp (host code in ``warpgrasp.hold``).
+test and the pregrasp (host code in ``warpgrasp.stages.hold``).
 
-* **Patches** (``patch_kernel``): a touching link gets up to M contact points, its samples within the contact
-  band spread over the contact area (the nearest first, then farthest-point), each an object point with its
-  inward normal. M = 1 is the single nearest contact of ``warpgrasp.metrics``.
+* **Patches**: the contact points every force computation here takes, up to M per touching link
+  (``kernels.contact.patch_kernel``).
 * **Forces** (``hold_kernel``): contact forces f_c inside the friction cones |f_t| <= mu f_n, found by
   accelerated projected gradient (FISTA) on
 
@@ -16,13 +15,14 @@ test and the pregrasp (host code in ``warpgrasp.hold``).
   link l and f_c,t the tangential part of f_c (the last two sums in the squeeze only). *Squeeze*: w = 0 and
   F0 = 1 N: every touching finger link presses with at least F0 while the forces balance (net wrench ~ 0, so
   closing onto them does not shove the object), by opposing normals before friction (weight t): a squeeze
-  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most loaded joint carries ``squeeze_effort`` of its limit.
+  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most
+  loaded joint carries ``squeeze_effort`` of its limit.
   *Resistance*: for each disturbance w_d (a force of ``disturbance`` N along -x, +x, -y, +y, -z, +z of the
   object frame, then, with ``arm`` > 0, a torque of ``disturbance * arm`` N m about each axis both ways), the
-  forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is resisted when the residual stays under
-  ``RESIDUAL_TOL`` of |w_d|, with margin tau_max / max |tau| (>= 1: the drives can hold it). A grasp's margin
-  is the least over the disturbances (0 when one cannot be balanced). Palm links (moved by no actuated joint)
-  carry any force: the wrist holds them.
+  forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is
+  resisted when the residual stays under ``RESIDUAL_TOL`` of |w_d|, with margin tau_max / max |tau| (>= 1: the
+  drives can hold it). A grasp's margin is the least over the disturbances (0 when one cannot be balanced). Palm
+  links (moved by no actuated joint) carry any force: the wrist holds them.
 * **Pregrasp** (``pregrasp_*_kernel``): per finger (the closing joints that move the same fingertips), the
   smallest fraction s of the way from the grasp back to the open hand at which every link the finger moves
   clears the object by ``pregrasp_gap``, by bisection.
@@ -45,10 +45,10 @@ GRIP_START = wp.constant(3.0)  # the resistance problems start from the squeeze 
 class HoldLinks:
     """Per-link and per-joint data of the hold computations (read-only)."""
 
-    link_body: wp.array(dtype=int)  # (L,) body of each URDF link
-    link_finger: wp.array(dtype=int)  # (L,) 1 where a closing joint moves the link
-    link_point_start: wp.array(dtype=int)  # (L + 1,) CSR offsets of each link's samples
-    effort: wp.array(dtype=float)  # (J,) drive torque (force) limit of each actuated joint [N m or N]
+    link_body: wp.array[int]  # (L,) body of each URDF link
+    link_finger: wp.array[int]  # (L,) 1 where a closing joint moves the link
+    link_point_start: wp.array[int]  # (L + 1,) CSR offsets of each link's samples
+    effort: wp.array[float]  # (J,) drive torque (force) limit of each actuated joint [N m or N]
 
 
 @wp.struct
@@ -67,53 +67,6 @@ class HoldParams:
     center: wp.vec3  # torque origin, the object's centre [m]
 
 
-@wp.kernel(enable_backward=False)
-def patch_kernel(
-    links: HoldLinks,
-    point_gap: wp.array2d(dtype=float),  # (B, P) gap of each hand sample [m] (kernels.contact.point_gap_kernel)
-    nn_index: wp.array2d(dtype=int),  # (B, P) object point matched to each sample
-    link_gap: wp.array2d(dtype=float),  # (B, L) each link's gap from its samples and shapes [m]
-    link_index: wp.array2d(dtype=int),  # (B, L) the object point of that gap
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
-    contact_tol: float,  # samples at most this far from the object are in contact [m]
-    separation: float,  # least distance between two contact points of one link [m]
-    active: wp.array(dtype=int),  # (B,)
-    # outputs
-    out_patch: wp.array2d(dtype=int),  # (B, L * M) object point of each link's contact points, -1 = none
-):
-    """Link l of grasp b: up to M contact points, the link's nearest object point first (its contact of
-    ``kernels.contact.link_gap_kernel``, from a sample or from an object point against its exact shape, so a
-    link edge pressed between samples counts; ``warpgrasp.metrics.find_patches`` is the host rule), then each
-    next the in-band sample whose object point lies farthest from those chosen, at least ``separation`` away."""
-    b, l = wp.tid()
-    M = out_patch.shape[1] // (links.link_point_start.shape[0] - 1)
-    for m in range(M):
-        out_patch[b, l * M + m] = -1
-    if active[b] == 0:
-        return
-    p0 = links.link_point_start[l]
-    p1 = links.link_point_start[l + 1]
-    if link_gap[b, l] > contact_tol or link_index[b, l] < 0:
-        return
-    out_patch[b, l * M] = link_index[b, l]
-    for m in range(1, M):
-        far = float(separation)
-        pick = int(-1)
-        for p in range(p0, p1):
-            if point_gap[b, p] > contact_tol or nn_index[b, p] < 0:
-                continue
-            x = obj_points[nn_index[b, p]]
-            d = float(1.0e30)
-            for k in range(m):
-                d = wp.min(d, wp.length(x - obj_points[out_patch[b, l * M + k]]))
-            if d >= far:
-                far = d
-                pick = p
-        if pick < 0:
-            return
-        out_patch[b, l * M + m] = nn_index[b, pick]
-
-
 @wp.func
 def cone_project(f: wp.vec3, n: wp.vec3, mu: float):
     """Euclidean projection of force ``f`` onto the friction cone {|f_t| <= mu f_n} about the unit normal ``n``."""
@@ -129,8 +82,8 @@ def cone_project(f: wp.vec3, n: wp.vec3, mu: float):
 
 
 @wp.func
-def contact_data(patch: wp.array2d(dtype=int), obj_points: wp.array(dtype=wp.vec3),
-                 obj_normals: wp.array(dtype=wp.vec3), b: int, c: int):
+def contact_data(patch: wp.array2d[int], obj_points: wp.array[wp.vec3],
+                 obj_normals: wp.array[wp.vec3], b: int, c: int):
     """Object point (-1 if unused), its position and inward unit normal of contact slot ``c`` of grasp ``b``."""
     i = patch[b, c]
     if i < 0:
@@ -143,16 +96,16 @@ def evaluate(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
-    forces: wp.array2d(dtype=wp.vec3),  # (B, C) the forces evaluated
+    forces: wp.array2d[wp.vec3],  # (B, C) the forces evaluated
     w_f: wp.vec3,
     w_t: wp.vec3,  # the disturbance's torque, already over the torque scale
-    tau: wp.array2d(dtype=float),  # (B, J) out: joint torques of ``forces``
-    normal: wp.array2d(dtype=float),  # (B, L) out: normal force of each link
+    tau: wp.array2d[float],  # (B, J) out: joint torques of ``forces``
+    normal: wp.array2d[float],  # (B, L) out: normal force of each link
 ):
     """Residual wrench (force, torque / r) of ``forces`` plus the disturbance, with the joint torques and the
     links' normal forces written to ``tau`` and ``normal``."""
@@ -186,10 +139,10 @@ def wrench_gradient(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     c: int,
     p: wp.vec3,
@@ -197,7 +150,7 @@ def wrench_gradient(
     rt: wp.vec3,
     scale: float,  # weight of the wrench term (kappa / F0^2; 0 leaves it out)
     torques: float,  # weight of the torque term (1 or 0)
-    tau: wp.array2d(dtype=float),  # (B, J) joint torques of the forces the gradient is taken at
+    tau: wp.array2d[float],  # (B, J) joint torques of the forces the gradient is taken at
 ):
     """The quadratic part of dPhi/df_c at contact slot ``c`` (point ``p``) from the residual wrench (rf, rt)
     and joint torques ``tau`` of the forces it is taken at: scale (rf + rt x (p - c) / r) + J_c^T-weighted
@@ -219,17 +172,17 @@ def top_curvature(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     scale: float,
     torques: float,
-    v: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: the iterate
-    hv: wp.array2d(dtype=wp.vec3),  # (B, C) scratch: its product
-    tau: wp.array2d(dtype=float),
-    normal: wp.array2d(dtype=float),
+    v: wp.array2d[wp.vec3],  # (B, C) scratch: the iterate
+    hv: wp.array2d[wp.vec3],  # (B, C) scratch: its product
+    tau: wp.array2d[float],
+    normal: wp.array2d[float],
 ):
     """Largest eigenvalue of the Hessian of ``scale`` |G f|^2 / 2 + ``torques`` |D J^T f|^2 / 2 by power
     iteration (``POWER_ITERATIONS`` products from the contact normals), times 1.05 for safety."""
@@ -266,22 +219,22 @@ def solve_forces(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),
-    patch: wp.array2d(dtype=int),
-    obj_points: wp.array(dtype=wp.vec3),
-    obj_normals: wp.array(dtype=wp.vec3),
+    body_X: wp.array2d[wp.transform],
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
     b: int,
     w_f: wp.vec3,
     w_t: wp.vec3,
     f0: float,  # force scale F0 [N]
     press: int,  # 1: every touching finger link presses with at least f0 (the squeeze)
     step: float,  # 1 / Lipschitz constant of the gradient
-    start: wp.array2d(dtype=wp.vec3),  # (B, C) forces to start from, times ``start_scale``
+    start: wp.array2d[wp.vec3],  # (B, C) forces to start from, times ``start_scale``
     start_scale: float,
-    forces: wp.array2d(dtype=wp.vec3),  # (B, C) out: the solution
-    prev: wp.array2d(dtype=wp.vec3),  # (B, C) scratch
-    tau: wp.array2d(dtype=float),  # (B, J) out: its joint torques
-    normal: wp.array2d(dtype=float),  # (B, L) out: its links' normal forces
+    forces: wp.array2d[wp.vec3],  # (B, C) out: the solution
+    prev: wp.array2d[wp.vec3],  # (B, C) scratch
+    tau: wp.array2d[float],  # (B, J) out: its joint torques
+    normal: wp.array2d[float],  # (B, L) out: its links' normal forces
 ):
     """FISTA on Phi (module docstring) from ``start_scale * start``, with gradient-based restarts of the
     momentum (O'Donoghue and Candes 2015); returns the residual wrench of the solution."""
@@ -304,8 +257,8 @@ def solve_forces(
             i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
             if i < 0:
                 continue
-            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale, 1.0,
-                                tau)
+            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale,
+                                1.0, tau)
             l = c // M
             if press != 0:
                 y = prev[b, c]
@@ -331,23 +284,23 @@ def hold_kernel(
     hand: HandData,
     links: HoldLinks,
     params: HoldParams,
-    body_X: wp.array2d(dtype=wp.transform),  # (B, NB) body poses of the grasps
-    patch: wp.array2d(dtype=int),  # (B, L * M) contact points (patch_kernel), -1 = none
-    obj_points: wp.array(dtype=wp.vec3),  # (N,) [m]
-    obj_normals: wp.array(dtype=wp.vec3),  # (N,) outward unit normals
-    active: wp.array(dtype=int),  # (B,)
+    body_X: wp.array2d[wp.transform],  # (B, NB) body poses of the grasps
+    patch: wp.array2d[int],  # (B, L * M) contact points (patch_kernel), -1 = none
+    obj_points: wp.array[wp.vec3],  # (N,) [m]
+    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
+    active: wp.array[int],  # (B,)
     # scratch
-    forces: wp.array2d(dtype=wp.vec3),  # (B, L * M)
-    prev: wp.array2d(dtype=wp.vec3),  # (B, L * M)
-    grip: wp.array2d(dtype=wp.vec3),  # (B, L * M) the squeeze's forces, where the resistance problems start
-    tau: wp.array2d(dtype=float),  # (B, J)
-    normal: wp.array2d(dtype=float),  # (B, L)
+    forces: wp.array2d[wp.vec3],  # (B, L * M)
+    prev: wp.array2d[wp.vec3],  # (B, L * M)
+    grip: wp.array2d[wp.vec3],  # (B, L * M) the squeeze's forces, where the resistance problems start
+    tau: wp.array2d[float],  # (B, J)
+    normal: wp.array2d[float],  # (B, L)
     # outputs
-    out_squeeze: wp.array2d(dtype=float),  # (B, J) squeeze torques [N m or N]
-    out_imbalance: wp.array(dtype=float),  # (B,) |net wrench| / total normal force of the squeeze forces
-    out_resist: wp.array(dtype=float),  # (B,) resistance margin (>= 1 resists every disturbance)
-    out_opposed: wp.array(dtype=int),  # (B,) 1: a finger contact's normal opposes another contact's
-    out_friction: wp.array(dtype=float),  # (B,) friction the squeeze needs: its largest |f_t| / f_n
+    out_squeeze: wp.array2d[float],  # (B, J) squeeze torques [N m or N]
+    out_imbalance: wp.array[float],  # (B,) |net wrench| / total normal force of the squeeze forces
+    out_resist: wp.array[float],  # (B,) resistance margin (>= 1 resists every disturbance)
+    out_opposed: wp.array[int],  # (B,) 1: a finger contact's normal opposes another contact's
+    out_friction: wp.array[float],  # (B,) friction the squeeze needs: its largest |f_t| / f_n
 ):
     b = wp.tid()
     J = tau.shape[1]
@@ -445,14 +398,14 @@ def hold_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_start_kernel(
-    group_links: wp.array2d(dtype=int),  # (G, L) 1 where a joint of finger g moves the link
-    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the grasp [m]
+    group_links: wp.array2d[int],  # (G, L) 1 where a joint of finger g moves the link
+    link_gap: wp.array2d[float],  # (B, L) gaps at the grasp [m]
     target: float,  # clearance of the pregrasp [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # outputs
-    s_lo: wp.array2d(dtype=float),  # (B, G) largest fraction known too close
-    s_hi: wp.array2d(dtype=float),  # (B, G) smallest fraction known clear (or 1)
-    s_now: wp.array2d(dtype=float),  # (B, G) fraction tried next
+    s_lo: wp.array2d[float],  # (B, G) largest fraction known too close
+    s_hi: wp.array2d[float],  # (B, G) smallest fraction known clear (or 1)
+    s_now: wp.array2d[float],  # (B, G) fraction tried next
 ):
     """Bisection start: fingers already clear at the grasp stay (s = 0); the others try the open hand first."""
     b, g = wp.tid()
@@ -472,12 +425,12 @@ def pregrasp_start_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_set_kernel(
-    joint_group: wp.array(dtype=int),  # (J,) finger of each closing joint, -1 for the others
-    q: wp.array2d(dtype=float),  # (B, J) grasp joints
-    q_open: wp.array(dtype=float),  # (J,) open hand
-    s: wp.array2d(dtype=float),  # (B, G) fraction of the way to the open hand
+    joint_group: wp.array[int],  # (J,) finger of each closing joint, -1 for the others
+    q: wp.array2d[float],  # (B, J) grasp joints
+    q_open: wp.array[float],  # (J,) open hand
+    s: wp.array2d[float],  # (B, G) fraction of the way to the open hand
     # outputs
-    q_out: wp.array2d(dtype=float),  # (B, J)
+    q_out: wp.array2d[float],  # (B, J)
 ):
     b, j = wp.tid()
     g = joint_group[j]
@@ -489,14 +442,14 @@ def pregrasp_set_kernel(
 
 @wp.kernel(enable_backward=False)
 def pregrasp_update_kernel(
-    group_links: wp.array2d(dtype=int),  # (G, L)
-    link_gap: wp.array2d(dtype=float),  # (B, L) gaps at the fractions tried [m]
+    group_links: wp.array2d[int],  # (G, L)
+    link_gap: wp.array2d[float],  # (B, L) gaps at the fractions tried [m]
     target: float,  # [m]
-    active: wp.array(dtype=int),  # (B,)
+    active: wp.array[int],  # (B,)
     # state, updated in place
-    s_lo: wp.array2d(dtype=float),  # (B, G)
-    s_hi: wp.array2d(dtype=float),  # (B, G)
-    s_now: wp.array2d(dtype=float),  # (B, G)
+    s_lo: wp.array2d[float],  # (B, G)
+    s_hi: wp.array2d[float],  # (B, G)
+    s_now: wp.array2d[float],  # (B, G)
 ):
     """One bisection step per finger. A finger that is not clear even when fully open keeps s = 1."""
     b, g = wp.tid()
@@ -521,10 +474,10 @@ def pregrasp_update_kernel(
 def backoff_kernel(
     approach: wp.vec3,  # approach direction in the hand's root frame (unit)
     distance: float,  # how far the wrist moves back [m]
-    wrist_quat: wp.array(dtype=wp.quat),  # (B,)
-    active: wp.array(dtype=int),  # (B,)
+    wrist_quat: wp.array[wp.quat],  # (B,)
+    active: wp.array[int],  # (B,)
     # output, updated in place
-    wrist_pos: wp.array(dtype=wp.vec3),  # (B,) [m]
+    wrist_pos: wp.array[wp.vec3],  # (B,) [m]
 ):
     """The pregrasp's wrist: the grasp's moved back against its approach direction by ``distance``."""
     b = wp.tid()

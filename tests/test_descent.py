@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 import trimesh
 import warp as wp
-
 from test_hand_setup import _box, _joint, _write
+
 from warpgrasp import Hand
-from warpgrasp.engine import Batch, ObjectData
 from warpgrasp.hand import HandConfig
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
+from warpgrasp.stages import ObjectData
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +28,8 @@ def cloud():
 
 
 def _gripper(tmp_path):
-    body = _box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025") + _box("right", "0.01 0.02 0.05", "0 0 0.025")
+    body = (_box("hand", "0.1 0.03 0.03") + _box("left", "0.01 0.02 0.05", "0 0 0.025")
+            + _box("right", "0.01 0.02 0.05", "0 0 0.025"))
     body += _joint("jl", "hand", "left", "-0.006 0 0.015", "-1 0 0", 0.0, 0.04, "prismatic")
     body += _joint("jr", "hand", "right", "0.006 0 0.015", "1 0 0", 0.0, 0.04, "prismatic")
     return Hand.from_urdf(_write(tmp_path, body, "gripper.urdf"), HandConfig(num_points=400))
@@ -51,21 +52,22 @@ def _states(planner, obj, n, rng):
 
 def _gradients(hand, cfg, obj, pose, q, taped):
     odata = ObjectData(obj, "cpu")
-    batch = Batch(hand, replace(cfg, taped_descent=taped), len(pose), "cpu")
-    batch.set_state(pose, q)
-    batch.match(odata)
+    stages = Planner(hand, replace(cfg, taped_descent=taped)).stages(len(pose))
+    state, descent = stages.state, stages.descent
+    state.load(pose, q)
+    stages.measure.match(odata)
     if taped:
         tape = wp.Tape()
         with tape:
-            batch.energy(odata)
-        tape.backward(grads={batch.energy_out: batch.ones})
-        return (batch.energy_out.numpy().copy(), batch.wrist_pos.grad.numpy().copy(),
-                batch.wrist_dw.grad.numpy().copy(), batch.q.grad.numpy().copy())
-    batch.step(odata)  # the gradients are taken at the state before the update
-    F = batch.body_force.numpy().astype(np.float64).sum(1)
-    T = batch.body_torque.numpy().astype(np.float64).sum(1)
-    return (batch.energy_out.numpy().copy(), F, T - np.cross(pose[:, :3].astype(np.float64), F),
-            batch.grad_q.numpy().copy())
+            stages.energy.evaluate(odata)
+        tape.backward(grads={state.energy: descent.ones})
+        return (state.energy.numpy().copy(), state.wrist_pos.grad.numpy().copy(),
+                state.wrist_dw.grad.numpy().copy(), state.q.grad.numpy().copy())
+    descent.step(odata)  # the gradients are taken at the state before the update
+    F = descent.body_force.numpy().astype(np.float64).sum(1)
+    T = descent.body_torque.numpy().astype(np.float64).sum(1)
+    return (state.energy.numpy().copy(), F, T - np.cross(pose[:, :3].astype(np.float64), F),
+            descent.grad_q.numpy().copy())
 
 
 @pytest.mark.parametrize("squared", [True, False])
@@ -78,7 +80,7 @@ def test_analytic_gradient_matches_tape(which, squared, cloud, barrett, svh, tmp
     pose, q = _states(Planner(hand, cfg), cloud, 8, np.random.default_rng(0))
     tape = _gradients(hand, cfg, cloud, pose, q, taped=True)
     mine = _gradients(hand, cfg, cloud, pose, q, taped=False)
-    for name, a, b in zip(("energy", "d/dt", "d/dw", "d/dq"), tape, mine):
+    for name, a, b in zip(("energy", "d/dt", "d/dw", "d/dq"), tape, mine, strict=True):
         assert np.isfinite(b).all(), name
         scale = max(float(np.abs(a).max()), 1e-3)
         np.testing.assert_allclose(b, a, atol=2e-5 * scale, rtol=1e-4, err_msg=name)

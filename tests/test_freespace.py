@@ -8,7 +8,7 @@ from warpgrasp.freespace import free_approaches
 
 def _reference(points, normals, obstacles, reach, radius, plane):
     out = np.ones(len(points), bool)
-    for s, (p, n) in enumerate(zip(points, normals)):
+    for s, (p, n) in enumerate(zip(points, normals, strict=True)):
         n = n / np.linalg.norm(n)
         a, b = p + 0.005 * n, p + reach * n
         if plane is not None:

@@ -1,6 +1,6 @@
-"""The hold stage (``warpgrasp.hold``, ``kernels.hold``): contact patches, the contact-force problems of the
-squeeze and the resistance test, the pregrasp, and the centring of coupled fingers; each against an independent
-NumPy or scipy reference."""
+"""The hold stage (``warpgrasp.stages.hold``, ``kernels.hold``): contact patches (``kernels.contact``), the
+contact-force problems of the squeeze and the resistance test, the pregrasp, and the centring of coupled fingers;
+each against an independent NumPy or scipy reference."""
 
 from __future__ import annotations
 
@@ -10,14 +10,14 @@ import warp as wp
 from scipy.optimize import linprog
 
 from warpgrasp import ObjectCloud, Planner, PlannerConfig, metrics
-from warpgrasp.engine import Batch, ObjectData
-from warpgrasp.hold import HoldStage, finger_groups
+from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import hold as kh
 from warpgrasp.kernels.fk import HandData
+from warpgrasp.stages import HOLD_COLUMNS, ObjectData, finger_groups
 
 
 @wp.kernel
-def _project_kernel(f: wp.array(dtype=wp.vec3), n: wp.array(dtype=wp.vec3), mu: float, out: wp.array(dtype=wp.vec3)):
+def _project_kernel(f: wp.array[wp.vec3], n: wp.array[wp.vec3], mu: float, out: wp.array[wp.vec3]):
     i = wp.tid()
     out[i] = kh.cone_project(f[i], n[i], mu)
 
@@ -57,14 +57,12 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
     gap = rng.uniform(-0.002, 0.01, (B, P)).astype(np.float32)
     nn = rng.integers(-1, N, (B, P)).astype(np.int32)
     pts = rng.uniform(-0.05, 0.05, (N, 3)).astype(np.float32)
-    cfg = PlannerConfig(device="cpu", patch_points=M)
-    batch = Batch(barrett, cfg, B, "cpu")
-    stage = batch.hold_stage
     tol, sep = 0.003, 0.02
     link_gap = rng.uniform(-0.001, 0.006, (B, L)).astype(np.float32)
     link_index = rng.integers(-1, N, (B, L)).astype(np.int32)
     out = wp.full((B, L * M), -1, dtype=int)
-    wp.launch(kh.patch_kernel, (B, L), inputs=[stage.links, wp.array(gap, dtype=float), wp.array(nn, dtype=int),
+    wp.launch(kt.patch_kernel, (B, L),
+              inputs=[barrett.link_data("cpu"), wp.array(gap, dtype=float), wp.array(nn, dtype=int),
               wp.array(link_gap, dtype=float), wp.array(link_index, dtype=int), wp.array(pts, dtype=wp.vec3), tol, sep,
               wp.ones(B, dtype=int)], outputs=[out])
     got = out.numpy().reshape(B, L, M)
@@ -86,11 +84,11 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
 
 # ----------------------------------------------------------------------------------- contact forces
 @wp.kernel
-def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d(dtype=wp.transform),
-                  patch: wp.array2d(dtype=int), pts: wp.array(dtype=wp.vec3), nrm: wp.array(dtype=wp.vec3),
-                  w_f: wp.array(dtype=wp.vec3), w_t: wp.array(dtype=wp.vec3), f0: float, press: int,
-                  steps: wp.array(dtype=float), start: wp.array2d(dtype=wp.vec3), forces: wp.array2d(dtype=wp.vec3),
-                  prev: wp.array2d(dtype=wp.vec3), tau: wp.array2d(dtype=float), normal: wp.array2d(dtype=float)):
+def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d[wp.transform],
+                  patch: wp.array2d[int], pts: wp.array[wp.vec3], nrm: wp.array[wp.vec3],
+                  w_f: wp.array[wp.vec3], w_t: wp.array[wp.vec3], f0: float, press: int,
+                  steps: wp.array[float], start: wp.array2d[wp.vec3], forces: wp.array2d[wp.vec3],
+                  prev: wp.array2d[wp.vec3], tau: wp.array2d[float], normal: wp.array2d[float]):
     b = wp.tid()
     kh.solve_forces(hand, links, params, body_X, patch, pts, nrm, b, w_f[b], w_t[b], f0, press, steps[b], start, 0.0,
                     forces, prev, tau, normal)
@@ -134,9 +132,8 @@ def _jacobians(hand, pose, q, points, links):
 def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, iterations):
     B = len(pose)
     d = "cpu"
-    batch = stage.batch
-    batch.set_state(pose, q)
-    batch.forward_kinematics(record=False)
+    stage.state.load(pose, q)
+    stage.measure.forward_kinematics(record=False)
     L, J, C = len(hand.link_names), len(hand.joint_names), patch.shape[1]
     forces, prev = wp.zeros((B, C), dtype=wp.vec3, device=d), wp.zeros((B, C), dtype=wp.vec3, device=d)
     tau, normal = wp.zeros((B, J), dtype=float, device=d), wp.zeros((B, L), dtype=float, device=d)
@@ -145,15 +142,18 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
     for b in range(B):  # the kernel's Lipschitz bound, from the host Jacobians
         lw = lt = 0.0
         cs = np.flatnonzero(patch[b] >= 0)
-        for c, Jc in zip(cs, _jacobians(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, cs]], cs // (C // L))):
+        for c, Jc in zip(cs, _jacobians(hand, pose[b : b + 1], q[b : b + 1], pts[patch[b, cs]], cs // (C // L)),
+                         strict=True):
             r = pts[patch[b, c]] - np.asarray(params.center)
             lw += 1 + r @ r / params.torque_scale**2
             lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
         steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
-    wp.launch(_solve_kernel, B, inputs=[batch.hd, stage.links, params, batch.body_X, wp.array(patch, dtype=int),
+    wp.launch(_solve_kernel, B,
+              inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
               wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
               wp.array(w_f.astype(np.float32), dtype=wp.vec3), wp.array(w_t.astype(np.float32), dtype=wp.vec3), f0,
-              press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau, normal])
+              press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau,
+              normal])
     return forces.numpy(), tau.numpy(), normal.numpy(), np.array(steps)
 
 
@@ -172,7 +172,7 @@ def _numpy_fista(hand, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, ef
     def grad(f):
         rf = w_f + f.sum(0)
         rt = w_t + np.cross(P - c0, f).sum(0) / rho
-        tau = sum(J.T @ fi for J, fi in zip(Js, f))
+        tau = sum(J.T @ fi for J, fi in zip(Js, f, strict=True))
         normal = np.zeros(L)
         for i, c in enumerate(cs):
             normal[c // M] += f[i] @ inward[i]
@@ -226,7 +226,7 @@ def test_contact_forces_match_a_numpy_reference(barrett):
     B = 6
     pose, q, patch, pts, nrm = _contact_problem(barrett, rng, B)
     cfg = PlannerConfig(device="cpu", patch_points=2)
-    stage = Batch(barrett, cfg, B, "cpu").hold_stage
+    stage = Planner(barrett, cfg).stages(B).hold
     params = kh.HoldParams()
     params.mu, params.kappa, params.torque_scale = 0.5, 100.0, 0.1
     params.center = wp.vec3(*pts.mean(0).astype(np.float32))
@@ -236,8 +236,8 @@ def test_contact_forces_match_a_numpy_reference(barrett):
         w_t = np.zeros((B, 3))
         forces, tau, _, steps = _launch_solve(barrett, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, 60)
         for b in range(B):
-            cs, f_ref, tau_ref = _numpy_fista(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w_f[b], w_t[b],
-                                              f0, press, params, effort, steps[b], 60)
+            cs, f_ref, tau_ref = _numpy_fista(barrett, pose[b : b + 1], q[b : b + 1], patch[b], pts, nrm, w_f[b],
+                                              w_t[b], f0, press, params, effort, steps[b], 60)
             np.testing.assert_allclose(forces[b, cs], f_ref, atol=2e-3 * max(1.0, np.abs(f_ref).max()))
             np.testing.assert_allclose(tau[b], tau_ref, atol=2e-3 * max(0.1, np.abs(tau_ref).max()))
 
@@ -250,7 +250,7 @@ def _resist_columns(hand, pose, q, patch, pts, nrm, mu, edges, widen):
     cs = np.flatnonzero(patch >= 0)
     Js = _jacobians(hand, pose, q, pts[patch[cs]], cs // M)
     cols, tcols = [], []
-    for c, J in zip(cs, Js):
+    for c, J in zip(cs, Js, strict=True):
         p, n = pts[patch[c]], -nrm[patch[c]]
         n = n / np.linalg.norm(n)
         t1 = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
@@ -283,10 +283,10 @@ def test_resistance_verdict_agrees_with_a_linear_program(barrett):
     center = pts.mean(0)
     cfg = PlannerConfig(device="cpu", patch_points=2, disturbance_arm=0.0, object_mass=0.1,
                         disturbance_per_mass=float(rng.choice([10.0, 60.0])), joint_effort=1.0)
-    batch = Batch(barrett, cfg, B, "cpu")
-    batch.set_state(pose, q)
-    stage = batch.hold_stage
-    wp.copy(stage.patch, wp.array(patch, dtype=int))
+    stages = Planner(barrett, cfg).stages(B)
+    stages.state.load(pose, q)
+    stage = stages.hold
+    wp.copy(stages.measure.patch, wp.array(patch, dtype=int))
 
     class _Obj:  # the ObjectData fields the stage reads
         points = wp.array(pts.astype(np.float32), dtype=wp.vec3)
@@ -359,7 +359,7 @@ def test_pregrasp_clears_the_object(barrett, sphere_plan):
     back = Rotation.from_quat(grasps.wrist_pose[v, 3:]).apply(barrett.approach)
     np.testing.assert_allclose(pre_pose[:, :3], grasps.wrist_pose[v, :3] - cfg.pregrasp_backoff * back, atol=1e-5)
     np.testing.assert_allclose(pre_pose[:, 3:], grasps.wrist_pose[v, 3:], atol=1e-6)
-    open_q = planner._open_q()
+    open_q = planner.open_q()
     q = grasps.joint_positions[v]
     lo, hi = np.minimum(q, open_q), np.maximum(q, open_q)
     assert ((pre_q >= lo - 1e-6) & (pre_q <= hi + 1e-6)).all(), "a pregrasp joint lies between grasp and open hand"
@@ -373,7 +373,6 @@ def test_pregrasp_clears_the_object(barrett, sphere_plan):
 def test_hold_columns_are_saved_and_loaded(sphere_plan, tmp_path):
     """Every hold column goes through GraspSet.save / load unchanged."""
     from warpgrasp.grasps import GraspSet
-    from warpgrasp.hold import HOLD_COLUMNS
 
     grasps = sphere_plan[2]
     back = GraspSet.load(grasps.save(tmp_path / "g.npz"))
@@ -392,9 +391,9 @@ def test_parallel_jaw_centres_on_a_box():
     obj = ObjectCloud.from_mesh(trimesh.creation.box((0.03, 0.05, 0.08)), num_points=4096)
     grasps = Planner(hand, PlannerConfig(device="cpu")).plan(obj, num_starts=12, seed=0)
     assert grasps.num_valid >= 1, grasps.num_valid
-    batch = Batch(hand, PlannerConfig(device="cpu"), int(grasps.num_valid), "cpu")
-    batch.set_state(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
-    gap = batch.collision(ObjectData(obj, "cpu"))["link_gap"]
+    stages = Planner(hand, PlannerConfig(device="cpu")).stages(int(grasps.num_valid))
+    stages.state.load(grasps.wrist_pose[grasps.valid], grasps.joint_positions[grasps.valid])
+    gap = stages.check.collisions(ObjectData(obj, "cpu")).link_gap
     fingers = [hand.link_names.index("pj_left_finger"), hand.link_names.index("pj_right_finger")]
     assert (gap[:, fingers] <= PlannerConfig().contact_tolerance + 1e-6).all(), gap[:, fingers]
     assert (grasps.extra["eps"][grasps.valid] > 0).all()
@@ -412,9 +411,10 @@ def test_hold_stage_off_fills_neutral_columns(barrett):
 def test_hold_stage_is_allocated_per_batch(barrett):
     """The stage's buffers follow the batch and the config's patch size."""
     cfg = PlannerConfig(device="cpu", patch_points=4)
-    stage = HoldStage(Batch(barrett, cfg, 3, "cpu"))
-    assert stage.patch.shape == (3, 4 * len(barrett.link_names))
-    assert stage.G == len(finger_groups(barrett)[1])
+    stages = Planner(barrett, cfg).stages(3)
+    assert stages.measure.patch.shape == (3, 4 * len(barrett.link_names))
+    assert stages.hold.forces_buf.shape == (3, 4 * len(barrett.link_names))
+    assert stages.hold.G == len(finger_groups(barrett)[1])
 
 
 def test_host_patches_follow_the_device_rule(barrett, sphere_plan):

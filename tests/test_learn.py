@@ -14,8 +14,15 @@ torch = pytest.importorskip("torch")
 from warpgrasp import transforms as tf  # noqa: E402
 from warpgrasp.assets import ASSETS_DIR  # noqa: E402
 from warpgrasp.data import DatasetConfig, build_dataset  # noqa: E402
-from warpgrasp.learn import GraspNet, TrainConfig, matrix_to_quat, predict, rotation_6d_to_matrix  # noqa: E402
-from warpgrasp.learn import samples_from_dataset, train  # noqa: E402
+from warpgrasp.learn import (  # noqa: E402  # noqa: E402
+    GraspNet,
+    TrainConfig,
+    matrix_to_quat,
+    predict,
+    rotation_6d_to_matrix,
+    samples_from_dataset,
+    train,
+)
 from warpgrasp.object import ObjectCloud  # noqa: E402
 from warpgrasp.planner import Planner, PlannerConfig  # noqa: E402
 
@@ -72,7 +79,8 @@ def test_outputs_are_valid_grasps(barrett, samples):
     pose0, q0 = predict(GraspNet(barrett), obj, obj.points[idx], obj.normals[idx], num_points=256)
     R = tf.quat_to_matrix(pose0[:, 3:].astype(np.float64))
     np.testing.assert_allclose(R @ barrett.approach, -obj.normals[idx], atol=1e-5)
-    np.testing.assert_allclose(q0, np.broadcast_to(0.5 * (barrett.joint_lower + barrett.joint_upper), q0.shape), atol=1e-5)
+    np.testing.assert_allclose(q0, np.broadcast_to(0.5 * (barrett.joint_lower + barrett.joint_upper), q0.shape),
+                               atol=1e-5)
 
 
 def test_energy_gradient_reaches_the_parameters(barrett, planner, samples):

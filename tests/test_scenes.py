@@ -103,7 +103,7 @@ def test_place_objects_rest_on_the_table():
     meshes = [trimesh.load(OBJ / f"{n}.obj", force="mesh") for n in ("box", "can")]
     poses, settled = place_objects(meshes, np.random.default_rng(3), SceneConfig(settle_time=1.0))
     assert settled
-    for m, p in zip(meshes, poses):
+    for m, p in zip(meshes, poses, strict=True):
         v = m.vertices @ tf.quat_to_matrix(p[3:].astype(np.float64)).T + p[:3]
         assert -0.004 < v[:, 2].min() < 0.004  # resting on z = 0, not sunk in nor floating
     c = poses[:, :2]
@@ -113,7 +113,15 @@ def test_place_objects_rest_on_the_table():
 @pytest.mark.slow
 def test_scenes_end_to_end(tmp_path, can_planner):
     from warpgrasp.cli import main
-    from warpgrasp.data import DatasetConfig, build_dataset, full_clouds, load_scene, measure, to_object_frame, view_clouds
+    from warpgrasp.data import (
+        DatasetConfig,
+        build_dataset,
+        full_clouds,
+        load_scene,
+        measure,
+        to_object_frame,
+        view_clouds,
+    )
     from warpgrasp.data.scenes import SceneConfig
 
     objs = tmp_path / "objects"
@@ -157,15 +165,17 @@ def test_scenes_end_to_end(tmp_path, can_planner):
     assert np.percentile(dist, 95) < 2e-3
     g = can_planner.plan(part, num_starts=4, seed=0, obstacles=obstacles)
     local = to_object_frame(g, sc["object_poses"][0])
-    back = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64)) @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
+    world = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64))
+    back = world @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
     np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.wrist_pose[:, :3], atol=1e-5)
     m = measure(local, can_planner.hand, meshes[0])
     assert m["starts"] == 4 and 0 <= m["valid"] <= 4 and 0.0 <= m["valid_success_fraction"] <= 1.0
 
 
 def test_stage_gaps_take_the_nearer_cloud(can_planner):
-    """Batch.stage_gaps: per link, the minimum of its gaps to the object and to the obstacles (NumPy reference)."""
-    from warpgrasp.engine import Batch, ObjectData
+    """Measure.stage_gaps + nearer_obstacle: per link, the minimum of its gaps to the object and to the obstacles
+    (NumPy reference)."""
+    from warpgrasp.stages import ObjectData
 
     can = ObjectCloud.from_file(OBJ / "can.obj", num_points=1024)
     g = can_planner.plan(can, num_starts=3, seed=2)
@@ -174,23 +184,25 @@ def test_stage_gaps_take_the_nearer_cloud(can_planner):
     pl, d = can_planner, can_planner.device
     od = ObjectData(can, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
     ob = ObjectData(floor, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
-    b = Batch(pl.hand, pl.config, 3, d)
-    b.set_state(g.wrist_pose, g.joint_positions)
-    b.gaps(od, b.all_active)
-    to_obj = b.link_gap.numpy().copy()
-    b.gaps(ob, b.all_active)
-    to_floor = b.link_gap.numpy().copy()
-    b.stage_gaps(od, ob, b.all_active)
-    np.testing.assert_array_equal(b.link_gap.numpy(), np.minimum(to_obj, to_floor))
+    stages = pl.stages(3)
+    s, m = stages.state, stages.measure
+    s.load(g.wrist_pose, g.joint_positions)
+    m.gaps(od, s.all_active)
+    to_obj = m.link_gap.numpy().copy()
+    m.gaps(ob, s.all_active)
+    to_floor = m.link_gap.numpy().copy()
+    m.stage_gaps(od, ob, s.all_active)
+    m.nearer_obstacle(s.all_active)
+    np.testing.assert_array_equal(m.link_gap.numpy(), np.minimum(to_obj, to_floor))
     assert (to_floor < to_obj).any() or (to_floor > to_obj).any()  # the two clouds really differ
 
 
 def test_preshape_step_matches_numpy(can_planner):
-    """kernels.contact.preshape_step_kernel on random gaps against a NumPy reference: while no link touches
+    """kernels.approach.preshape_step_kernel on random gaps against a NumPy reference: while no link touches
     the object, each closing joint with a moved link touching an obstacle closes by its step (clipped)."""
     import warp as wp
 
-    from warpgrasp.kernels.contact import preshape_step_kernel
+    from warpgrasp.kernels.approach import preshape_step_kernel
 
     hand, d, tol = can_planner.hand, "cpu", 0.003
     B, L, J = 64, len(hand.link_names), len(hand.joint_names)
@@ -204,7 +216,8 @@ def test_preshape_step_matches_numpy(can_planner):
     arr = lambda a, t=float: wp.array(a, dtype=t, device=d)  # noqa: E731
     q, st, curled = arr(q0), arr(state, int), wp.zeros(B, dtype=int, device=d)
     wp.launch(preshape_step_kernel, B, inputs=[hand.link_data(d), arr(obj_gap), arr(obs_gap), arr(lo), arr(hi), tol,
-                                              arr(step), wp.ones(B, dtype=int, device=d)], outputs=[q, st, curled], device=d)
+                                              arr(step), wp.ones(B, dtype=int, device=d)], outputs=[q, st, curled],
+                                              device=d)
     closes = hand.joint_role == 0
     moves = hand.joint_links.astype(bool)  # (J, L)
     ref = q0.copy()

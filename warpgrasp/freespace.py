@@ -41,7 +41,9 @@ def free_approaches(points, normals, obstacles=None, reach: float = 0.2, radius:
     if not (reach > _LIFT and radius > 0):
         raise ValueError(f"free_approaches needs reach > {_LIFT} m and radius > 0, got {reach}, {radius}")
     d = wp.get_device(device)
-    obs = np.zeros((0, 3), np.float32) if obstacles is None else np.ascontiguousarray(obstacles, np.float32).reshape(-1, 3)
+    obs = np.zeros((0, 3), np.float32)
+    if obstacles is not None:
+        obs = np.ascontiguousarray(obstacles, np.float32).reshape(-1, 3)
     grid = wp.HashGrid(64, 64, 64, device=d)
     obs_w = wp.array(obs if len(obs) else np.zeros((1, 3), np.float32), dtype=wp.vec3, device=d)
     grid.build(obs_w, float(cell or radius))

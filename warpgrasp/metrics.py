@@ -24,10 +24,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import trimesh
+import warp as wp
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from .config import PlannerConfig
+from .stages import ObjectData, grasp_energies
+
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
-           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration", "wrench_space_epsilon"]
+           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration",
+           "wrench_space_epsilon"]
 
 _RANK_RTOL = 1e-9  # singular value / largest one below which the wrench set is flat (no 6-D interior)
 _OFFSET_TOL = 1e-10  # hull facets closer than this to the origin count as passing through it
@@ -71,7 +76,8 @@ def friction_cone_edges(normals_inward, mu: float = 0.5, cone_edges: int = 8) ->
     n = n / np.where(length > 0, length, 1.0)
     t1, t2 = _tangent_basis(n)
     angle = 2.0 * np.pi * np.arange(cone_edges) / cone_edges
-    edges = n[:, None, :] + mu * (np.cos(angle)[None, :, None] * t1[:, None] + np.sin(angle)[None, :, None] * t2[:, None])
+    side = np.cos(angle)[None, :, None] * t1[:, None] + np.sin(angle)[None, :, None] * t2[:, None]  # (C, E, 3)
+    edges = n[:, None, :] + mu * side
     return edges / np.sqrt(1.0 + mu * mu)
 
 
@@ -407,7 +413,9 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
         s = surf.approx_signed_distance(pts.reshape(-1, 3), band).reshape(len(pts), -1)
         rows, cols = np.nonzero(s <= band)
         d, qpt, nrm = surf.closest(pts[rows, cols]) if len(rows) else (np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
-        near = _shape_contacts(hand, surf, pose[lo : lo + len(pts)], q[lo : lo + len(pts)], contact_tol) if shapes else {}
+        near = {}
+        if shapes:
+            near = _shape_contacts(hand, surf, pose[lo : lo + len(pts)], q[lo : lo + len(pts)], contact_tol)
         for g in range(len(pts)):
             mine = rows == g
             for link in set(np.unique(link_of[cols[mine]]).tolist()) | {k[1] for k in near if k[0] == g}:
@@ -419,7 +427,8 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
                     continue
                 chosen = [first]
                 while len(chosen) < M and len(sel):
-                    far = np.min(np.linalg.norm(qpt[sel, None] - np.array([c[1] for c in chosen])[None], axis=2), axis=1)
+                    picked = np.array([c[1] for c in chosen])
+                    far = np.min(np.linalg.norm(qpt[sel, None] - picked[None], axis=2), axis=1)
                     k = int(np.argmax(far))
                     if far[k] < separation:
                         break
@@ -503,20 +512,22 @@ def bsm(grasps, hand, obj, planner=None, device=None) -> np.ndarray:
         grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
         hand: Hand the grasps are for.
         obj: ObjectCloud the energy is measured against.
-        planner: a ``warpgrasp.planner.Planner`` for ``hand``; None builds one on ``device``.
-        device: Warp device for a new planner; None for Warp's default.
+        planner: a ``warpgrasp.planner.Planner`` for ``hand`` (its config and object cache); None: the default
+            ``PlannerConfig`` on ``device``.
+        device: Warp device without a planner; None for Warp's default.
 
     Returns:
         (G,) float32 E* (the planner's energy units; lower is better).
     """
     pose, q = _pose_arrays(grasps)
-    if planner is None:
-        from .planner import Planner, PlannerConfig
-
-        planner = Planner(hand, PlannerConfig(device=None if device is None else str(device)))
     if not len(pose):
         return np.zeros(0, np.float32)
-    return np.asarray(planner.energy(obj, pose, q), np.float32).reshape(len(pose))
+    if planner is not None:
+        return np.asarray(planner.energy(obj, pose, q), np.float32).reshape(len(pose))
+    cfg = PlannerConfig(device=None if device is None else str(device)).for_hand(hand.name)
+    odata = ObjectData(obj, wp.get_device(cfg.device), cfg.nn_max_radius, cfg.nn_exact_radius)
+    q = hand.check_joints(np.asarray(q, np.float32).reshape(len(pose), -1))
+    return grasp_energies(hand, cfg, odata, np.asarray(pose, np.float32).reshape(-1, 7), q).reshape(len(pose))
 
 
 @dataclass

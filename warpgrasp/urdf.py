@@ -12,12 +12,16 @@ from __future__ import annotations
 
 import hashlib
 import os
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import yourdfpy
 
-__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE", "JOINT_PRISMATIC"]
+__all__ = ["KinematicTree", "parse_urdf", "load_link_meshes", "mesh_files", "JOINT_FIXED", "JOINT_REVOLUTE",
+           "JOINT_PRISMATIC"]
 
 JOINT_FIXED = 0
 JOINT_REVOLUTE = 1
@@ -109,12 +113,9 @@ def parse_urdf(path: str | os.PathLike) -> KinematicTree:
         ValueError: malformed URDF, no actuated joint, unsupported joint type, or a mimic joint that names
             an unknown joint (each message names the file and the problem).
     """
-    import yourdfpy
-
     path = Path(path).expanduser().resolve()
     if not path.is_file():
         raise FileNotFoundError(f"URDF file not found: {path}")
-    import xml.etree.ElementTree as ET
 
     try:
         root_el = ET.parse(path).getroot()
@@ -297,8 +298,6 @@ def load_link_meshes(tree: KinematicTree, prefer: str = "collision", parts_out: 
         ValueError: a mesh file is missing, outside the allowed folders, or cannot be loaded (the message
             names link and file).
     """
-    import trimesh
-
     out = []
     for link in tree.urdf.robot.links:
         parts = []
@@ -379,5 +378,6 @@ def mesh_files(tree: KinematicTree, prefer: str = "collision", mesh_roots=()) ->
         for e in _geometry_elements(link, prefer):
             g = e.geometry
             if g is not None and g.box is None and g.cylinder is None and g.sphere is None and g.mesh is not None:
-                out.append((link.name, g.mesh.filename, _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)))
+                out.append((link.name, g.mesh.filename,
+                            _checked_mesh_path(tree, link.name, g.mesh.filename, mesh_roots)))
     return out

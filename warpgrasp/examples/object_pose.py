@@ -24,8 +24,13 @@ from __future__ import annotations
 
 import argparse
 
+import newton
 import numpy as np
 import warp as wp
+
+from warpgrasp import Hand, ObjectCloud, Planner, PlannerConfig
+from warpgrasp import transforms as tf
+from warpgrasp.assets import ASSETS_DIR
 
 # error of the pose estimate: 10 mm and 10 degrees, both across the can's axis (turning a can about its own
 # axis, or sliding it along, barely changes what the hand touches: E* cannot see those)
@@ -39,12 +44,12 @@ W_PRIOR = 0.5  # weight of the prior ||p - p_estimate||^2 [1/m^2]; E* is ~3e-3 h
 
 @wp.kernel
 def hand_in_body_kernel(
-    body_q: wp.array(dtype=wp.transform),  # (bodies,) Newton body poses, world frame
+    body_q: wp.array[wp.transform],  # (bodies,) Newton body poses, world frame
     body: int,
-    hand_world: wp.array(dtype=wp.transform),  # (G,) wrist poses, world frame
+    hand_world: wp.array[wp.transform],  # (G,) wrist poses, world frame
     # outputs
-    out_pos: wp.array(dtype=wp.vec3),  # (G,) wrist positions in the body frame [m]
-    out_quat: wp.array(dtype=wp.quat),  # (G,) wrist orientations in the body frame (x, y, z, w)
+    out_pos: wp.array[wp.vec3],  # (G,) wrist positions in the body frame [m]
+    out_quat: wp.array[wp.quat],  # (G,) wrist orientations in the body frame (x, y, z, w)
 ):
     i = wp.tid()
     X = wp.transform_inverse(body_q[body]) * hand_world[i]
@@ -54,13 +59,13 @@ def hand_in_body_kernel(
 
 @wp.kernel
 def loss_kernel(
-    energy: wp.array(dtype=float),  # (G,) E* of each grasp
-    body_q: wp.array(dtype=wp.transform),  # (bodies,)
+    energy: wp.array[float],  # (G,) E* of each grasp
+    body_q: wp.array[wp.transform],  # (bodies,)
     body: int,
     estimate: wp.vec3,  # estimated body position [m]
     w_prior: float,
     # outputs
-    loss: wp.array(dtype=float),  # (1,) sum of E* + w_prior |p - estimate|^2
+    loss: wp.array[float],  # (1,) sum of E* + w_prior |p - estimate|^2
 ):
     i = wp.tid()
     wp.atomic_add(loss, 0, energy[i])
@@ -71,8 +76,8 @@ def loss_kernel(
 
 @wp.kernel(enable_backward=False)
 def descend_kernel(
-    joint_q: wp.array(dtype=float),  # (7,) free joint: position, quaternion (x, y, z, w); updated in place
-    grad: wp.array(dtype=float),  # (7,) dloss/djoint_q
+    joint_q: wp.array[float],  # (7,) free joint: position, quaternion (x, y, z, w); updated in place
+    grad: wp.array[float],  # (7,) dloss/djoint_q
     lr_pos: float,
     max_pos: float,
     lr_rot: float,
@@ -99,12 +104,6 @@ class Example:
     """The can, a planned Barrett grasp holding it, and a Newton model of the can with a wrong pose."""
 
     def __init__(self, device=None, num_starts: int = 8):
-        import newton
-
-        from warpgrasp import Hand, ObjectCloud, Planner, PlannerConfig
-        from warpgrasp import transforms as tf
-        from warpgrasp.assets import ASSETS_DIR
-
         self.device = wp.get_device(device)
         self.obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "can.obj", num_points=2048, seed=0)
         self.planner = Planner(Hand.load("barrett"), PlannerConfig(device=self.device))
@@ -119,7 +118,8 @@ class Example:
 
         true = np.array([0.4, 0.1, 0.2, *tf.quat_from_axis_angle(np.array([0.0, 0.0, 1.0]), 0.3)])  # world pose
         hand = tf.pose_to_matrix(true[None])[0] @ tf.pose_to_matrix(grasps.wrist_pose[g : g + 1].astype(np.float64))[0]
-        self.hand_world = wp.array([_transform7(tf.matrix_to_pose(hand[None])[0])], dtype=wp.transform, device=self.device)
+        self.hand_world = wp.array([_transform7(tf.matrix_to_pose(hand[None])[0])], dtype=wp.transform,
+                                   device=self.device)
         rot = tf.quat_from_axis_angle(OFFSET_AXIS / np.linalg.norm(OFFSET_AXIS), np.radians(OFFSET_DEG))
         start = np.concatenate([true[:3] + OFFSET_M, tf.quat_multiply(rot, true[3:])])
         self.true, self.estimate = true, start
@@ -141,14 +141,13 @@ class Example:
 
     def forward(self):
         """The taped program: joint_q -> body_q -> hand in the body frame -> E* -> loss."""
-        import newton
-
         self.loss.zero_()
         newton.eval_fk(self.model, self.model.joint_q, self.model.joint_qd, self.state)
         wp.launch(hand_in_body_kernel, 1, inputs=[self.state.body_q, self.body, self.hand_world],
                   outputs=[self.pos, self.quat], device=self.device)
         self.energy = self.planner.energy_arrays(self.obj, self.pos, self.quat, self.q)
-        wp.launch(loss_kernel, 1, inputs=[self.energy, self.state.body_q, self.body, wp.vec3(*self.estimate[:3]), W_PRIOR],
+        wp.launch(loss_kernel, 1,
+                  inputs=[self.energy, self.state.body_q, self.body, wp.vec3(*self.estimate[:3]), W_PRIOR],
                   outputs=[self.loss], device=self.device)
 
     def loss_at(self, pose: np.ndarray) -> float:

@@ -21,17 +21,27 @@ quaternions, metres and radians.
 
 from __future__ import annotations
 
-import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
+import warp as wp
+from scipy.spatial import ConvexHull, QhullError
+from threadpoolctl import threadpool_limits
 
 from .. import transforms as tf
+from ..assets import ASSETS_DIR
+from ..collision_host import boxes_overlap_many
+from ..kernels.collision import HandBoxes
+from ..kernels.contact import HandLinks
+from ..kernels.fk import HandData
+from ..object import farthest_point_indices
 from ..urdf import KinematicTree, load_link_meshes, parse_urdf
 from . import cache as hand_cache
 from . import setup
+from .describe import describe, render
 
 __all__ = ["BUNDLED_HANDS", "Hand", "HandConfig", "resolve_hand"]
 
@@ -189,8 +199,6 @@ class Hand:
         self.tip_bodies, self.palm_body = tips, palm
 
     def _sample_surface(self):
-        import trimesh
-
         tree, cfg = self.tree, self.config
         rng = np.random.default_rng(cfg.seed)
         in_hand = setup.descendants(tree, [self.palm_body])[tree.link_body]  # (L,) links of palm and fingers
@@ -205,7 +213,7 @@ class Hand:
             trimesh.repair.fix_normals(m, multibody=True)
             self.link_meshes[li] = m
             cand, face = trimesh.sample.sample_surface(m, 8 * counts[li], seed=int(rng.integers(2**31)))
-            keep = _farthest_points(cand, counts[li])
+            keep = farthest_point_indices(cand, counts[li])
             T = tree.T_body_link[li]
             pts.append(cand[keep] @ T[:3, :3].T + T[:3, 3])
             nrm.append(m.face_normals[face[keep]] @ T[:3, :3].T)
@@ -271,7 +279,8 @@ class Hand:
             roles.role[j], roles.sign[j] = setup.ROLE_CLOSE, 1.0 if s > 0 else -1.0
         for name in cfg.spread_joints or ():
             roles.role[self.joint_index([name])[0]] = setup.ROLE_SPREAD
-        self.joint_role, self.closing_sign, self.joint_closure = roles.role, roles.sign.astype(np.float32), roles.closure
+        self.joint_role, self.closing_sign = roles.role, roles.sign.astype(np.float32)
+        self.joint_closure = roles.closure
         self.spread_joint = roles.role == setup.ROLE_SPREAD
         opened, closed = setup.open_closed(lo, hi, roles, lock_value, band=0.0, beyond_zero=cfg.open_beyond_zero)
         self.open_q, self.closed_q = opened.astype(np.float32), closed.astype(np.float32)
@@ -280,7 +289,7 @@ class Hand:
         self.light_q = (opened + cfg.light_closure * (closed - opened)).astype(np.float32)
         lights = setup.cavity_lights(self, self.light_q, self.in_hand, seed=cfg.seed)
         if not len(lights):  # no cavity: one light in front of the palm
-            reach = np.linalg.norm(setup._points_at(self, self.light_q)[0][on_tip] - centre, axis=1).max()
+            reach = np.linalg.norm(setup.points_at(self, self.light_q)[0][on_tip] - centre, axis=1).max()
             lights = (centre + 0.5 * reach * approach)[None]
         self.lights = lights
         self.light = lights.mean(0)
@@ -290,9 +299,9 @@ class Hand:
         # palm centre and approach, again from the palm's palmar samples when it has enough of them
         palm_palmar = self.palmar & (self.point_body == palm)
         if palm_palmar.sum() >= 3 and cfg.approach is None:
-            x, n = setup._points_at(self, neutral)
+            x, n = setup.points_at(self, neutral)
             a = setup.dominant_normal(n[palm_palmar], np.ones(int(palm_palmar.sum())))
-            face = n[palm_palmar] @ a > setup._FACE_COS
+            face = n[palm_palmar] @ a > setup.FACE_COS
             if a @ approach > 0.5 and face.sum() >= 3:
                 centre, approach = x[palm_palmar][face].mean(0), a
         self.palm_center, self.approach = centre.astype(np.float64), approach.astype(np.float64)
@@ -303,9 +312,11 @@ class Hand:
         if not (self.point_weight > 0).any():
             raise ValueError(f"hand {self.name}: no surface point is visible from the grasp cavity (palmar map empty)")
         palm_links = np.flatnonzero(tree.link_body == palm)
-        score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li) for li in palm_links]
+        score = [np.sum(self.palmar & (self.point_link == li)) + 1e-3 * np.sum(self.point_link == li)
+                 for li in palm_links]
         self.palm_link = int(palm_links[int(np.argmax(score))]) if len(palm_links) else 0
-        self.d_gripper = float(cfg.d_gripper) if cfg.d_gripper is not None else setup.standoff(self, self.open_q, centre, on_tip)
+        self.d_gripper = (float(cfg.d_gripper) if cfg.d_gripper is not None
+                          else setup.standoff(self, self.open_q, centre, on_tip))
         self.self_pairs = self._self_collision_pairs()
 
     # ------------------------------------------------------------------ on-disk cache (hand/cache.py)
@@ -339,8 +350,6 @@ class Hand:
     def _restore(self, state: dict) -> bool:
         """Set the attributes of :meth:`_derived_state` from a cache entry; False (nothing set) when the entry
         does not fit this URDF."""
-        import trimesh
-
         try:
             arrays = dict(state["arrays"])
             have = arrays.pop("mesh__has")
@@ -350,7 +359,7 @@ class Hand:
                 return False
         except (KeyError, ValueError):
             return False
-        it = iter(zip(vertices, faces))
+        it = iter(zip(vertices, faces, strict=True))
         self.link_meshes = [trimesh.Trimesh(*next(it), process=False) if h else None for h in have]
         for k, v in arrays.items():
             if k.startswith("scalar__"):
@@ -372,8 +381,6 @@ class Hand:
         """(NP, 2) int32 box pairs (a < c) to test for self-collision: boxes of different, non-adjacent bodies
         that overlap in none of the open, zero and palmar-map configurations (boxes that touch there touch
         by construction). All pairs are tested at once (``collision_host.boxes_overlap_many``)."""
-        from ..collision_host import boxes_overlap_many
-
         tree = self.tree
         k = len(self.box_link)
         a, c = np.triu_indices(k, 1)
@@ -449,11 +456,6 @@ class Hand:
     # ------------------------------------------------------------------ device data
     def device_data(self, device=None):
         """The hand's read-only arrays on ``device`` as (HandData, HandBoxes) structs, cached per device."""
-        import warp as wp
-
-        from ..kernels.collision import HandBoxes
-        from ..kernels.fk import HandData
-
         device = wp.get_device(device)
         key = str(device)
         if key in self._device_cache:
@@ -475,8 +477,8 @@ class Hand:
         order = np.argsort(self.point_body, kind="stable").astype(np.int32)
         hd.body_points = wp.array(order, dtype=int, device=device)
         hd.palmar_points = wp.array(np.flatnonzero(self.point_weight > 0).astype(np.int32), dtype=int, device=device)
-        hd.body_point_start = wp.array(np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32),
-                                       dtype=int, device=device)
+        starts = np.searchsorted(self.point_body[order], np.arange(tree.num_bodies + 1)).astype(np.int32)
+        hd.body_point_start = wp.array(starts, dtype=int, device=device)
         hb = HandBoxes()
         hb.box_body = wp.array(self.box_body, dtype=int, device=device)
         hb.box_X = wp.array(tf.matrix_to_transform7(self.box_T), dtype=wp.transform, device=device)
@@ -493,18 +495,16 @@ class Hand:
 
     def link_data(self, device=None):
         """The hand's per-link layout and joint roles on ``device`` as a ``HandLinks`` struct, cached."""
-        import warp as wp
-
-        from ..kernels.contact import HandLinks
-
         device = wp.get_device(device)
         key = ("links", str(device))
         if key in self._device_cache:
             return self._device_cache[key]
         L = len(self.link_names)
         hl = HandLinks()
-        hl.link_point_start = wp.array(np.searchsorted(self.point_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
-        hl.link_shape_start = wp.array(np.searchsorted(self.box_link, np.arange(L + 1)).astype(np.int32), dtype=int, device=device)
+        hl.link_point_start = wp.array(np.searchsorted(self.point_link, np.arange(L + 1)).astype(np.int32), dtype=int,
+                                       device=device)
+        hl.link_shape_start = wp.array(np.searchsorted(self.box_link, np.arange(L + 1)).astype(np.int32), dtype=int,
+                                       device=device)
         hl.joint_links = wp.array(self.joint_links.astype(np.int32), dtype=int, device=device)
         hl.closes = wp.array((self.joint_role == setup.ROLE_CLOSE).astype(np.int32), dtype=int, device=device)
         hl.sign = wp.array(self.closing_sign.astype(np.float32), dtype=float, device=device)
@@ -522,14 +522,10 @@ class Hand:
 
     def describe(self) -> str:
         """What the automatic set-up derived, as text (:func:`warpgrasp.hand.describe.describe`)."""
-        from .describe import describe
-
         return describe(self)
 
     def render(self, path, size: int = 260, device=None):
         """Picture of the derived set-up written to ``path`` (:func:`warpgrasp.hand.describe.render`)."""
-        from .describe import render
-
         return render(self, path, size=size, device=device)
 
     @property
@@ -543,17 +539,13 @@ class Hand:
 
 
 def _one_blas_thread():
-    """A context in which BLAS / LAPACK run on one thread (``threadpoolctl``; no-op without it).
+    """A context in which BLAS / LAPACK run on one thread (``threadpoolctl``).
 
     The set-up makes thousands of tiny LAPACK calls (SciPy's Delaunay barycentric transforms in the cavity
     search, trimesh's oriented bounds); with OpenBLAS threads competing for a busy CPU each call can wait on
     thread hand-offs, and a set-up of 0.4 s took 5-50 s on a 2-core machine running anything else. The results
     are the same on one thread.
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a declared dependency
-        return contextlib.nullcontext()
     return threadpool_limits(limits=1, user_api="blas")
 
 
@@ -574,8 +566,6 @@ def resolve_hand(name: str | os.PathLike) -> Path:
     """
     bundled = _bundled(name)
     if bundled is not None:
-        from ..assets import ASSETS_DIR
-
         return ASSETS_DIR / "hands" / BUNDLED_HANDS[bundled]
     p = Path(name).expanduser()
     if p.is_dir():
@@ -601,8 +591,6 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     """Face planes (F, 4) of the convex hull of ``vertices`` (N, 3): unit normal n and offset d with
     n . x + d <= 0 inside; coplanar facets merged, at most ``max_planes`` (the largest faces; dropping a
     face only enlarges the polytope, so the test stays conservative)."""
-    from scipy.spatial import ConvexHull, QhullError
-
     try:
         hull = ConvexHull(np.asarray(vertices, np.float64))
     except QhullError:
@@ -618,14 +606,3 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     np.minimum.at(first, group, np.arange(len(group)))
     keep = np.argsort(-total)[:max_planes]
     return eq[first[keep]]
-
-
-def _farthest_points(x: np.ndarray, k: int) -> np.ndarray:
-    """Farthest point sampling of ``k`` rows of ``x`` (M, 3), starting at row 0 -> (k,) indices."""
-    k = min(int(k), len(x))
-    idx = np.zeros(k, np.int64)
-    d = np.linalg.norm(x - x[0], axis=1)
-    for i in range(1, k):
-        idx[i] = int(np.argmax(d))
-        d = np.minimum(d, np.linalg.norm(x - x[idx[i]], axis=1))
-    return idx

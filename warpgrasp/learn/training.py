@@ -21,7 +21,12 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
+from .. import torch as wgt  # the PyTorch bridge (optional torch, as this subpackage)
+from .. import transforms as tf
+from ..data import load_dataset
+from ..object import ObjectCloud
 from .model import GraspNet, torch  # noqa: F401  (torch: the lazily checked import of model)
 
 __all__ = ["GraspSamples", "TrainConfig", "predict", "samples_from_dataset", "supervised_loss", "train"]
@@ -57,8 +62,6 @@ class GraspSamples:
     def from_grasps(cls, grasps: dict, valid_only: bool = True) -> GraspSamples:
         """Samples from ``{name: (ObjectCloud, GraspSet)}``; the start normal is the normal of the cloud point
         nearest each ``start_point`` (the start points are cloud points). ValueError when no sample is left."""
-        from scipy.spatial import cKDTree
-
         names, objs, cols = [], [], {k: [] for k in ("object_index", "start", "start_normal", "wrist_pose", "joints")}
         for name, (obj, gs) in grasps.items():
             keep = np.asarray(gs.valid, bool) if valid_only else np.ones(len(gs), bool)
@@ -85,9 +88,6 @@ class GraspSamples:
 def samples_from_dataset(folder, objects=None, valid_only: bool = True) -> GraspSamples:
     """Samples of a ``warpgrasp.data`` dataset folder (only ``objects``, names, if given). Each object's cloud
     is re-sampled from its mesh with the dataset's ``object_points`` and ``seed``, as the dataset run did."""
-    from ..data import load_dataset
-    from ..object import ObjectCloud
-
     index, shards = load_dataset(folder)
     s = index["settings"]
     pick = sorted(shards) if objects is None else [o for o in objects if o in shards]
@@ -143,10 +143,12 @@ def _cloud(obj, n: int, gen: torch.Generator, device) -> tuple[torch.Tensor, tor
     N = len(obj)
     idx = torch.randperm(N, generator=gen)[:n] if N >= n else torch.randint(N, (n,), generator=gen)
     idx = idx.numpy()
-    return (torch.as_tensor(obj.points[idx], device=device)[None], torch.as_tensor(obj.normals[idx], device=device)[None])
+    return (torch.as_tensor(obj.points[idx], device=device)[None],
+            torch.as_tensor(obj.normals[idx], device=device)[None])
 
 
-def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = None, planner=None, log=None) -> list[dict]:
+def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = None, planner=None,
+          log=None) -> list[dict]:
     """Train ``net`` in place on ``samples``; the last ``config.joint_epochs`` epochs add lambda * E*.
 
     Args:
@@ -160,19 +162,16 @@ def train(net: GraspNet, samples: GraspSamples, config: TrainConfig | None = Non
         one record per epoch: ``epoch``, ``mode`` ("supervised" | "joint"), mean ``supervised`` loss and its
         parts, mean ``energy`` E* of the predictions (joint epochs), ``seconds``.
     """
-    from .. import transforms as tf
-
     cfg = config or TrainConfig()
     if cfg.joint_epochs and planner is None:
         raise ValueError("joint training (TrainConfig.joint_epochs > 0) needs a planner")
     if planner is not None and planner.hand.name != net.hand_name:
         raise ValueError(f"planner is for hand {planner.hand.name!r}, the network for {net.hand_name!r}")
-    if cfg.joint_epochs:
-        import warpgrasp.torch as wgt
     device = next(net.parameters()).device
     gen = torch.Generator().manual_seed(int(cfg.seed))
     as_t = lambda a: torch.as_tensor(np.ascontiguousarray(a), dtype=torch.float32, device=device)  # noqa: E731
-    start, normal, pose_t, q_t = (as_t(a) for a in (samples.start, samples.start_normal, samples.wrist_pose, samples.joints))
+    start, normal, pose_t, q_t = (as_t(a) for a in (samples.start, samples.start_normal, samples.wrist_pose,
+                                                    samples.joints))
     R_t = as_t(tf.quat_to_matrix(samples.wrist_pose[:, 3:].astype(np.float64)))  # (M, 3, 3)
     by_object = [np.flatnonzero(samples.object_index == o) for o in range(len(samples.objects))]
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
