@@ -1,4 +1,4 @@
-"""Free approaches for start poses among obstacles (host code in ``warpgrasp.planner``).
+"""Free approaches for start poses among obstacles (host code in ``warpgrasp.freespace``, used by the sampling stage).
 
 A start aims the open hand at surface point p along -n from ``d_gripper`` away; the hand then comes in along the
 approach line. The approach is *free* when the corridor it sweeps, a cylinder of radius ``radius`` around the
@@ -11,17 +11,17 @@ import warp as wp
 
 @wp.kernel(enable_backward=False)
 def free_approach_kernel(
-    points: wp.array(dtype=wp.vec3),  # (S,) candidate start points on the object [m]
-    normals: wp.array(dtype=wp.vec3),  # (S,) their outward unit normals
+    points: wp.array[wp.vec3],  # (S,) candidate start points on the object [m]
+    normals: wp.array[wp.vec3],  # (S,) their outward unit normals
     grid: wp.uint64,  # hash grid of the obstacle points
-    obstacles: wp.array(dtype=wp.vec3),  # (N,) obstacle points [m]
+    obstacles: wp.array[wp.vec3],  # (N,) obstacle points [m]
     lift: float,  # the corridor starts this far off the surface [m]
     reach: float,  # ... and ends this far out along the normal [m]
     radius: float,  # corridor radius [m]
     plane_point: wp.vec3,  # a point of the support plane [m]
     plane_normal: wp.vec3,  # its unit normal, towards the free side; zero vector: no plane
     # outputs
-    free: wp.array(dtype=int),  # (S,) 1: no obstacle point in the corridor and the corridor above the plane
+    free: wp.array[int],  # (S,) 1: no obstacle point in the corridor and the corridor above the plane
 ):
     s = wp.tid()
     p = points[s]

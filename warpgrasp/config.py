@@ -198,6 +198,17 @@ class PlannerConfig:
     does not touch the object before the fingers close."""
     start_pushback: float = 0.02
     """Starts in collision are moved back along the surface normal by this, repeatedly [m]."""
+    free_approach: bool = True
+    """Among obstacles (``plan(..., obstacles=)``), start points are sampled from those whose approach corridor
+    is free (``warpgrasp.freespace``: no obstacle point within ``free_approach_radius`` of the line from just off
+    the surface to ``d_gripper + free_approach_beyond`` out along the normal), blocked ones only when too few
+    are free; and start hypotheses whose open hand already hits an obstacle are dropped, so no start is spent
+    on a hand aimed through the table or a neighbour (column ``start_free``)."""
+    free_approach_radius: float = 0.015
+    """Radius of the free-approach corridor [m] (the wrist and the palm's middle; the open hand's own
+    collisions with obstacles are tested at the start pose)."""
+    free_approach_beyond: float = 0.05
+    """How far the corridor reaches behind the open hand's palm [m] (the wrist)."""
     start_pushback_tries: int = 5
     """How often a colliding start is pushed back before it is dropped."""
     cuda_graph: bool = True
@@ -212,12 +223,13 @@ class PlannerConfig:
 
     def __post_init__(self):
         positive = ["outer_iterations", "inner_iterations", "lr_t", "lr_r", "d_hat", "nn_max_radius", "max_step_t",
-                    "max_step_r", "max_step_q"]
+                    "max_step_r", "max_step_q", "free_approach_radius"]
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
         for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "self_collision_tolerance",
-                     "penetration_tolerance", "contact_tolerance", "start_pushback", "stage_overlap"]:
+                     "penetration_tolerance", "contact_tolerance", "start_pushback", "stage_overlap",
+                     "free_approach_beyond"]:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 < self.decay <= 1:

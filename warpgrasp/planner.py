@@ -79,7 +79,9 @@ class Planner:
             mask: (N,) bool points of ``obj`` where starts may be placed (all if None).
             obstacles: an ``ObjectCloud`` of everything else (the rest of a scene cloud, a table): a grasp whose
                 hand boxes contain obstacle points or whose samples sink behind the obstacle surface is invalid
-                (column ``obstacle_collision``). The approach and closing stages stop at obstacles as at the
+                (column ``obstacle_collision``). With ``free_approach`` starts are sampled where the approach
+                corridor is free of them and starts whose open hand hits them are dropped (column
+                ``start_free``). The approach and closing stages stop at obstacles as at the
                 object; the energy, the contacts and force closure see ``obj`` only.
 
         Returns:
@@ -91,7 +93,7 @@ class Planner:
         t0 = time.perf_counter()
         odata = self.object_data(obj)
         among = None if obstacles is None or len(obstacles) == 0 else self.cloud_data(obstacles)
-        starts = self.sampling.sample(obj, odata, num_starts, seed, mask)  # S points, S K hypotheses
+        starts = self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
         S, timings = len(starts.start_point), {"sampling_s": time.perf_counter() - t0}
         chunk, stages = self.allocate(K * self.batch_size(S), multiple=K)
         rows = []
@@ -101,7 +103,7 @@ class Planner:
             report = lambda f, s=s, e=e: self.progress and self.progress((s + f * (e - s)) / K, S)  # noqa: E731
             with _timed(timings, "optimisation_s", self.device):
                 dropped = self.sampling.place(stages.state, stages.check, odata, starts.wrist_pose[s:e],
-                                              starts.joint_positions[s:e], starts.normal[s:e])
+                                              starts.joint_positions[s:e], starts.normal[s:e], among)
                 converged = stages.descent.run(odata, cfg.outer_iterations * cfg.inner_iterations, report)
                 touching = stages.approach.run(odata, among)
                 closed = stages.closing.run(odata, among)
@@ -128,6 +130,7 @@ class Planner:
         extra = {k: cat[k] for k in ("eps", "converged", "start_dropped", "contact_links", "penetration_estimate",
                                      "box_points", "self_collisions")}
         extra.update(roll_hypothesis=(pick % K).astype(np.int32), obstacle_collision=cat["obstacle_collision"],
+                     start_free=starts.free,
                      **{k: cat[k] for k in HOLD_COLUMNS})
         return GraspSet(cat["wrist_pose"], self.hand.joint_names, cat["joint_positions"], cat["energy"], cat["valid"],
                         starts.start_point, meta, extra=extra)

@@ -12,6 +12,7 @@ import warp as wp
 from scipy.spatial import cKDTree
 
 from .. import transforms as tf
+from ..freespace import free_approaches
 from ..kernels import sampling as ks
 from .check import Check
 from .objects import ObjectData
@@ -56,11 +57,14 @@ class SamplingSettings:
     joint_band: float
     start_pushback: float
     start_pushback_tries: int
+    free_approach: bool
+    free_approach_radius: float
+    free_approach_beyond: float
 
     @classmethod
     def from_config(cls, cfg) -> SamplingSettings:
         return cls(cfg.rolls, cfg.aligned_rolls, cfg.d_gripper, cfg.joint_band, cfg.start_pushback,
-                   cfg.start_pushback_tries)
+                   cfg.start_pushback_tries, cfg.free_approach, cfg.free_approach_radius, cfg.free_approach_beyond)
 
 
 @dataclass
@@ -72,12 +76,14 @@ class Starts:
         wrist_pose: (S K, 7) float32 start wrist poses [m, (x, y, z, w)].
         joint_positions: (S K, J) float32 open-hand joints [rad or m].
         normal: (S K, 3) float32 the surface normal at each hypothesis' point (the push-back direction).
+        free: (S,) bool the point's approach corridor is free of the obstacles (all True without obstacles).
     """
 
     start_point: np.ndarray
     wrist_pose: np.ndarray
     joint_positions: np.ndarray
     normal: np.ndarray
+    free: np.ndarray
 
 
 class Sampling:
@@ -99,15 +105,49 @@ class Sampling:
         band = np.where(hand.locked_joint, 0.0, self.settings.joint_band * (hi - lo))
         return np.clip(hand.open_q, lo + band, hi - band).astype(np.float32)
 
-    def sample(self, obj, odata: ObjectData, num_starts: int, seed: int = 0, mask=None) -> Starts:
+    def sample(self, obj, odata: ObjectData, num_starts: int, seed: int = 0, mask=None, obstacles=None) -> Starts:
         """``num_starts`` farthest-point-sampled start points of ``obj`` (within ``mask`` (N,) bool if given; on the
-        device for CUDA, with the same samples) and their start poses."""
-        if odata.device.is_cuda:  # one thread block on the GPU; the same samples as the NumPy version
-            idx = farthest_point_sample_device(obj, odata, int(num_starts), mask=mask, seed=seed)
-        else:
-            idx = obj.farthest_point_sample(int(num_starts), mask=mask, seed=seed)
+        device for CUDA, with the same samples) and their start poses.
+
+        With ``obstacles`` (an ``ObjectCloud``) each point's approach corridor is tested (:meth:`free_points`,
+        ``Starts.free``), and with ``free_approach`` the points are sampled from the free ones first, and from
+        the blocked ones only for the starts that the free ones cannot fill."""
+        n = len(obj.points)
+        allowed = np.ones(n, bool) if mask is None else np.asarray(mask, bool)
+        if allowed.shape != (n,):
+            raise ValueError(f"mask must be a ({n},) bool array, got shape {allowed.shape}")
+        free = None
+        if obstacles is not None and len(obstacles):  # measured for the column even when not used to choose
+            free = self.free_points(obj, obstacles, odata.device, allowed)
+        if free is None or not self.settings.free_approach or not free.any():
+            idx = self._fps(obj, odata, int(num_starts), mask, seed)
+        elif free.sum() >= num_starts:
+            idx = self._fps(obj, odata, int(num_starts), free, seed)
+        else:  # every free point, then as many blocked ones as the rest needs (spread over the blocked points)
+            idx = np.concatenate([self._fps(obj, odata, int(free.sum()), free, seed),
+                                  self._fps(obj, odata, int(num_starts - free.sum()), allowed & ~free, seed)])
         wrist, q = self.start_poses(obj.points[idx], obj.normals[idx], seed, obj=obj)
-        return Starts(obj.points[idx], wrist, q, np.repeat(obj.normals[idx], self.settings.rolls, axis=0))
+        ok = np.ones(len(idx), bool) if free is None else free[idx]
+        return Starts(obj.points[idx], wrist, q, np.repeat(obj.normals[idx], self.settings.rolls, axis=0), ok)
+
+    @staticmethod
+    def _fps(obj, odata: ObjectData, k: int, mask, seed: int) -> np.ndarray:
+        if odata.device.is_cuda:  # one thread block on the GPU; the same samples as the NumPy version
+            return farthest_point_sample_device(obj, odata, k, mask=mask, seed=seed)
+        return obj.farthest_point_sample(k, mask=mask, seed=seed)
+
+    def free_points(self, obj, obstacles, device, allowed: np.ndarray) -> np.ndarray:
+        """(N,) bool: the points of ``obj`` within ``allowed`` (N,) bool whose approach corridor (radius
+        ``free_approach_radius``, from just off the surface to ``d_gripper + free_approach_beyond`` along the
+        normal) holds no point of the ``obstacles`` cloud."""
+        d = self.settings.d_gripper if self.settings.d_gripper is not None else self.hand.d_gripper
+        reach = float(d + self.settings.free_approach_beyond)
+        out = np.zeros(len(obj.points), bool)
+        sel = np.flatnonzero(allowed)
+        r = self.settings.free_approach_radius
+        out[sel] = free_approaches(obj.points[sel], obj.normals[sel], obstacles.points, reach=reach, radius=r,
+                                   device=device, cell=0.25 * reach + r)
+        return out
 
     def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0,
                     obj=None) -> tuple[np.ndarray, np.ndarray]:
@@ -183,9 +223,10 @@ class Sampling:
         return rolls
 
     def place(self, state: PlanState, check: Check, obj: ObjectData, wrist: np.ndarray, q: np.ndarray,
-              normals: np.ndarray) -> np.ndarray:
+              normals: np.ndarray, obstacles: ObjectData | None = None) -> np.ndarray:
         """Load the starts (B, 7) / (B, J) into ``state``, pushing each one that collides with ``obj`` back along
-        its ``normals`` (B, 3) by ``start_pushback`` up to ``start_pushback_tries`` times.
+        its ``normals`` (B, 3) by ``start_pushback`` up to ``start_pushback_tries`` times; with ``obstacles``
+        (and ``free_approach``) a start whose open hand then hits them (``Check.obstacle_collision``) is dropped.
 
         Returns:
             (B,) bool ``start_dropped``: the starts still in collision (loaded inactive).
@@ -199,5 +240,8 @@ class Sampling:
             if not bad.any() or cfg.start_pushback <= 0:
                 break
             wrist[bad, :3] += cfg.start_pushback * normals[bad]
+        if obstacles is not None and cfg.free_approach:
+            state.load(wrist, q)
+            bad = bad | check.obstacle_collision(obstacles)
         state.load(wrist, q, active=~bad)
         return bad
