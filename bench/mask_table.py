@@ -1,4 +1,5 @@
-"""Table II analogue (simulated): mask-conditioned planning on single-view partial clouds vs full clouds.
+"""Table II analogue (simulated): mask-conditioned planning on single-view partial clouds vs full clouds, validated
+in the scene.
 
 Scenes of ``--objects-per-scene`` dev objects are dropped onto a table with Newton and rendered by the project's
 Warp ray caster (depth + instance masks). For every hand and every object visible from camera 0:
@@ -12,15 +13,24 @@ Warp ray caster (depth + instance masks). For every hand and every object visibl
 * full: plan on the complete surface samples of the object at its scene pose, the other objects' complete
   samples and the table as obstacles.
 
-Both sets of grasps are moved into the object's frame and measured against the true mesh: exact epsilon,
-penetration, and (``--validate``) Newton simulation of the single object, paper protocol. The figure that
-matters is valid-and-held per start, partial over full (target >= 70 %).
+Every set of grasps is moved into the object's frame and measured against the true mesh (exact epsilon,
+penetration). With ``--validate`` each valid grasp is simulated twice in Newton, paper protocol
+(``warpgrasp.sim``): **in the scene** (``ValidationScene.from_scene``: the object resting on the table among its
+neighbours at their poses, table and neighbours static, gravity from the start, the hand closing, lifting the
+object 20 cm off the table, holding and shaking it; a hand that presses on the table or a neighbour with more
+than 1 N or sinks into one deeper than 1 cm fails, phase ``collision``), and **alone** (the same object pose
+against gravity, no table and no neighbours, the support spring while the fingers close: the object-only
+validation of the same poses). Reported per start: valid, held in the scene, held alone, their ratio, held in
+the scene over the full cloud's, each with a 95 % bootstrap interval over objects (``bench/mask_stats.py``),
+and the valid grasps that hit the table or a neighbour.
 
-    python bench/mask_table.py --device cuda --scenes 6 --starts 256 --validate     # GPU
+    python bench/mask_table.py --device cuda --scenes 16 --starts 256 --validate     # GPU size
+    python bench/mask_table.py --device cpu --scenes 4 --objects-per-scene 4 --starts 64 --validate   # CPU size
     python bench/mask_table.py --device cpu --scenes 1 --starts 8 --objects-per-scene 2   # CI size
 
-Rows go to ``--out``/<hand>/rows.json (reruns resume, adding the conditions a row lacks); scenes to
-``--out``/scenes/. Skips cleanly (exit 0) when the objects folder is absent.
+Rows go to ``--out``/<hand>/rows.json, written atomically after every condition (reruns resume, adding the
+conditions a row lacks or holds at another ``--starts`` or without the validation); scenes to ``--out``/scenes/;
+the summary with every interval to ``--out``/summary.json. Skips cleanly (exit 0) when the objects folder is absent.
 """
 
 from __future__ import annotations
@@ -34,11 +44,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from mask_stats import LABELS, summarize, table  # noqa: E402
 from table1 import dev_object_files  # noqa: E402  (same object discovery and skip messages)
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
-LABELS = ("partial", "completed", "fused", "full")
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -49,7 +59,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--objects-per-scene", type=int, default=5)
     p.add_argument("--starts", type=int, default=64)
     p.add_argument("--cameras", type=int, default=4, help="views per scene; 'partial' uses view 0, 'fused' all")
-    p.add_argument("--validate", action="store_true", help="Newton simulation of the valid grasps")
+    p.add_argument("--validate", action="store_true",
+                   help="Newton simulation of the valid grasps, in the scene and with the object alone")
+    p.add_argument("--conditions", nargs="+", default=list(LABELS), choices=LABELS, help="clouds to plan on")
+    p.add_argument("--bootstrap", type=int, default=2000, help="bootstrap draws of the intervals")
     p.add_argument("--device", default=None, help="cpu, cuda, cuda:0 (default: Warp's default)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-objects", type=int, default=None, help="first N objects only (CI)")
@@ -85,22 +98,56 @@ def make_scenes(files, args, device) -> list[dict]:
     return scenes, cfg
 
 
+def _done(entry: dict | None, args) -> bool:
+    """Whether a stored condition was made at these settings (same starts, validated when asked)."""
+    return entry is not None and entry.get("starts") == args.starts and (not args.validate or "held_scene" in entry)
+
+
+def _write_rows(path: Path, rows: dict) -> None:
+    from warpgrasp.grasps import atomic_write
+
+    atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(rows, indent=1)))
+
+
+def simulate(local, hand, validators: dict) -> dict:
+    """Valid object-frame grasps simulated in the scene and alone: counts, failed phases in the scene, and the
+    largest hand-obstacle force [N] and penetration [m] among valid grasps."""
+    valid = local.subset(local.valid)
+    out = {"held_scene": 0, "held_alone": 0, "held_both": 0, "collision": 0, "scene_failed": {},
+           "obstacle_force_max": None, "obstacle_depth_max": None}
+    if not len(valid):
+        return out
+    rs, ra = validators["scene"]().run(valid), validators["alone"]().run(valid)
+    phases, n = np.unique(rs.failed_phase[~rs.success], return_counts=True)
+    out.update(held_scene=int(rs.success.sum()), held_alone=int(ra.success.sum()),
+               held_both=int((rs.success & ra.success).sum()), collision=int((rs.failed_phase == "collision").sum()),
+               scene_failed={str(p): int(c) for p, c in zip(phases, n)})
+    if rs.obstacle_force is not None:
+        out.update(obstacle_force_max=float(np.nanmax(rs.obstacle_force)),
+                   obstacle_depth_max=float(np.nanmax(rs.obstacle_depth)))
+    return out
+
+
 def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
     from warpgrasp.data.completion import complete_view
     from warpgrasp.data.partial import full_clouds, measure, to_object_frame, view_clouds
     from warpgrasp.hand import Hand
     from warpgrasp.planner import Planner, PlannerConfig
+    from warpgrasp.sim import ValidationConfig, ValidationScene, Validator
 
     rows_path = args.out / hand_name / "rows.json"
     rows = json.loads(rows_path.read_text()) if rows_path.is_file() else {}
     hand = Hand.load(hand_name)
     planner = Planner(hand, PlannerConfig(device=str(device)))
+    sim_cfg = ValidationConfig.preset("paper")
+    keys = []  # the rows of these scenes (the file may hold more, from a larger run)
     for k, sc in enumerate(scenes):
         for i, name in enumerate(sc["object_names"]):
             key = f"{k}/{i}/{name}"
-            labels = ["partial", "completed"] + (["fused"] if len(sc["depth"]) > 1 else []) + ["full"]
+            keys.append(key)
+            labels = [lab for lab in args.conditions if lab != "fused" or len(sc["depth"]) > 1]
             row = rows.get(key, {"scene": k, "object": str(name)})
-            if "skipped" in row or all(lab in row for lab in labels):
+            if "skipped" in row or all(_done(row.get(lab), args) for lab in labels):
                 continue
             try:
                 part, obst = view_clouds(sc, 0, i, seed=args.seed)
@@ -117,46 +164,38 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
             clouds = {"partial": lambda: (part, obst), "completed": lambda: (comp, obst),
                       "fused": lambda: view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed),
                       "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg)}
-            conditions = [(lab, clouds[lab]()) for lab in labels if lab not in row]
-            for label, (obj, obstacles) in conditions:
+            surroundings = ValidationScene.from_scene(sc, i, table_half_size=cfg.table_half_size)
+            made = {}  # one validator per (object, variant), shared by its conditions (model built once)
+
+            def validator(which, mesh=sc["meshes"][i], s=surroundings):
+                if which not in made:
+                    made[which] = Validator(hand, mesh, sim_cfg, device, scene=s if which == "scene" else s.alone())
+                return made[which]
+
+            validators = {w: (lambda w=w: validator(w)) for w in ("scene", "alone")}
+            for label in [lab for lab in labels if not _done(row.get(lab), args)]:
+                obj, obstacles = clouds[label]()
                 tic = time.perf_counter()
                 g = planner.plan(obj, num_starts=args.starts, seed=args.seed, obstacles=obstacles)
                 local = to_object_frame(g, sc["object_poses"][i])
-                row[label] = dict(measure(local, hand, sc["meshes"][i], planner, validate=args.validate, device=device),
-                                  plan_s=float(g.meta["timings"]["total_s"]), wall_s=time.perf_counter() - tic,
-                                  obstacle_hits=int(np.asarray(g.extra["obstacle_collision"]).sum()))
-            rows[key] = row
-            rows_path.parent.mkdir(parents=True, exist_ok=True)
-            rows_path.write_text(json.dumps(rows, indent=1))
+                entry = dict(measure(local, hand, sc["meshes"][i], planner, device=device),
+                             plan_s=float(g.meta["timings"]["total_s"]),
+                             obstacle_hits=int(np.asarray(g.extra["obstacle_collision"]).sum()))
+                entry.pop("sim_success", None)
+                entry.pop("valid_success_fraction", None)
+                if args.validate:
+                    entry.update(simulate(local, hand, validators))
+                entry["wall_s"] = time.perf_counter() - tic
+                row[label] = entry
+                rows[key] = row
+                _write_rows(rows_path, rows)
+            held = "" if not args.validate else ", ".join(
+                f"{lab} {row[lab]['held_scene']}/{row[lab]['held_alone']}" for lab in labels)
             print(f"  {hand_name} scene {k} {name}: " + ", ".join(
-                f"{lab} {row[lab]['valid']}/{row[lab]['starts']} valid" for lab in labels), flush=True)
-    return [r for r in rows.values() if "skipped" not in r]
-
-
-def pooled(rows: list[dict], label: str, validated: bool) -> dict:
-    starts = sum(r[label]["starts"] for r in rows)
-    valid = sum(r[label]["valid"] for r in rows)
-    fc = sum(r[label]["fc"] for r in rows)
-    held = sum(r[label]["sim_success"] or 0 for r in rows) if validated else None
-    eps = [r[label]["eps_mean"] for r in rows if r[label]["eps_mean"] is not None]
-    good = held if validated else fc
-    return {"starts": starts, "valid": valid / max(starts, 1), "fc": fc / max(valid, 1), "eps": float(np.mean(eps)) if eps else None,
-            "held": None if held is None else held / max(starts, 1), "good": good / max(starts, 1)}
-
-
-def table(results: dict, validated: bool) -> str:
-    head = f"{'hand':<12}{'cloud':<9}{'objects':>8}{'starts':>8}{'valid %':>9}{'FC|valid':>9}{'eps':>7}{'held %':>8}{'good %':>8}{'part/full':>10}"
-    lines = [head, "-" * len(head)]
-    for hand, rows in results.items():
-        full = pooled(rows, "full", validated)
-        for label in [lab for lab in LABELS if all(lab in r for r in rows)]:
-            s = pooled(rows, label, validated)
-            ratio = s["good"] / full["good"] if full["good"] else float("nan")
-            held = "-" if s["held"] is None else f"{100 * s['held']:.1f}"
-            eps = "-" if s["eps"] is None else f"{s['eps']:.3f}"
-            lines.append(f"{hand:<12}{label:<9}{len(rows):>8}{s['starts']:>8}{100 * s['valid']:>9.1f}{s['fc']:>9.2f}{eps:>7}"
-                         f"{held:>8}{100 * s['good']:>8.1f}{(f'{ratio:.2f}' if label != 'full' else ''):>10}")
-    return "\n".join(lines)
+                f"{lab} {row[lab]['valid']}/{row[lab]['starts']} valid" for lab in labels)
+                + (f"; held scene/alone {held}" if held else ""), flush=True)
+        _write_rows(rows_path, rows)
+    return [rows[key] for key in keys if key in rows and "skipped" not in rows[key]]
 
 
 def main(argv=None) -> int:
@@ -170,14 +209,16 @@ def main(argv=None) -> int:
     device = wp.get_device(args.device)
     scenes, cfg = make_scenes(files, args, device)
     results = {h: run_hand(h, scenes, cfg, args, device) for h in args.hands}
-    summary = {h: {lab: pooled(r, lab, args.validate) for lab in LABELS if r and all(lab in x for x in r)}
-               for h, r in results.items()}
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
+    summary = summarize(results, reps=args.bootstrap, seed=args.seed)
+    out = {"settings": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
+           "device": str(device), "summary": summary}
+    _write_rows(args.out / "summary.json", out)
     print()
-    print(table(results, args.validate))
-    what = "valid and held in simulation" if args.validate else "valid and in force closure on the true mesh"
-    print(f"\ngood = {what}, per start; part/full = that cloud's good rate over the full cloud's (target >= 0.70 for"
-          " a single view: 'partial' as seen, 'completed' mirror-completed; 'fused' back-projects every camera)")
+    print(table(summary))
+    what = "valid and held in Newton" if args.validate else "(not validated: run with --validate)"
+    print(f"\nper start, 95 % bootstrap intervals over objects; held = {what}; scene = on the table among the "
+          "neighbours, alone = the same pose without them; hits = valid grasps whose hand hit the table or a "
+          "neighbour in simulation")
     print(f"device {device}; scenes {args.scenes} x {args.objects_per_scene} objects; {args.starts} starts per object")
     return 0
 

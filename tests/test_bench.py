@@ -29,3 +29,88 @@ def test_startup_quick(tmp_path, capsys):
     assert table[0].split()[:2] == ["hand", "import"] and table[-1].split()[0] == "barrett"
     row = json.loads(out.read_text())["rows"][0]
     assert row["load_cached"] < row["load_cold"] and 0 < row["planning"] < row["plan_wall"]
+
+
+def test_mask_stats_bootstrap_and_table():
+    """Bootstrap over objects: the value is the pooled ratio, the interval covers it, undefined draws are counted;
+    summarize pairs each cloud with the full cloud on the same objects; the table prints every condition."""
+    import mask_stats
+    import numpy as np
+    import pytest
+
+    units = np.array([[10, 2], [10, 0], [10, 4], [10, 1]], float)
+    b = mask_stats.bootstrap(units, lambda t: t[1] / t[0], reps=500, seed=1)
+    assert b["value"] == pytest.approx(7 / 40) and b["lo"] <= b["value"] <= b["hi"] and b["undefined"] == 0.0
+    assert b["n"] == 4 and 0.0 <= b["lo"] and b["hi"] <= 0.4
+    zero = mask_stats.bootstrap(np.array([[1, 0], [0, 0]], float), lambda t: t[1] / t[0] if t[0] else np.nan, reps=200)
+    assert 0.0 < zero["undefined"] < 1.0 and zero["lo"] == zero["hi"] == 0.0
+    assert mask_stats.bootstrap(np.zeros((0, 2)), lambda t: 0.0)["lo"] is None
+    with pytest.raises(ValueError, match="units must be"):
+        mask_stats.bootstrap(np.zeros(3), lambda t: 0.0)
+
+    def row(full, comp):
+        return {"full": dict(zip(mask_stats.COLUMNS, full)), "completed": dict(zip(mask_stats.COLUMNS, comp))}
+
+    rows = [row((64, 10, 4, 8, 1), (64, 6, 2, 4, 0)), row((64, 8, 2, 2, 0), (64, 8, 2, 2, 0))]
+    s = mask_stats.summarize({"barrett": rows, "schunk_svh": rows[:1]}, reps=300)
+    d = s["barrett"]["completed"]
+    assert d["held_scene"] == 4 and d["collision"] == 0 and d["objects"] == 2
+    assert d["held_scene_rate"]["value"] == pytest.approx(4 / 128)
+    assert d["over_full"]["value"] == pytest.approx(4 / 6) and d["scene_over_alone"]["value"] == pytest.approx(4 / 6)
+    assert "over_full" not in s["barrett"]["full"] and s["pooled"]["full"]["objects"] == 3
+    text = mask_stats.table(s)
+    assert text.count("\n") == 1 + 6 and "completed" in text and "0.67 [" in text
+
+
+def test_one_camera_picks_the_object_and_names_bad_input(tmp_path, barrett):
+    """bench/one_camera.py: the most visible object by default, by name or index; missing scene files, cameras,
+    objects and invisible objects are refused by name; the picture and the drawn order on a synthetic scene."""
+    import numpy as np
+    import one_camera
+    import pytest
+    import trimesh
+
+    from warpgrasp.data.scenes import SCENE_FORMAT
+    from warpgrasp.grasps import GraspSet
+    from warpgrasp.object import ObjectCloud
+    from warpgrasp.render import look_at, pinhole_intrinsics, render_rgbd
+
+    boxes = [trimesh.creation.box((0.06, 0.06, 0.1)), trimesh.creation.box((0.05, 0.05, 0.05))]
+    files = []
+    for k, b in enumerate(boxes):
+        files.append(str(tmp_path / f"b{k}.obj"))
+        b.export(files[-1])
+    poses = np.array([[0.0, 0.0, 0.05, 0, 0, 0, 1], [0.2, 0.0, 0.025, 0, 0, 0, 1], [5.0, 5.0, 0.0, 0, 0, 0, 1]],
+                     np.float32)  # the third object lies out of sight
+    h, w = 48, 64
+    K, T = pinhole_intrinsics(h, w, 55.0), look_at([0.05, -0.5, 0.4], [0.05, 0.0, 0.03])
+    posed = [m.copy().apply_translation(p[:3]) for m, p in zip(boxes + [boxes[1]], poses)]
+    img = render_rgbd(posed, [1, 2, 3], K, T, (h, w), device="cpu")
+    meta = np.array('{"format": "%s", "settings": {"table_half_size": 0.4}}' % SCENE_FORMAT)
+    np.savez(tmp_path / "scene_0000.npz", object_names=np.array(["tall", "small", "away"]),
+             object_meshes=np.array(files + files[1:]), object_poses=poses, depth=img["depth"],
+             rgb=img["rgb"], instance=img["instance"].astype(np.int16), intrinsics=K[None].astype(np.float32),
+             extrinsics=T[None].astype(np.float32), table_height=np.float32(0.0), meta=meta,
+             hand_name=np.array("barrett"), hand_urdf=np.array(""))
+    scene, i = one_camera.load(tmp_path, 0, 0, None)
+    assert i == 0 and len(scene["meshes"]) == 3  # the tall box fills the most pixels
+    assert one_camera.load(tmp_path / "scene_0000.npz", 0, 0, "small")[1] == 1
+    assert one_camera.load(tmp_path, 0, 0, "1")[1] == 1
+    for bad, match in (((tmp_path, 3, 0, None), "no scene file"), ((tmp_path, 0, 2, None), "camera 2 not in"),
+                       ((tmp_path, 0, 0, "mug"), "not in the scene"), ((tmp_path, 0, 0, "7"), "out of range"),
+                       ((tmp_path, 0, 0, "away"), "not visible from camera 0")):
+        with pytest.raises(ValueError, match=match):
+            one_camera.load(*bad)
+    cloud = ObjectCloud.from_mesh(posed[0], num_points=300, seed=0)
+    pose = np.array([[0.0, -0.12, 0.05, 0.7071068, 0.0, 0.0, 0.7071068]] * 2, np.float32)
+    g = GraspSet(pose, barrett.joint_names, np.tile(barrett.open_q, (2, 1)), np.zeros(2), [True, True], np.zeros((2, 3)))
+    g.extra.update(sim_success=np.array([False, True]), eps_true=np.array([0.2, 0.05]),
+                   sim_failed_phase=np.array(["collision", ""]), sim_alone_success=np.array([True, True]))
+    assert one_camera._drawn(g, 3) == [1, 0]  # held first, then by epsilon
+    png = one_camera.picture(scene, 0, 0, cloud, 150, g, barrett, tmp_path / "p.png", best=2, device="cpu")
+    from PIL import Image
+
+    im = Image.open(png)
+    assert im.size[0] > 3 * w and im.size[1] > 3 * h
+    with pytest.raises(ValueError, match="visible must be in"):
+        one_camera.picture(scene, 0, 0, cloud, 301, g, barrett, tmp_path / "q.png")

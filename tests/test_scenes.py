@@ -243,3 +243,27 @@ def test_bad_camera_and_scene_input_is_named():
              "intrinsics": K[None], "extrinsics": T[None]}
     with pytest.raises(ValueError, match="not visible from cameras"):
         view_clouds(scene, 0, 3)
+
+
+def test_to_object_frame_moves_the_pregrasp_with_the_wrist():
+    """The pregrasp pose is a pose of the same frame as the wrist: it moves with it (the validator needs the two
+    to share an orientation), and the scene-frame grasps are left as they were."""
+    from warpgrasp.data import to_object_frame
+    from warpgrasp.grasps import GraspSet
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(3, 4))
+    wrist = np.concatenate([rng.normal(size=(3, 3)) * 0.1, q / np.linalg.norm(q, axis=1, keepdims=True)], 1)
+    pre = wrist.copy()
+    pre[:, :3] -= 0.01 * tf.quat_to_matrix(wrist[:, 3:])[:, :, 2]  # backed off along the wrist's z
+    g = GraspSet(wrist.astype(np.float32), ["j"], np.zeros((3, 1)), np.zeros(3), [True] * 3, np.zeros((3, 3)))
+    g.extra["pregrasp_pose"] = pre.astype(np.float32)
+    obj = np.array([0.2, -0.1, 0.03, 0.0, 0.0, np.sin(0.6), np.cos(0.6)])
+    local = to_object_frame(g, obj)
+    T = tf.pose_to_matrix(obj)
+    np.testing.assert_allclose(T @ tf.pose_to_matrix(local.extra["pregrasp_pose"].astype(np.float64)),
+                               tf.pose_to_matrix(pre), atol=1e-5)
+    rel = np.linalg.inv(tf.pose_to_matrix(local.wrist_pose.astype(np.float64))) @ tf.pose_to_matrix(
+        local.extra["pregrasp_pose"].astype(np.float64))
+    np.testing.assert_allclose(rel[:, :3, :3], np.broadcast_to(np.eye(3), (3, 3, 3)), atol=1e-5)  # same orientation
+    np.testing.assert_allclose(g.extra["pregrasp_pose"], pre, atol=1e-6)  # the input is unchanged

@@ -5,12 +5,14 @@ worlds of one model.
     checked = validate(grasps, hand, obj, ValidationConfig(device="cuda"))   # adds sim_success columns
 
 Modules: ``config`` (protocols, backends, durations), ``scene`` (the one-world template: hand, object,
-collision meshes), ``worlds`` (stepping a batch of worlds), ``validator`` (the public driver), ``cli``
+collision meshes), ``worlds`` (stepping a batch of worlds), ``surroundings`` (validation in a scene: the table
+and the neighbours as static shapes, hand-obstacle contacts), ``validator`` (the public driver), ``cli``
 (``warpgrasp validate``).
 """
 
 from .config import Backend, Protocol, ValidationConfig
+from .surroundings import ValidationScene
 from .validator import ValidationResult, Validator, serial_closing_joints, sim_success_fraction, validate
 
 __all__ = ["Backend", "Protocol", "ValidationConfig", "ValidationResult", "Validator", "serial_closing_joints",
-           "sim_success_fraction", "validate"]
+           "sim_success_fraction", "validate", "ValidationScene"]

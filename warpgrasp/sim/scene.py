@@ -47,6 +47,8 @@ class SceneLayout:
         obj_coord: first of the object's 7 free-joint coordinates within a world.
         obj_mass: object mass [kg].
         obj_com: (3,) object centre of mass in the object frame [m].
+        surroundings: the static obstacles of a scene validation
+            (:class:`~warpgrasp.sim.surroundings.SurroundingsLayout`), None without.
     """
 
     hand_coord_names: list
@@ -63,6 +65,7 @@ class SceneLayout:
     obj_coord: int
     obj_mass: float
     obj_com: np.ndarray
+    surroundings: object = None
 
     def hand_coordinates(self, q_actuated: np.ndarray) -> np.ndarray:
         """All moving hand coordinates from the actuated ones, mimic couplings applied.
@@ -205,13 +208,15 @@ def set_contact_properties(builder, hand_shapes: int, cfg) -> None:
             attrs["mujoco:geom_solimp"].values[s] = attrs["mujoco:geom_solimp"].dtype(*cfg.hand_solimp)
 
 
-def build_template(hand, mesh, cfg):
-    """One world: the hand on its prescribed wrist joint plus the free object.
+def build_template(hand, mesh, cfg, scene=None):
+    """One world: the hand on its prescribed wrist joint plus the free object (and, with a ``scene`` that has
+    a table or neighbours, those as static shapes, posed per world later).
 
     Args:
         hand: object with ``urdf_path`` and ``joint_names`` (actuated joints, URDF order).
         mesh: the object's collision mesh (``trimesh.Trimesh``) in the object frame.
         cfg: a :class:`warpgrasp.sim.validator.ValidationConfig`.
+        scene: a :class:`~warpgrasp.sim.surroundings.ValidationScene` or None.
 
     Returns:
         (builder, layout): a ``newton.ModelBuilder`` holding one world, and its :class:`SceneLayout`.
@@ -304,8 +309,13 @@ def build_template(hand, mesh, cfg):
         # (should CoACD fail on a mesh, Newton warns and falls back to the hull: the run goes on)
         builder.approximate_meshes("coacd", shape_indices=[obj_shape], raise_on_failure=False,
                                    threshold=cfg.coacd_threshold, cache_dir=_coacd_cache())
-    set_contact_properties(builder, hand_shapes, cfg)
-    obj_joint = len(builder.joint_type) - 1
+    surroundings = None
+    if scene is not None and scene.has_obstacles:
+        from .surroundings import add_surroundings
+
+        surroundings = add_surroundings(builder, scene, cfg, hand_shapes)
+    set_contact_properties(builder, hand_shapes, cfg)  # obstacles get the object's contact settings
+    obj_joint = builder.joint_child.index(obj_body)
     layout = SceneLayout(
         hand_coord_names=names,
         hand_coord=np.asarray(coords, np.int32),
@@ -321,5 +331,6 @@ def build_template(hand, mesh, cfg):
         obj_coord=int(builder.joint_q_start[obj_joint]),
         obj_mass=float(mass),
         obj_com=com.astype(np.float32),
+        surroundings=surroundings,
     )
     return builder, layout

@@ -29,6 +29,12 @@ about a second per YCB object). While the fingers close, a fading spring-damper 
 holds the weightless object where the planner left it, as a table would; no table is simulated.
 Finger drives are PD position drives bounded by ``joint_effort``.
 
+In a scene (``Validator(..., scene=ValidationScene(...))``, :mod:`warpgrasp.sim.surroundings`; protocol
+``paper``): gravity acts along the scene's ``-up`` and the hand lifts along ``+up`` (instead of the object
+frame's z); with a table and neighbours, those are static shapes at their poses, the object starts resting on
+the table under gravity (no support spring), and a grasp whose hand presses on the table or a neighbour with
+more than ``max_contact_force`` or sinks into one deeper than ``max_penetration`` fails (phase ``collision``).
+
 Solver: ``newton.solvers.SolverMuJoCo`` with MuJoCo's own contacts. On CUDA the MuJoCo Warp backend runs
 all worlds of a model in one batch; on CPU the C MuJoCo backend (``use_mujoco_cpu=True``) is the default:
 it simulates one world per model, so the worlds run one after another. ``bench/NOTES.md`` has the numbers.
@@ -48,6 +54,7 @@ from ..grasps import GraspSet
 from ..hand.setup import ROLE_CLOSE
 from .config import Backend, Protocol, SqueezeMode, ValidationConfig
 from .scene import build_template, collision_mesh
+from .surroundings import SceneContacts, ValidationScene, collision_verdicts
 from .worlds import make_timeline
 
 __all__ = ["Protocol", "Backend", "ValidationConfig", "ValidationResult", "Validator", "validate", "sim_success_fraction"]
@@ -77,6 +84,9 @@ class ValidationResult:
         final_hand_q: (G, C) float32 simulated hand joint values at the end [rad or m] (first direction
             for ``six-direction``).
         meta: protocol, config, backend, device, worlds per model and timings.
+        obstacle_force: (G,) float32 largest normal force of any hand-obstacle contact (table, neighbours)
+            over the simulation [N]; None without obstacles, NaN where not simulated.
+        obstacle_depth: (G,) float32 largest penetration of a hand shape into an obstacle [m]; same conventions.
     """
 
     success: np.ndarray
@@ -90,6 +100,8 @@ class ValidationResult:
     hand_coord_names: list
     final_hand_q: np.ndarray
     meta: dict = field(default_factory=dict)
+    obstacle_force: np.ndarray | None = None
+    obstacle_depth: np.ndarray | None = None
 
     @property
     def close_shift_mm(self) -> np.ndarray:
@@ -123,6 +135,8 @@ class ValidationResult:
             sim_close_shift_mm=self.close_shift_mm,
             sim_close_rot_deg=self.close_rot_deg,
         )
+        if self.obstacle_force is not None:
+            out.extra.update(sim_obstacle_force=self.obstacle_force.copy(), sim_obstacle_depth=self.obstacle_depth.copy())
         out.meta = dict(grasps.meta)
         out.meta["validation"] = dict(self.meta, phase_names=list(self.phase_names),
                                       success_rate=self.success_rate)
@@ -199,13 +213,27 @@ class Validator:
             of the grasps.
         config: settings; default :class:`ValidationConfig()`.
         device: Warp device (default: Warp's current device).
+        scene: :class:`~warpgrasp.sim.surroundings.ValidationScene`, the object's surroundings in its frame
+            (gravity direction, table, neighbours); None: the object alone, gravity along the object's -z.
+
+    Raises:
+        ValueError: ``scene`` is not a ValidationScene, or has a table or neighbours with a protocol other than
+            ``paper``; a ``squeeze_joints`` name the hand lacks.
     """
 
-    def __init__(self, hand, obj, config: ValidationConfig | None = None, device=None):
+    def __init__(self, hand, obj, config: ValidationConfig | None = None, device=None,
+                 scene: ValidationScene | None = None):
         import warp as wp
 
         self.hand = hand
         self.config = config or ValidationConfig()
+        if scene is not None and not isinstance(scene, ValidationScene):
+            raise ValueError(f"scene must be a warpgrasp.sim.ValidationScene or None, got {type(scene).__name__}")
+        if scene is not None and scene.has_obstacles and self.config.protocol is not Protocol.PAPER:
+            raise ValueError("validation in a scene with a table or neighbours runs protocol 'paper' only, got "
+                             f"{self.config.protocol.value!r}")
+        self.scene = scene
+        self._on_table = scene is not None and scene.table_pose is not None
         self.device = wp.get_device(device)
         self.mesh = collision_mesh(obj)
         backend = self.config.backend
@@ -221,7 +249,7 @@ class Validator:
         if unknown:
             raise ValueError(f"ValidationConfig.squeeze_joints not joints of hand {hand.name!r}: {sorted(unknown)}")
         self.serial = serial_closing_joints(hand)
-        self.timeline = make_timeline(self.config)
+        self.timeline = make_timeline(self.config, on_table=self._on_table)
         self._sim = None
         self._layout = self._builder = self._world_cap = self._tiler = None
         self.progress = None
@@ -361,27 +389,30 @@ class Validator:
             self._build_s = self._sim_s = 0.0
             if self._layout is None:
                 with _backward_disabled():
-                    self._builder, self._layout = build_template(self.hand, self.mesh, cfg)
+                    self._builder, self._layout = build_template(self.hand, self.mesh, cfg, self.scene)
             empty = np.zeros((0, len(self.timeline.checks)), np.float32)
+            none = (np.zeros(0, np.float32), np.zeros(0, np.float32), np.zeros(0, np.int64))
             return self._collect(grasps, sel, run, 1, empty, empty, np.zeros((0, len(self._layout.hand_coord))),
-                                 time.perf_counter() - t_start, planned)
+                                 time.perf_counter() - t_start, planned,
+                                 none if self._layout.surroundings is not None else None)
         pose = grasps.wrist_pose[sel[run]].astype(np.float64)
         rot = Rotation.from_quat(pose[:, 3:7])  # hand in object frame, (x, y, z, w)
         # object in hand frame: inverse of the wrist pose
         obj_q = np.concatenate([-rot.inv().apply(pose[:, :3]), rot.inv().as_quat()], axis=1)
         repeat = 1 if cfg.protocol is Protocol.PAPER else len(SIX_DIRECTIONS)
         world_grasp = np.repeat(np.arange(len(pose)), repeat)
-        self.timeline = make_timeline(cfg, planned=planned)
+        self.timeline = make_timeline(cfg, planned=planned, on_table=self._on_table)
         if self._sim is not None:
             self._sim.set_timeline(self.timeline)  # the other closing's timeline: same segments, new values
 
         with _backward_disabled():
             if self._layout is None:
-                self._builder, self._layout = build_template(self.hand, self.mesh, cfg)
+                self._builder, self._layout = build_template(self.hand, self.mesh, cfg, self.scene)
             layout = self._layout
             mg = layout.obj_mass * cfg.gravity
             if cfg.protocol is Protocol.PAPER:
-                up = rot.inv().apply(np.array([0.0, 0.0, 1.0]))  # object-frame +z in the hand frame
+                up_obj = np.array([0.0, 0.0, 1.0]) if self.scene is None else self.scene.up
+                up = rot.inv().apply(up_obj)  # the scene's up (else object-frame +z) in the hand frame
                 shake = rot.inv().apply(_random_directions(cfg.seed, pose, q_all[sel[run]]))
                 lift = up * cfg.lift_distance
                 forces = np.stack([-up * mg, shake * mg], axis=1)  # (k, 2, 3): gravity, re-directed gravity
@@ -401,9 +432,9 @@ class Validator:
                 approach[run][world_grasp],
                 repeat,
             )
-        trans_w, rot_w, final_q = wq
+        trans_w, rot_w, final_q, contacts = wq
         return self._collect(grasps, sel, run, repeat, trans_w, rot_w, final_q, time.perf_counter() - t_start,
-                             planned)
+                             planned, contacts)
 
     def _simulate_all(self, batch_cls, obj_q, hand_pre, hand_grasp, hand_sq, lift, forces, approach, repeat=1):
         n = len(obj_q)
@@ -411,15 +442,19 @@ class Validator:
         trans = np.zeros((n, n_checks), np.float32)
         rots = np.zeros((n, n_checks), np.float32)
         final_q = np.zeros((n, hand_pre.shape[1]), np.float32)
+        scene = self._layout.surroundings is not None
+        contacts = (np.zeros(n, np.float32), np.zeros(n, np.float32), np.full(n, -1, np.int64)) if scene else None
         self._build_s = self._sim_s = 0.0
         if n == 0:
-            return trans, rots, final_q
+            return trans, rots, final_q, contacts
         t0 = time.perf_counter()
         worlds = self._worlds_for(n, batch_cls)
         if self._sim is None or self._sim.world_count < worlds:  # reused by later runs that fit in it
             self._sim = None
             self._sim = batch_cls(self._builder, self._layout, self.config, self.timeline, worlds, self.device,
                                   self.backend, tiler=self._model_tiler(worlds))
+            if scene:
+                self._sim.monitor = SceneContacts(self._sim, self._layout.surroundings, self.scene)
         self._build_s = time.perf_counter() - t0
         w = self._sim.world_count
         skip = np.zeros(n, bool)  # worlds of a grasp that already failed in another world (C MuJoCo only)
@@ -429,16 +464,21 @@ class Validator:
                 trans[idx], rots[idx] = np.nan, np.nan
                 continue
             pad = np.concatenate([idx, np.full(w - len(idx), idx[0])])
+            if scene:
+                self._sim.monitor.place(obj_q[pad])
             t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_grasp[pad], hand_sq[pad], lift[pad],
                                          forces[pad], approach[pad])
             trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
+            if scene:
+                for column, values in zip(contacts, self._sim.monitor.read()):
+                    column[idx] = values[: len(idx)]
             if w == 1 and self.config.stop_early and repeat > 1 and _failed(t[0], r[0], self.timeline):
                 first = start - start % repeat
                 skip[start + 1 : first + repeat] = True
             if self.progress is not None:
                 self.progress(int(idx[-1]) + 1, n)
         self._sim_s = time.perf_counter() - t0 - self._build_s
-        return trans, rots, final_q
+        return trans, rots, final_q, contacts
 
     def _model_tiler(self, worlds: int):
         """The template's :class:`~warpgrasp.sim.tile.ModelTiler` (made once) when a model of more than 3
@@ -474,9 +514,11 @@ class Validator:
                                                               tiler=self._model_tiler(32))
         return min(n, self._world_cap)
 
-    def _collect(self, grasps, sel, run, repeat, trans_w, rot_w, final_q, wall, planned) -> ValidationResult:
+    def _collect(self, grasps, sel, run, repeat, trans_w, rot_w, final_q, wall, planned,
+                 contacts=None) -> ValidationResult:
         """Per-grasp verdicts of the selected rows ``sel`` (k,), of which those with ``run`` (k,) were simulated
-        (the rest failed the start check) from the per-world phase displacements."""
+        (the rest failed the start check) from the per-world phase displacements and, in a scene, the per-world
+        hand-obstacle ``contacts`` (force [N], penetration [m], first step past a limit or -1)."""
         g, tl = len(grasps), self.timeline
         names = [c[1] for c in tl.checks]
         lim_t = np.array([c[2] for c in tl.checks], np.float32)
@@ -498,6 +540,14 @@ class Validator:
             if not row.all():
                 r, p = next((r, p) for p in range(row.shape[1]) for r in range(repeat) if not row[r, p])
                 failed[ran[i]] = SIX_DIRECTIONS[r] if repeat > 1 and names[p] == "force" else names[p]
+        obstacle_force = obstacle_depth = None
+        if contacts is not None:  # scene validation (protocol paper: one world per grasp)
+            hit = collision_verdicts(contacts[2], ok[:, 0], [c[0] for c in tl.checks])
+            success[ran[hit > 0]] = False
+            failed[ran[hit == 2]] = "collision"
+            obstacle_force = np.full(g, np.nan, np.float32)
+            obstacle_depth = np.full(g, np.nan, np.float32)
+            obstacle_force[ran], obstacle_depth[ran] = contacts[0], contacts[1]
         pt = np.full((g, len(names)), np.nan, np.float32)
         pr = np.full((g, len(names)), np.nan, np.float32)
         with warnings.catch_warnings():  # all-NaN columns: checks no direction reached
@@ -524,11 +574,17 @@ class Validator:
             "hand": getattr(self.hand, "name", ""),
             "object_mass_kg": float(self._layout.obj_mass),
         }
+        if self.scene is not None:
+            meta["scene"] = {"up": self.scene.up.tolist(), "table": self.scene.table_pose is not None,
+                             "obstacles": len(self.scene.obstacles),
+                             "max_contact_force": float(self.scene.max_contact_force),
+                             "max_penetration": float(self.scene.max_penetration)}
         return ValidationResult(success, simulated, _last_reached(pt), _last_reached(pr), failed, names, pt, pr,
-                                list(self._layout.hand_coord_names), fq, meta)
+                                list(self._layout.hand_coord_names), fq, meta, obstacle_force, obstacle_depth)
 
 
-def validate(grasps: GraspSet, hand, obj, config: ValidationConfig | None = None, device=None) -> GraspSet:
+def validate(grasps: GraspSet, hand, obj, config: ValidationConfig | None = None, device=None,
+             scene: ValidationScene | None = None) -> GraspSet:
     """Validate ``grasps`` in simulation and return a copy with ``sim_success`` and details.
 
     Args:
@@ -537,13 +593,15 @@ def validate(grasps: GraspSet, hand, obj, config: ValidationConfig | None = None
         obj: the object (see :class:`Validator`).
         config: settings; default :class:`ValidationConfig()`.
         device: Warp device.
+        scene: the object's surroundings (:class:`Validator`); None: the object alone.
 
     Returns:
         The grasps with extra columns ``sim_success`` (G,) bool (False for grasps not simulated),
         ``sim_simulated``, ``sim_translation`` [m], ``sim_rotation`` [deg], ``sim_failed_phase``,
-        ``sim_phase_translation``, ``sim_phase_rotation`` and ``meta["validation"]``.
+        ``sim_phase_translation``, ``sim_phase_rotation``, in a scene with obstacles ``sim_obstacle_force`` [N]
+        and ``sim_obstacle_depth`` [m], and ``meta["validation"]``.
     """
-    return Validator(hand, obj, config, device).run(grasps).apply_to(grasps)
+    return Validator(hand, obj, config, device, scene=scene).run(grasps).apply_to(grasps)
 
 
 def sim_success_fraction(grasps: GraspSet) -> float:

@@ -41,7 +41,7 @@ def _steps(duration: float, dt: float) -> int:
     return max(2, n + (n % 2))
 
 
-def make_timeline(cfg, planned: bool = False) -> Timeline:
+def make_timeline(cfg, planned: bool = False, on_table: bool = False) -> Timeline:
     """Segments and checks of ``cfg.protocol`` (a :class:`~warpgrasp.sim.validator.ValidationConfig`).
 
     Force columns: protocol ``paper`` 0 = gravity, 1 = re-directed gravity; ``six-direction`` and
@@ -51,10 +51,14 @@ def make_timeline(cfg, planned: bool = False) -> Timeline:
     object's support (``support_frequency``) is on while the fingers close and fades out over the settle
     segment. ``dexgraspbench`` closes in two segments (pregrasp -> grasp, grasp -> squeeze, each half of
     ``close_duration``, in ``target_stairs`` stairs), has no settle and no support, and measures every check
-    from the object's pose before closing. A force segment carries ``force_checks`` checks.
+    from the object's pose before closing. A force segment carries ``force_checks`` checks. ``on_table``
+    (protocol ``paper`` in a scene with a table, :mod:`warpgrasp.sim.surroundings`): gravity (column 0) acts
+    from the start and there is no support spring; the table carries the object until the lift.
     """
     from .config import Protocol
 
+    if on_table and cfg.protocol is not Protocol.PAPER:
+        raise ValueError(f"validation on a table runs protocol 'paper' only, got {cfg.protocol.value!r}")
     segs = []  # (steps, q0, q1, lift0, lift1, force, support0, support1, check, stairs)
     close = (cfg.close_max_translation, cfg.close_max_rotation)
     on = 1.0 if cfg.support_frequency > 0 else 0.0
@@ -64,6 +68,9 @@ def make_timeline(cfg, planned: bool = False) -> Timeline:
         half = 0.5 * cfg.close_duration
         segs.append((_steps(half, cfg.dt), 0, 1, 0, 0, -1, 0, 0, None, stairs))
         segs.append((_steps(half, cfg.dt), 1, full, 0, 0, -1, 0, 0, ("close", *close), stairs))
+    elif on_table:
+        segs.append((_steps(cfg.close_duration, cfg.dt), 0, full, 0, 0, 0, 0, 0, None, stairs))
+        segs.append((_steps(cfg.settle_duration, cfg.dt), full, full, 0, 0, 0, 0, 0, ("close", *close), 0))
     else:
         segs.append((_steps(cfg.close_duration, cfg.dt), 0, full, 0, 0, -1, on, on, None, stairs))
         segs.append((_steps(cfg.settle_duration, cfg.dt), full, full, 0, 0, -1, on, 0, ("close", *close), 0))
@@ -178,6 +185,9 @@ class WorldBatch:
         wl.support_kp, wl.support_kd, wl.dt = float(omega * omega), float(2.0 * omega), float(cfg.dt)
         self.world_layout = wl
         self._graph = None
+        self.monitor = None
+        """Optional :class:`~warpgrasp.sim.surroundings.SceneContacts` (set before the first simulate): reset with
+        every new batch of worlds, called after every solver step (inside the CUDA graph: kernel launches only)."""
         # initial joint state template: the model defaults (hand at its URDF zero, object at the origin)
         self._q0 = self.model.joint_q.numpy().reshape(w, self.coords)
 
@@ -219,6 +229,8 @@ class WorldBatch:
             device=self.device,
         )
         self.solver.step(state_in, state_out, self.control, None, self.cfg.dt)
+        if self.monitor is not None:
+            self.monitor.after_step()
         wp.launch(kv.advance_step_kernel, dim=1, outputs=[self.step], device=self.device)
 
     def _two_steps(self):
@@ -289,6 +301,8 @@ class WorldBatch:
         tb.obj_start.assign(np.asarray(obj_q, np.float32))
         self.step.zero_()
         self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
+        if self.monitor is not None:
+            self.monitor.reset()
 
         ref_p = obj_q[:, :3]
         from scipy.spatial.transform import Rotation
