@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["COLUMNS", "LABELS", "bootstrap", "counts", "summarize", "table"]
 
-LABELS = ("partial", "completed", "fused", "full")
+LABELS = ("partial", "completed", "fused", "full", "isolated")
 COLUMNS = ("starts", "valid", "held_scene", "held_alone", "collision")
 """Per-row counts of each condition: starts, valid grasps, valid and held in the scene, valid and held with the
 object alone (same pose against gravity), valid grasps that failed in phase collision (hit the table or a
@@ -76,7 +76,9 @@ def summarize(results: dict, reps: int = 2000, seed: int = 0) -> dict:
     Returns:
         {hand or "pooled": {label: {"objects", "starts", "valid", "held_scene", "held_alone", "collision" (counts),
         "valid_rate", "held_scene_rate", "held_alone_rate" (bootstrap dicts per start), "scene_over_alone" (held in
-        the scene over held alone), "over_full" (held in the scene over the full cloud's, not for full)}}}.
+        the scene over held alone), "over_full" (held in the scene over the full cloud's, not for full and
+        isolated), "over_isolated" (held in the scene over the isolated object's held alone: the same objects and
+        poses planned without the scene and validated alone; not for isolated)}}}.
     """
     i = {c: k for k, c in enumerate(COLUMNS)}
     out = {}
@@ -93,6 +95,7 @@ def summarize(results: dict, reps: int = 2000, seed: int = 0) -> dict:
             continue
         res = {}
         full = counts(rows, "full") if "full" in labels else None
+        iso = counts(rows, "isolated") if "isolated" in labels else None
         for lab in labels:
             c = counts(rows, lab)
             s = c.sum(0)
@@ -101,12 +104,16 @@ def summarize(results: dict, reps: int = 2000, seed: int = 0) -> dict:
             d["held_scene_rate"] = bootstrap(c, lambda t: _ratio(t[i["held_scene"]], t[i["starts"]]), reps, seed)
             d["held_alone_rate"] = bootstrap(c, lambda t: _ratio(t[i["held_alone"]], t[i["starts"]]), reps, seed)
             d["scene_over_alone"] = bootstrap(c, lambda t: _ratio(t[i["held_scene"]], t[i["held_alone"]]), reps, seed)
-            if full is not None and lab != "full":
-                k, m = len(COLUMNS), i["held_scene"]
+            k, m, a = len(COLUMNS), i["held_scene"], i["held_alone"]
+            if full is not None and lab not in ("full", "isolated"):
                 both = np.concatenate([c, full], axis=1)  # the same objects drawn for both clouds
                 d["over_full"] = bootstrap(both, lambda t, k=k, m=m: _ratio(_ratio(t[m], t[i["starts"]]),
                                                                             _ratio(t[k + m], t[k + i["starts"]])),
                                            reps, seed)
+            if iso is not None and lab != "isolated":  # held in the scene over the isolated object's held alone
+                both = np.concatenate([c, iso], axis=1)
+                d["over_isolated"] = bootstrap(both, lambda t, k=k, m=m, a=a: _ratio(
+                    _ratio(t[m], t[i["starts"]]), _ratio(t[k + a], t[k + i["starts"]])), reps, seed)
             res[lab] = d
         out[hand] = res
     return out
@@ -125,13 +132,15 @@ def _ci(b: dict | None, percent: bool = False) -> str:
 
 def table(summary: dict) -> str:
     """The summary as a text table: per start valid / held in the scene / held alone [%, 95 % interval], their
-    ratio, held in the scene over the full cloud's, and valid grasps that hit the table or a neighbour."""
+    ratio, held in the scene over the full cloud's and over the isolated object's held alone, and valid grasps
+    that hit the table or a neighbour."""
     head = (f"{'hand':<12}{'cloud':<10}{'obj':>4}{'starts':>7}{'valid %':>20}{'held scene %':>20}{'held alone %':>20}"
-            f"{'scene/alone':>20}{'scene / full':>20}{'hits':>6}")
+            f"{'scene/alone':>20}{'scene / full':>20}{'scene / isolated':>20}{'hits':>6}")
     lines = [head, "-" * len(head)]
     for hand, res in summary.items():
         for lab, d in res.items():
             lines.append(f"{hand:<12}{lab:<10}{d['objects']:>4}{d['starts']:>7}{_ci(d['valid_rate'], True):>20}"
                          f"{_ci(d['held_scene_rate'], True):>20}{_ci(d['held_alone_rate'], True):>20}"
-                         f"{_ci(d['scene_over_alone']):>20}{_ci(d.get('over_full')):>20}{d['collision']:>6}")
+                         f"{_ci(d['scene_over_alone']):>20}{_ci(d.get('over_full')):>20}"
+                         f"{_ci(d.get('over_isolated')):>20}{d['collision']:>6}")
     return "\n".join(lines)

@@ -11,7 +11,9 @@ Warp ray caster (depth + instance masks). For every hand and every object visibl
   obstacles as partial;
 * fused: the same from every camera of the scene (``--cameras``), clouds concatenated (multi-view fusion);
 * full: plan on the complete surface samples of the object at its scene pose, the other objects' complete
-  samples and the table as obstacles.
+  samples and the table as obstacles;
+* isolated: the same complete samples without any obstacle (the isolated object at its scene pose), the
+  denominator of the issue's target (full in the scene >= 0.5 of the isolated object's rate, held alone).
 
 Every set of grasps is moved into the object's frame and measured against the true mesh (exact epsilon,
 penetration). With ``--validate`` each valid grasp is simulated twice in Newton, paper protocol
@@ -21,8 +23,8 @@ object 20 cm off the table, holding and shaking it; a hand that presses on the t
 than 1 N or sinks into one deeper than 1 cm fails, phase ``collision``), and **alone** (the same object pose
 against gravity, no table and no neighbours, the support spring while the fingers close: the object-only
 validation of the same poses). Reported per start: valid, held in the scene, held alone, their ratio, held in
-the scene over the full cloud's, each with a 95 % bootstrap interval over objects (``bench/mask_stats.py``),
-and the valid grasps that hit the table or a neighbour.
+the scene over the full cloud's and over the isolated object's held alone, each with a 95 % bootstrap interval
+over objects (``bench/mask_stats.py``), and the valid grasps that hit the table or a neighbour.
 
     python bench/mask_table.py --device cuda --scenes 16 --starts 256 --validate     # GPU size
     python bench/mask_table.py --device cpu --scenes 4 --objects-per-scene 4 --starts 64 --validate   # CPU size
@@ -163,7 +165,8 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
                                  "second_violation": info.second_violation, "mirrored_points": info.mirrored_points}
             clouds = {"partial": lambda: (part, obst), "completed": lambda: (comp, obst),
                       "fused": lambda: view_clouds(sc, list(range(len(sc["depth"]))), i, seed=args.seed),
-                      "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg)}
+                      "full": lambda: full_clouds(sc["meshes"], sc["object_poses"], i, cfg),
+                      "isolated": lambda: (full_clouds(sc["meshes"], sc["object_poses"], i, cfg)[0], None)}
             surroundings = ValidationScene.from_scene(sc, i, table_half_size=cfg.table_half_size)
             made = {}  # one validator per (object, variant), shared by its conditions (model built once)
 

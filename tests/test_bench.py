@@ -48,8 +48,9 @@ def test_mask_stats_bootstrap_and_table():
     with pytest.raises(ValueError, match="units must be"):
         mask_stats.bootstrap(np.zeros(3), lambda t: 0.0)
 
-    def row(full, comp):
-        return {"full": dict(zip(mask_stats.COLUMNS, full)), "completed": dict(zip(mask_stats.COLUMNS, comp))}
+    def row(full, comp, iso=(64, 30, 5, 12, 9)):
+        return {lab: dict(zip(mask_stats.COLUMNS, c)) for lab, c in (("full", full), ("completed", comp),
+                                                                     ("isolated", iso))}
 
     rows = [row((64, 10, 4, 8, 1), (64, 6, 2, 4, 0)), row((64, 8, 2, 2, 0), (64, 8, 2, 2, 0))]
     s = mask_stats.summarize({"barrett": rows, "schunk_svh": rows[:1]}, reps=300)
@@ -58,8 +59,10 @@ def test_mask_stats_bootstrap_and_table():
     assert d["held_scene_rate"]["value"] == pytest.approx(4 / 128)
     assert d["over_full"]["value"] == pytest.approx(4 / 6) and d["scene_over_alone"]["value"] == pytest.approx(4 / 6)
     assert "over_full" not in s["barrett"]["full"] and s["pooled"]["full"]["objects"] == 3
+    assert s["barrett"]["full"]["over_isolated"]["value"] == pytest.approx(6 / 24)  # held alone, isolated: 24
+    assert "over_isolated" not in s["barrett"]["isolated"] and "over_full" not in s["barrett"]["isolated"]
     text = mask_stats.table(s)
-    assert text.count("\n") == 1 + 6 and "completed" in text and "0.67 [" in text
+    assert text.count("\n") == 1 + 9 and "completed" in text and "0.67 [" in text and "isolated" in text
 
 
 def test_one_camera_picks_the_object_and_names_bad_input(tmp_path, barrett):
