@@ -29,9 +29,9 @@ LOW = ("warpgrasp.transforms", "warpgrasp.urdf", "warpgrasp.object", "warpgrasp.
 BASE = ("warpgrasp.assets", "warpgrasp.grasps", "warpgrasp.collision_host", "warpgrasp.render")
 """What the low-level modules may use besides each other (and the package root, for its version): the bundled
 assets, the grasp container, the NumPy box tests and the renderer (hand pictures)."""
-LAZY_ALLOWED = ("torch", "ray", "viser", "newton")
+LAZY_ALLOWED = ("torch", "ray", "viser", "newton", "mujoco")
 """Imports that may sit inside a function (with a comment on the line or the line above): the optional extras
-torch, ray and viser, and newton (2-8 s to import on a CPU, needed by the simulation only)."""
+torch, ray and viser, and newton and mujoco (seconds to import on a CPU, needed by the simulation only)."""
 
 
 def _in(name: str, prefixes) -> bool:

@@ -27,6 +27,7 @@ import trimesh
 import warp as wp
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from .collision_host import shape_signed_distance_np
 from .config import PlannerConfig
 from .stages import ObjectData, grasp_energies
 
@@ -444,8 +445,6 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
 def _shape_contacts(hand, surf: ObjectSurface, pose: np.ndarray, q: np.ndarray, contact_tol: float) -> dict:
     """{(grasp row, link): (distance, surface point, outward normal)} of the dense object surface sample nearest
     to each link's collision shapes (``Hand.box_*``), where within ``contact_tol`` [m]."""
-    from .collision_host import shape_signed_distance_np
-
     out = {}
     frames = hand.box_poses(pose, q)  # (g, K, 4, 4)
     for k in range(len(hand.box_link)):

@@ -40,7 +40,7 @@ from .. import __version__, kernels
 from ..grasps import atomic_save_npz
 from ..urdf import mesh_files
 
-__all__ = ["cache_dir", "enabled", "entry_path", "hand_key", "read", "write"]
+__all__ = ["cache_dir", "coacd_cache_dir", "enabled", "entry_path", "hand_key", "read", "write"]
 
 FORMAT = 1
 """Layout version of an entry; part of every key."""
@@ -132,3 +132,9 @@ def write(path: Path, key: str, arrays: dict, scalars: dict) -> bool:
     except OSError:
         return False
     return True
+
+
+def coacd_cache_dir() -> str | None:
+    """Folder of Newton's on-disk CoACD cache (``coacd/`` beside the hand cache, keyed by Newton on the mesh and
+    the settings), so each object is decomposed once per machine; None when ``WARPGRASP_CACHE`` is off."""
+    return str(cache_dir().parent / "coacd") if enabled() else None
