@@ -69,6 +69,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-objects", type=int, default=None, help="first N objects only (CI)")
     p.add_argument("--out", type=Path, default=Path("warpgrasp-bench") / "mask")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
+                   help="PlannerConfig field override, value as JSON (repeatable), e.g. --set free_approach=false; "
+                        "use another --out for other settings (rows resume by --out)")
     return p.parse_args(argv)
 
 
@@ -140,7 +143,7 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
     rows_path = args.out / hand_name / "rows.json"
     rows = json.loads(rows_path.read_text()) if rows_path.is_file() else {}
     hand = Hand.load(hand_name)
-    planner = Planner(hand, PlannerConfig(device=str(device)))
+    planner = Planner(hand, PlannerConfig(device=str(device), **planner_overrides(args.overrides)))
     sim_cfg = ValidationConfig.preset("paper")
     keys = []  # the rows of these scenes (the file may hold more, from a larger run)
     for k, sc in enumerate(scenes):
@@ -199,6 +202,18 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
                 + (f"; held scene/alone {held}" if held else ""), flush=True)
         _write_rows(rows_path, rows)
     return [rows[key] for key in keys if key in rows and "skipped" not in rows[key]]
+
+
+def planner_overrides(items) -> dict:
+    """``["field=json", ...]`` -> ``{field: value}`` (a value that is not JSON stays a string)."""
+    out = {}
+    for item in items:
+        key, _, value = item.partition("=")
+        try:
+            out[key] = json.loads(value)
+        except ValueError:
+            out[key] = value
+    return out
 
 
 def main(argv=None) -> int:

@@ -32,7 +32,7 @@ def test_object_pose_gradient_through_newton_matches_finite_differences(object_p
     example = object_pose_run
     # one smooth piece of E* (as test_refine.smooth_planner: the barrier's edge switch is a jump by design,
     # which a finite difference may straddle)
-    example.planner._object_data(example.obj).spacing = 10.0
+    example.planner.object_data(example.obj).spacing = 10.0
     pose = example.estimate.astype(np.float32)
     example.model.joint_q.assign(pose)
     tape = wp.Tape()

@@ -6,7 +6,7 @@ import pytest
 from warpgrasp.freespace import free_approaches
 
 
-def _reference(points, normals, obstacles, reach, radius, plane):
+def _reference(points, normals, obstacles, reach, radius, plane, obstacle_normals=None):
     out = np.ones(len(points), bool)
     for s, (p, n) in enumerate(zip(points, normals, strict=True)):
         n = n / np.linalg.norm(n)
@@ -21,6 +21,11 @@ def _reference(points, normals, obstacles, reach, radius, plane):
         t = v @ n
         inside = (t >= 0) & (t <= reach - 0.005) & (np.linalg.norm(v - np.outer(t, n), axis=1) < radius)
         out[s] = not inside.any()
+        if obstacle_normals is not None and len(obstacles):
+            d = np.linalg.norm(v, axis=1)
+            k = int(np.argmin(d))  # the obstacle point nearest to the corridor's start: is the start behind it?
+            if d[k] < radius and v[k] @ obstacle_normals[k] > 0:
+                out[s] = False
     return out
 
 
@@ -38,6 +43,12 @@ def test_free_approaches_match_a_numpy_reference():
     np.testing.assert_array_equal(got, ref)
     assert 0.1 < got.mean() < 0.9
     assert free_approaches(points, normals, None, 0.15, 0.03).all()
+    onormals = rng.normal(size=(400, 3))
+    onormals /= np.linalg.norm(onormals, axis=1, keepdims=True)
+    with_n = free_approaches(points, normals, obstacles, reach=0.15, radius=0.03, plane=plane,
+                             obstacle_normals=onormals)
+    np.testing.assert_array_equal(with_n, _reference(points, normals, obstacles, 0.15, 0.03, plane, onormals))
+    assert (with_n <= got).all() and with_n.sum() < got.sum()  # the behind test only removes starts
     assert (free_approaches(points, normals, None, 0.15, 0.03, plane) >= got).all()
 
 
@@ -46,3 +57,19 @@ def test_free_approaches_reject_bad_input():
         free_approaches(np.zeros((3, 3)), np.zeros((2, 3)))
     with pytest.raises(ValueError, match="reach"):
         free_approaches(np.zeros((3, 3)), np.ones((3, 3)), reach=0.001)
+
+
+def test_a_start_under_a_table_of_points_is_blocked():
+    """An object point resting 1 mm into a table of points (normals up), its normal down: the corridor starts
+    below the table and misses its points, but its start lies behind them; a point on the top is free."""
+    g = np.arange(-0.2, 0.2, 0.005)
+    x, y = np.meshgrid(g, g)
+    table = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    up = np.tile([0.0, 0.0, 1.0], (len(table), 1))
+    points = np.array([[0.0, 0.0, -0.001], [0.0, 0.0, 0.08]])
+    normals = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])
+    np.testing.assert_array_equal(free_approaches(points, normals, table, 0.2, 0.015), [True, True])  # no normals
+    np.testing.assert_array_equal(free_approaches(points, normals, table, 0.2, 0.015, obstacle_normals=up),
+                                  [False, True])
+    with pytest.raises(ValueError, match="obstacle_normals must have shape"):
+        free_approaches(points, normals, table, 0.2, 0.015, obstacle_normals=up[:3])

@@ -139,14 +139,14 @@ class Sampling:
     def free_points(self, obj, obstacles, device, allowed: np.ndarray) -> np.ndarray:
         """(N,) bool: the points of ``obj`` within ``allowed`` (N,) bool whose approach corridor (radius
         ``free_approach_radius``, from just off the surface to ``d_gripper + free_approach_beyond`` along the
-        normal) holds no point of the ``obstacles`` cloud."""
+        normal) holds no point of the ``obstacles`` cloud and does not start behind their surface."""
         d = self.settings.d_gripper if self.settings.d_gripper is not None else self.hand.d_gripper
         reach = float(d + self.settings.free_approach_beyond)
         out = np.zeros(len(obj.points), bool)
         sel = np.flatnonzero(allowed)
         r = self.settings.free_approach_radius
         out[sel] = free_approaches(obj.points[sel], obj.normals[sel], obstacles.points, reach=reach, radius=r,
-                                   device=device, cell=0.25 * reach + r)
+                                   device=device, cell=0.25 * reach + r, obstacle_normals=obstacles.normals)
         return out
 
     def start_poses(self, points: np.ndarray, normals: np.ndarray, seed: int = 0,
