@@ -47,7 +47,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from mask_stats import LABELS, summarize, table  # noqa: E402
-from table1 import dev_object_files  # noqa: E402  (same object discovery and skip messages)
+from table1 import dev_object_files, planner_overrides  # noqa: E402  (same object discovery, skips and --set)
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OBJECTS = REPO.parent / "shared" / "objects" / "dev"
@@ -202,18 +202,6 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
                 + (f"; held scene/alone {held}" if held else ""), flush=True)
         _write_rows(rows_path, rows)
     return [rows[key] for key in keys if key in rows and "skipped" not in rows[key]]
-
-
-def planner_overrides(items) -> dict:
-    """``["field=json", ...]`` -> ``{field: value}`` (a value that is not JSON stays a string)."""
-    out = {}
-    for item in items:
-        key, _, value = item.partition("=")
-        try:
-            out[key] = json.loads(value)
-        except ValueError:
-            out[key] = value
-    return out
 
 
 def main(argv=None) -> int:

@@ -133,7 +133,8 @@ def dev_object_files(folder: Path, max_objects: int | None) -> list | None:
     return files
 
 
-def _overrides(items) -> dict:
+def planner_overrides(items) -> dict:
+    """``["field=json", ...]`` -> ``{field: value}`` (a value that is not JSON stays a string)."""
     out = {}
     for item in items:
         key, _, value = item.partition("=")
@@ -178,7 +179,7 @@ def main(argv=None) -> int:
     with wp.ScopedDevice(device):
         for name in hand_names(args.hands):
             hand = Hand.load(name)
-            planner = Planner(hand, PlannerConfig(device=str(device), **_overrides(args.overrides)))
+            planner = Planner(hand, PlannerConfig(device=str(device), **planner_overrides(args.overrides)))
             print(f"== {hand.name}: {len(files)} objects x {args.starts} starts on {device}", flush=True)
             report = ev.evaluate(hand, files, args.out / hand.name / "report.json", config, planner=planner,
                                  device=device, validate=hook)
