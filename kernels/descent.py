@@ -9,6 +9,8 @@ their gradient
 
     F_k = sum_x dE/dx,        T_k = sum_x x × dE/dx + n × dE/dn        (about the object-frame origin),
 
+with E = E_p + E_n + E_b of each sample's object match and, with obstacles, E_obs of its obstacle match,
+
 and ``descent_step_kernel`` (start) adds ||Gc|| at the contacts and E_b,q, maps the wrenches to the wrist and the
 joints by the Jacobian transpose (a revolute joint with world axis a through o: dE/dθ = a · (T - o × F) over the
 bodies below it; a prismatic one: a · F; the wrist: dE/dt = sum F, dE/dw = sum T - t × sum F), then takes the
@@ -18,10 +20,31 @@ optimiser step (``kernels.optim.take_step``). Both agree with the tape to float 
 
 import warp as wp
 
-from .energy import EnergyParams, contact_wrench, force_closure_energy, point_energy_grad
+from .energy import (
+    EnergyParams,
+    ObstacleMatches,
+    contact_wrench,
+    force_closure_energy,
+    obstacle_energy_grad,
+    point_energy_grad,
+)
 from .fk import MAX_DEPTH, HandData, body_pose
 from .math import JOINT_PRISMATIC, JOINT_REVOLUTE, ipc_barrier, ipc_barrier_grad, wrist_transform
 from .optim import JointLimits, StepParams, take_step
+
+
+@wp.func
+def obstacle_wrench(hand: HandData, params: EnergyParams, obstacles: ObstacleMatches, X: wp.transform, b: int, p: int):
+    """E_obs of hand sample ``p`` of start ``b`` on body pose ``X`` and its gradient's (force, torque about the
+    origin); zeros without obstacles or an obstacle match."""
+    if obstacles.on == 0:
+        return 0.0, wp.vec3(0.0), wp.vec3(0.0)
+    i = obstacles.index[b, p]
+    if i < 0:
+        return 0.0, wp.vec3(0.0), wp.vec3(0.0)
+    x = wp.transform_point(X, hand.point_local[p])
+    e, gx = obstacle_energy_grad(params, x, obstacles.points[i], obstacles.normals[i])
+    return e, gx, wp.cross(x, gx)
 
 
 @wp.kernel(enable_backward=False)
@@ -35,14 +58,16 @@ def body_energy_kernel(
     obj_points: wp.array[wp.vec3],  # (N,)
     obj_normals: wp.array[wp.vec3],  # (N,)
     nn_index: wp.array2d[int],  # (B, P) matched object point, -1 = none
+    obstacles: ObstacleMatches,  # (M,) obstacle cloud, (B, P) matches; on = 0 without obstacles
     active: wp.array[int],  # (B,)
     # outputs
     out_body_X: wp.array2d[wp.transform],  # (B, NB) body poses
-    out_energy: wp.array2d[float],  # (B, NB) E_p + E_n + E_b of the body's samples
+    out_energy: wp.array2d[float],  # (B, NB) E_p + E_n + E_b (+ E_obs) of the body's samples
     out_force: wp.array2d[wp.vec3],  # (B, NB) F_k
     out_torque: wp.array2d[wp.vec3],  # (B, NB) T_k about the origin
 ):
-    """Body k of start b: its pose, and over its samples E_p + E_n + E_b and the gradient wrench (F_k, T_k)."""
+    """Body k of start b: its pose, and over its samples E_p + E_n + E_b (+ E_obs) and the gradient wrench
+    (F_k, T_k)."""
     b, k = wp.tid()
     if active[b] == 0:
         return
@@ -61,6 +86,11 @@ def body_energy_kernel(
             e += ep
             F += gx
             T += wp.cross(x, gx) + wp.cross(n, gn)
+        if obstacles.on != 0:
+            eo, fo, to = obstacle_wrench(hand, params, obstacles, X, b, p)
+            e += eo
+            F += fo
+            T += to
     out_energy[b, k] = e
     out_force[b, k] = F
     out_torque[b, k] = T

@@ -12,6 +12,9 @@ palmar weight w_x) matched to object point y (outward normal n_y) and s = (x - y
                                                             smoothed as sqrt(|v|^2 + d^2) - d (the paper's
                                                             unsquared form; or |f|^2 + |t|^2, squared)
     E_b,q = sum_j b(q_j - lo_j; h_j) + b(hi_j - q_j; h_j)    joint-limit barrier, h_j = frac * (hi_j - lo_j)
+    E_obs = sum_x b(s_o; d_hat_o) / P                        obstacle barrier (all points, only with obstacles):
+                                                            E_b's shape against the nearest point y_o of an
+                                                            obstacle cloud (table, neighbours), s_o = (x - y_o) . n_o
 
 Every term accumulates into one slot per start pose, so the kernels are differentiable by ``wp.Tape``.
 """
@@ -39,6 +42,21 @@ class EnergyParams:
     fc_inv_radius: float  # 1 / r, the torque scale of the unsquared residual [1/m]
     spacing: float  # mean distance between neighbouring object points [m]
     fc_smooth: float  # smoothing delta of the unsquared norms: sqrt(|v|^2 + delta^2) - delta
+    w_obstacle: float  # weight of the obstacle barrier E_obs
+    obstacle_d_hat: float  # its activation distance [m]
+    obstacle_floor: float  # distance below which it continues quadratically [m]
+    obstacle_spacing: float  # mean distance between neighbouring obstacle points [m]
+
+
+@wp.struct
+class ObstacleMatches:
+    """The obstacle cloud of E_obs and every hand sample's nearest obstacle point (``on`` 0: no obstacles, the
+    arrays are not read)."""
+
+    points: wp.array[wp.vec3]  # (M,) obstacle points [m]
+    normals: wp.array[wp.vec3]  # (M,) their outward normals
+    index: wp.array2d[int]  # (B, P) obstacle point matched to each hand sample, -1 = none
+    on: int
 
 
 @wp.func
@@ -52,6 +70,20 @@ def barrier_distance(v: wp.vec3, s: float, spacing: float):
         if lateral > spacing - s:
             return wp.sqrt(wp.dot(v, v) + 1.0e-12)
     return s
+
+
+@wp.func
+def barrier_distance_grad(v: wp.vec3, s: float, ny: wp.vec3, spacing: float):
+    """:func:`barrier_distance` of offset ``v`` (point-to-plane distance ``s`` along the matched normal ``ny``)
+    and its gradient in the hand point: returns (d, dd/dx), the match held fixed."""
+    d = float(s)
+    dd = wp.vec3(ny)
+    if s < 0.0:  # beside an edge: |v|
+        lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
+        if lateral > spacing - s:
+            d = wp.sqrt(wp.dot(v, v) + 1.0e-12)
+            dd = v / d
+    return d, dd
 
 
 @wp.func
@@ -76,17 +108,30 @@ def point_energy_grad(params: EnergyParams, x: wp.vec3, n: wp.vec3, y: wp.vec3, 
     e = k * (params.w_point * s * s + params.w_normal * c * c)
     gx = (2.0 * k * params.w_point * s) * ny
     gn = (2.0 * k * params.w_normal * c) * ny
-    d = float(s)
-    dd = wp.vec3(ny)
-    if s < 0.0:  # barrier_distance's branch beside an edge: |v|
-        lateral = wp.sqrt(wp.max(wp.dot(v, v) - s * s, 0.0))
-        if lateral > params.spacing - s:
-            d = wp.sqrt(wp.dot(v, v) + 1.0e-12)
-            dd = v / d
+    d, dd = barrier_distance_grad(v, s, ny, params.spacing)
     kb = params.w_barrier * params.inv_num_points
     e += kb * ipc_barrier(d, params.d_hat, params.barrier_floor)
     gx += (kb * ipc_barrier_grad(d, params.d_hat, params.barrier_floor)) * dd
     return e, gx, gn
+
+
+@wp.func
+def obstacle_energy(params: EnergyParams, x: wp.vec3, y: wp.vec3, ny: wp.vec3):
+    """E_obs of one hand sample ``x`` matched to obstacle point ``y`` (normal ``ny``), divided by P: E_b's
+    barrier (``barrier_distance``, ``ipc_barrier``) with the obstacles' activation distance and spacing."""
+    v = x - y
+    d = barrier_distance(v, wp.dot(v, ny), params.obstacle_spacing)
+    return params.w_obstacle * ipc_barrier(d, params.obstacle_d_hat, params.obstacle_floor) * params.inv_num_points
+
+
+@wp.func
+def obstacle_energy_grad(params: EnergyParams, x: wp.vec3, y: wp.vec3, ny: wp.vec3):
+    """:func:`obstacle_energy` and its hand-written gradient: returns (e, dE/dx)."""
+    v = x - y
+    d, dd = barrier_distance_grad(v, wp.dot(v, ny), ny, params.obstacle_spacing)
+    k = params.w_obstacle * params.inv_num_points
+    e = k * ipc_barrier(d, params.obstacle_d_hat, params.obstacle_floor)
+    return e, (k * ipc_barrier_grad(d, params.obstacle_d_hat, params.obstacle_floor)) * dd
 
 
 @wp.kernel
@@ -109,6 +154,25 @@ def point_energy_kernel(
     x = wp.transform_point(X, hand.point_local[p])
     n = wp.transform_vector(X, hand.normal_local[p])
     wp.atomic_add(out_energy, b, point_energy(params, x, n, obj_points[i], obj_normals[i], hand.point_weight[p]))
+
+
+@wp.kernel
+def obstacle_energy_kernel(
+    hand: HandData,
+    params: EnergyParams,
+    body_X: wp.array2d[wp.transform],  # (B, NB)
+    obstacles: ObstacleMatches,  # (M,) cloud, (B, P) matches
+    active: wp.array[int],  # (B,)
+    # outputs
+    out_energy: wp.array[float],  # (B,) accumulated
+):
+    """E_obs of hand sample p of start b (launched only with obstacles)."""
+    b, p = wp.tid()
+    i = obstacles.index[b, p]
+    if active[b] == 0 or i < 0:
+        return
+    x = wp.transform_point(body_X[b, hand.point_body[p]], hand.point_local[p])
+    wp.atomic_add(out_energy, b, obstacle_energy(params, x, obstacles.points[i], obstacles.normals[i]))
 
 
 @wp.func

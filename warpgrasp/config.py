@@ -34,6 +34,8 @@ HAND_PRESETS = {
 }
 """Per-hand defaults of the reference implementation, keyed by ``Hand.name``."""
 
+W_OBSTACLE = 1e3  # default weight of the obstacle barrier (measured in bench/NOTES.md, issue 21 item 2)
+
 
 @dataclass(frozen=True, kw_only=True)
 class PlannerConfig:
@@ -84,7 +86,14 @@ class PlannerConfig:
     d_hat: float = 0.1
     """Barrier activation distance on the signed hand-object distance [m]."""
     barrier_floor: float = 1e-3
-    """Fraction of d_hat below which the surface barrier continues as a quadratic (finite, C2, stiff)."""
+    """Fraction of d_hat (and of ``obstacle_d_hat``) below which the surface barrier (the obstacle barrier)
+    continues as a quadratic (finite, C2, stiff)."""
+    w_obstacle: float = W_OBSTACLE
+    """Weight of the obstacle barrier E_obs in E*: E_b's barrier between every hand sample and its nearest
+    point of ``plan(..., obstacles=)`` (the rest of a scene, a table), summed over the samples and divided by
+    their number. Only with obstacles; 0 = the descent ignores them (as before the term existed)."""
+    obstacle_d_hat: float = 0.01
+    """Activation distance of the obstacle barrier on the signed sample-obstacle distance [m]."""
     joint_band: float = 0.15
     """Joint barrier width as a fraction of each joint's range."""
     contact_fraction: float = 0.2
@@ -211,13 +220,14 @@ class PlannerConfig:
     """Most starts optimised at once; None = as many as fit the device's free memory."""
 
     def __post_init__(self):
-        positive = ["outer_iterations", "inner_iterations", "lr_t", "lr_r", "d_hat", "nn_max_radius", "max_step_t",
-                    "max_step_r", "max_step_q"]
+        positive = ["outer_iterations", "inner_iterations", "lr_t", "lr_r", "d_hat", "obstacle_d_hat", "nn_max_radius",
+                    "max_step_t", "max_step_r", "max_step_q"]
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
-        for name in ["w_point", "w_normal", "w_force", "w_joint", "eps0", "box_tolerance", "self_collision_tolerance",
-                     "penetration_tolerance", "contact_tolerance", "start_pushback", "stage_overlap"]:
+        for name in ["w_point", "w_normal", "w_force", "w_joint", "w_obstacle", "eps0", "box_tolerance",
+                     "self_collision_tolerance", "penetration_tolerance", "contact_tolerance", "start_pushback",
+                     "stage_overlap"]:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 < self.decay <= 1:

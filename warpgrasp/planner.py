@@ -77,10 +77,12 @@ class Planner:
             num_starts: start poses.
             seed: sampling and roll seed.
             mask: (N,) bool points of ``obj`` where starts may be placed (all if None).
-            obstacles: an ``ObjectCloud`` of everything else (the rest of a scene cloud, a table): a grasp whose
-                hand boxes contain obstacle points or whose samples sink behind the obstacle surface is invalid
-                (column ``obstacle_collision``). The approach and closing stages stop at obstacles as at the
-                object; the energy, the contacts and force closure see ``obj`` only.
+            obstacles: an ``ObjectCloud`` of everything else (the rest of a scene cloud, a table): E* gets the
+                obstacle barrier E_obs (``w_obstacle``, ``obstacle_d_hat``), so the descent keeps the hand's
+                samples off the obstacle surface; the approach and closing stages stop at obstacles as at the
+                object; a grasp whose hand boxes contain obstacle points or whose samples sink behind the
+                obstacle surface is invalid (column ``obstacle_collision``). The contacts and force closure see
+                ``obj`` only.
 
         Returns:
             A GraspSet with one row per start (valid or not), in the frame of ``obj``.
@@ -90,7 +92,7 @@ class Planner:
             raise ValueError(f"num_starts must be a positive integer, got {num_starts!r}")
         t0 = time.perf_counter()
         odata = self.object_data(obj)
-        among = None if obstacles is None or len(obstacles) == 0 else self.cloud_data(obstacles)
+        among = self._obstacle_data(obstacles)
         starts = self.sampling.sample(obj, odata, num_starts, seed, mask)  # S points, S K hypotheses
         S, timings = len(starts.start_point), {"sampling_s": time.perf_counter() - t0}
         chunk, stages = self.allocate(K * self.batch_size(S), multiple=K)
@@ -102,7 +104,7 @@ class Planner:
             with _timed(timings, "optimisation_s", self.device):
                 dropped = self.sampling.place(stages.state, stages.check, odata, starts.wrist_pose[s:e],
                                               starts.joint_positions[s:e], starts.normal[s:e])
-                converged = stages.descent.run(odata, cfg.outer_iterations * cfg.inner_iterations, report)
+                converged = stages.descent.run(odata, cfg.outer_iterations * cfg.inner_iterations, report, among)
                 touching = stages.approach.run(odata, among)
                 closed = stages.closing.run(odata, among)
             with _timed(timings, "collision_s", self.device):
@@ -133,10 +135,10 @@ class Planner:
                         starts.start_point, meta, extra=extra)
 
     def refine(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, steps: int | None = None,
-               closing: bool = True) -> GraspSet:
-        """Refine given grasps (G, 7) / (G, J) by the descent, approach, closing and validity test of ``plan``,
-        one hypothesis per grasp; see ``warpgrasp.refine.refine``."""
-        return refine(self, obj, wrist_pose, joint_positions, steps=steps, closing=closing)
+               closing: bool = True, obstacles=None) -> GraspSet:
+        """Refine given grasps (G, 7) / (G, J) by the descent, approach, closing and validity test of ``plan``
+        (among ``obstacles`` as there), one hypothesis per grasp; see ``warpgrasp.refine.refine``."""
+        return refine(self, obj, wrist_pose, joint_positions, steps=steps, closing=closing, obstacles=obstacles)
 
     def refine_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array, steps: int = 10,
                       **kwargs):
@@ -145,13 +147,16 @@ class Planner:
         return refine_arrays(self, obj, wrist_pos, wrist_quat, joint_q, steps=steps, **kwargs)
 
     # ------------------------------------------------------------------ energies and collisions
-    def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
-        """E* of given grasps (G, 7) / (G, J), float32 (G,), with fresh nearest-neighbour matches."""
+    def energy(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, obstacles=None) -> np.ndarray:
+        """E* of given grasps (G, 7) / (G, J), float32 (G,), with fresh nearest-neighbour matches (and the
+        obstacle barrier against the cloud ``obstacles`` when given, as in ``plan``)."""
         wrist_pose = np.asarray(wrist_pose, np.float32).reshape(-1, 7)
         q = self.hand.check_joints(np.asarray(joint_positions, np.float32).reshape(len(wrist_pose), -1))
-        return grasp_energies(self.hand, self.config, self.object_data(obj), wrist_pose, q)
+        return grasp_energies(self.hand, self.config, self.object_data(obj), wrist_pose, q,
+                              self._obstacle_data(obstacles))
 
-    def energy_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array) -> wp.array:
+    def energy_arrays(self, obj, wrist_pos: wp.array, wrist_quat: wp.array, joint_q: wp.array,
+                      obstacles=None) -> wp.array:
         """E* (B,) of Warp arrays, recordable on a ``wp.Tape`` for gradients into other Warp code.
 
         Args:
@@ -160,6 +165,7 @@ class Planner:
             wrist_quat: (B,) quat wrist orientations (x, y, z, w); normalised inside, so the gradient is
                 tangent to the unit sphere.
             joint_q: (B, J) float actuated joints [rad or m].
+            obstacles: an obstacle ``ObjectCloud`` (E* then has the obstacle barrier, as in ``plan``) or None.
 
         Returns:
             (B,) float energies. Nearest neighbours and contacts are matched at the given poses outside the
@@ -169,8 +175,11 @@ class Planner:
                                    wrist_quat=wrist_quat, q=joint_q)
         energy, measure = self.energy_of(state)
         odata = self.object_data(obj)
+        among = energy.obstacle_term(self._obstacle_data(obstacles))
         measure.match(odata)  # launched with record_tape=False: matching is not differentiated
-        return energy.evaluate(odata)
+        if among is not None:
+            measure.match_obstacles(among)
+        return energy.evaluate(odata, obstacles=among)
 
     def energy_of(self, state: PlanState) -> tuple[Energy, Measure]:
         """The ``Energy`` of ``state`` and its ``Measure`` (for E* outside a planning pass)."""
@@ -248,6 +257,10 @@ class Planner:
         if hit is None or hit[0] is not obj:
             self._objects = {key: (obj, self.cloud_data(obj))}
         return self._objects[key][1]
+
+    def _obstacle_data(self, obstacles) -> ObjectData | None:
+        """The ``ObjectData`` of an obstacle cloud, None for None or an empty cloud."""
+        return None if obstacles is None or len(obstacles) == 0 else self.cloud_data(obstacles)
 
     def cloud_data(self, cloud) -> ObjectData:
         """A fresh ``ObjectData`` of ``cloud`` (an obstacle cloud) with the config's matching radii."""

@@ -39,7 +39,7 @@ __all__ = ["refine", "refine_arrays", "energy_arrays", "RefinedArrays"]
 
 # ---------------------------------------------------------------------------------------------- NumPy API
 def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, steps: int | None = None,
-           closing: bool = True) -> GraspSet:
+           closing: bool = True, obstacles=None) -> GraspSet:
     """Refine given grasps by the planner's descent on E*, then (``closing``) its approach and closing stages.
 
     Args:
@@ -49,10 +49,13 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
         joint_positions: (G, J) joints [rad or m]; values outside the limits are clipped onto them.
         steps: gradient steps; None = ``outer_iterations * inner_iterations`` (as ``plan``); 0 = no descent.
         closing: run the approach stage and the closing stage after the descent (when the config has them).
+        obstacles: an ``ObjectCloud`` of everything else (a table, neighbours), used as by ``plan``: the
+            energy's obstacle barrier, the approach and closing stop at it, column ``obstacle_collision``.
 
     Returns:
         A GraspSet with one row per input grasp and the columns of ``plan`` (``start_point`` is the object
-        point nearest each initial palm centre), plus ``energy_initial`` (G,) E* of the input grasps.
+        point nearest each initial palm centre), plus ``energy_initial`` (G,) E* of the input grasps
+        (``obstacle_collision`` only with obstacles).
     """
     cfg = planner.config
     steps = cfg.outer_iterations * cfg.inner_iterations if steps is None else steps
@@ -61,6 +64,7 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
     wrist, q = _check_grasps(planner.hand, wrist_pose, joint_positions)
     t0 = time.perf_counter()
     odata = planner.object_data(obj)
+    among = None if obstacles is None or len(obstacles) == 0 else planner.cloud_data(obstacles)
     G = len(wrist)
     # as many hypotheses per batch as plan's batches hold (batch_size counts starts of `rolls` hypotheses)
     chunk, stages = planner.allocate(min(G, planner.batch_size(G) * cfg.rolls))
@@ -70,11 +74,13 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
         stages = stages if stages.B == e - s else planner.stages(e - s)
         stages.state.load(wrist[s:e], q[s:e])
         stages.measure.match(odata)
-        e0.append(stages.energy.evaluate(odata).numpy().copy())
-        converged = stages.descent.run(odata, int(steps))
-        touching = stages.approach.run(odata) if closing else None
-        closed = stages.closing.run(odata) if closing else None
-        rows.append(stages.test(odata, converged, settled(touching, closed), np.zeros(e - s, bool)))
+        if stages.energy.obstacle_term(among) is not None:
+            stages.measure.match_obstacles(among)
+        e0.append(stages.energy.evaluate(odata, obstacles=among).numpy().copy())
+        converged = stages.descent.run(odata, int(steps), obstacles=among)
+        touching = stages.approach.run(odata, among) if closing else None
+        closed = stages.closing.run(odata, among) if closing else None
+        rows.append(stages.test(odata, converged, settled(touching, closed), np.zeros(e - s, bool), among))
         if planner.progress is not None:
             planner.progress(e, G)
     cat = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
@@ -88,6 +94,8 @@ def refine(planner, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, st
     extra = {k: cat[k] for k in ("eps", "converged", "contact_links", "penetration_estimate", "box_points",
                                  "self_collisions")}
     extra["energy_initial"] = np.concatenate(e0).astype(np.float32)
+    if among is not None:
+        extra["obstacle_collision"] = cat["obstacle_collision"]
     return GraspSet(cat["wrist_pose"], planner.hand.joint_names, cat["joint_positions"], cat["energy"], cat["valid"],
                     _aim_points(planner.hand, obj, wrist), meta, extra=extra)
 

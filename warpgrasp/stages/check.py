@@ -95,7 +95,7 @@ class CheckResult:
     Attributes:
         wrist_pose: (B, 7) float32 wrist poses (unit quaternions).
         joint_positions: (B, J) float32 joints [rad or m].
-        energy: (B,) float32 final E*.
+        energy: (B,) float32 final E* (with E_obs where the test had obstacles).
         valid: (B,) bool converged, collision free, touching, in force closure (before the hold stage's and
             the obstacles' tests).
         converged: (B,) bool the descent converged or the approach and closing settled, and not dropped.
@@ -176,7 +176,7 @@ class Check:
         )
 
     def run(self, obj: ObjectData, converged: np.ndarray, settled: np.ndarray | None,
-            start_dropped: np.ndarray) -> CheckResult:
+            start_dropped: np.ndarray, obstacles: ObjectData | None = None) -> CheckResult:
         """The validity test of the final state.
 
         Args:
@@ -184,10 +184,14 @@ class Check:
             converged: (B,) bool hypotheses whose descent converged.
             settled: (B,) bool hypotheses the approach and closing stages left at rest, or None when neither ran.
             start_dropped: (B,) bool starts dropped in collision.
+            obstacles: the obstacle cloud of the energy's E_obs (None: none); the final E* includes it.
         """
         st = self.settings
         res = self.collisions(obj)  # fresh matches of every hypothesis, then contacts and force closure
-        energy = self.energy.evaluate(obj, self.state.all_active).numpy().copy()
+        obstacles = self.energy.obstacle_term(obstacles)
+        if obstacles is not None:  # at the samples the collisions just placed
+            self.measure.match_obstacles(obstacles, self.state.all_active)
+        energy = self.energy.evaluate(obj, self.state.all_active, obstacles).numpy().copy()
         converged = converged.copy()
         if settled is not None:  # or the stages after the descent settled
             converged |= settled

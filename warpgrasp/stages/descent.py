@@ -1,5 +1,6 @@
 """The descent stage (Algorithm 1 of DiPGrasp): windows of gradient steps of E* on (R, t, q), the nearest
-neighbours and contacts re-matched before each window; a hypothesis stops once |dE*| < eps0.
+neighbours and contacts re-matched before each window; a hypothesis stops once |dE*| < eps0. Among obstacles
+E* has the obstacle barrier E_obs, whose matches are re-made with the object's.
 
 Each step is the analytic gradient of ``kernels.descent`` (two launches) or, with ``taped``, the tape's
 forward and backward (``kernels.optim.step_kernel``), then the configured update rule. On CUDA one window is
@@ -99,16 +100,18 @@ class Descent:
         self.ones = wp.ones(B, dtype=float, device=d)
         """(B,) the taped step's energy adjoint."""
 
-    def step(self, obj: ObjectData):
+    def step(self, obj: ObjectData, obstacles: ObjectData | None = None):
         """One gradient step of every active hypothesis: E* and its analytic gradient (``kernels.descent``, two
-        launches), or with ``taped`` the tape's forward + backward, then the update."""
+        launches), or with ``taped`` the tape's forward + backward, then the update. With ``obstacles`` (matched
+        by ``Measure.match_obstacles``) E* has the obstacle barrier where ``w_obstacle`` > 0."""
         if self.settings.taped:
-            return self.step_taped(obj)
+            return self.step_taped(obj, obstacles)
         s, a, d = self.state, self.arrays, self.state.device
-        ep = self.energy.params(obj)
+        obstacles = self.energy.obstacle_term(obstacles)
+        ep = self.energy.params(obj, obstacles)
         wp.launch(kd.body_energy_kernel, (s.B, s.body_X.shape[1]),
                   inputs=[a.data, ep, s.wrist_pos, s.wrist_quat, s.wrist_dw, s.q, obj.points, obj.normals,
-                          self.measure.nn_index, s.active],
+                          self.measure.nn_index, self.energy.obstacle_matches(obstacles), s.active],
                   outputs=[s.body_X, self.body_energy, self.body_force, self.body_torque], device=d, record_tape=False)
         wp.launch(kd.descent_step_kernel, s.B,
                   inputs=[a.data, ep, self.step_params, a.limits, s.step_count, s.body_X, self.body_energy,
@@ -117,13 +120,13 @@ class Descent:
                            self.v, s.energy_prev, s.energy, s.active, s.converged], device=d, record_tape=False)
         wp.launch(ko.advance_counter_kernel, 1, inputs=[s.step_count], device=d, record_tape=False)
 
-    def step_taped(self, obj: ObjectData):
+    def step_taped(self, obj: ObjectData, obstacles: ObjectData | None = None):
         """One gradient step of every active hypothesis from the tape (forward + backward + update): the
         reference the analytic ``step`` is tested against."""
         s, a, d = self.state, self.arrays, self.state.device
         tape = wp.Tape()
         with tape:
-            self.energy.evaluate(obj)
+            self.energy.evaluate(obj, obstacles=obstacles)
         tape.backward(grads={s.energy: self.ones})
         wp.launch(ko.step_kernel, s.B,
                   inputs=[self.step_params, a.limits, s.step_count, s.energy, s.wrist_pos.grad, s.wrist_dw.grad,
@@ -133,21 +136,26 @@ class Descent:
         wp.launch(ko.advance_counter_kernel, 1, inputs=[s.step_count], device=d)
         tape.zero()
 
-    def _window(self, obj: ObjectData, steps: int):
+    def _window(self, obj: ObjectData, steps: int, obstacles: ObjectData | None):
         self.measure.match(obj)
+        if obstacles is not None:
+            self.measure.match_obstacles(obstacles)
         for _ in range(steps):
-            self.step(obj)
+            self.step(obj, obstacles)
 
-    def run(self, obj: ObjectData, steps: int, report=None) -> np.ndarray:
+    def run(self, obj: ObjectData, steps: int, report=None, obstacles: ObjectData | None = None) -> np.ndarray:
         """``steps`` gradient steps from fresh optimiser moments, in windows of ``inner_iterations`` (each after
         a re-match; the last one shorter when ``steps`` is not a multiple), stopping early once no hypothesis
         is active (checked every ``check_every`` windows and after the last full one, when ``report(fraction)``
         is called too). On CUDA (or with ``GRAPH_ON_CPU``) and ``cuda_graph`` one window is captured and replayed.
+        With ``obstacles`` (and ``w_obstacle`` > 0) E* has the obstacle barrier, its matches re-made with the
+        object's before each window.
 
         Returns:
             (B,) bool: the hypotheses that converged.
         """
         cfg, d = self.settings, self.state.device
+        obstacles = self.energy.obstacle_term(obstacles)
         self.m.zero_()
         self.v.zero_()
         window = cfg.inner_iterations
@@ -157,10 +165,10 @@ class Descent:
             if graph is not None:
                 wp.capture_launch(graph)
             else:
-                self._window(obj, window)  # eager the first time: loads every module before any capture
+                self._window(obj, window, obstacles)  # eager the first time: loads every module before any capture
                 if cfg.cuda_graph and (d.is_cuda or GRAPH_ON_CPU) and w + 1 < full:
                     with wp.ScopedCapture(device=d) as capture:
-                        self._window(obj, window)
+                        self._window(obj, window, obstacles)
                     graph = capture.graph
                     continue  # the capture recorded but did not run window w + 1
             last = w + 1 == full
@@ -172,5 +180,5 @@ class Descent:
             if done:
                 return self.state.converged.numpy().astype(bool)
         if rest:
-            self._window(obj, rest)
+            self._window(obj, rest, obstacles)
         return self.state.converged.numpy().astype(bool)

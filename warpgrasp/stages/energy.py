@@ -1,5 +1,6 @@
-"""E* = E_p + E_n + E_b + w_force ||Gc|| + E_b,q of a :class:`PlanState`'s hypotheses (``kernels.energy``): the
-descent's objective, the final energy of every grasp and ``Planner.energy`` / ``energy_arrays``.
+"""E* = E_p + E_n + E_b + w_force ||Gc|| + E_b,q (+ E_obs among obstacles) of a :class:`PlanState`'s hypotheses
+(``kernels.energy``): the descent's objective, the final energy of every grasp and ``Planner.energy`` /
+``energy_arrays``.
 """
 
 from __future__ import annotations
@@ -28,6 +29,9 @@ def energy_params(hand, cfg) -> ke.EnergyParams:
     ep.fc_inv_radius = 1.0  # per object (ObjectData.r_max), set by Energy.params
     ep.fc_smooth = cfg.force_closure_smooth
     ep.spacing = 0.0  # per object, set by Energy.params
+    ep.w_obstacle, ep.obstacle_d_hat = cfg.w_obstacle, cfg.obstacle_d_hat
+    ep.obstacle_floor = cfg.barrier_floor * cfg.obstacle_d_hat
+    ep.obstacle_spacing = 0.0  # per obstacle cloud, set by Energy.params
     return ep
 
 
@@ -45,19 +49,40 @@ class Energy:
         self.arrays, self.state, self.measure = arrays, state, measure
         self.energy_params = params
         self.J = state.q.shape[1]
+        self.no_obstacles = ke.ObstacleMatches()  # on = 0: the kernels read none of it
+        self.no_obstacles.on = 0
 
-    def params(self, obj: ObjectData) -> ke.EnergyParams:
-        """``energy_params`` with the constants of ``obj`` (torque scale, point spacing)."""
+    def params(self, obj: ObjectData, obstacles: ObjectData | None = None) -> ke.EnergyParams:
+        """``energy_params`` with the constants of ``obj`` (torque scale, point spacing) and of ``obstacles``
+        (their point spacing) when given."""
         self.energy_params.fc_inv_radius = obj.inv_r_max
         self.energy_params.spacing = obj.spacing
+        if obstacles is not None:
+            self.energy_params.obstacle_spacing = obstacles.spacing
         return self.energy_params
 
-    def evaluate(self, obj: ObjectData, active=None) -> wp.array:
-        """E* (B,) of ``active`` (B,) int hypotheses (the state's ``active`` if None), zero elsewhere;
+    def obstacle_term(self, obstacles: ObjectData | None) -> ObjectData | None:
+        """``obstacles`` where E* has an obstacle term (given and ``w_obstacle`` > 0), else None: the
+        descent and the energy then launch nothing for them."""
+        return obstacles if obstacles is not None and self.energy_params.w_obstacle > 0.0 else None
+
+    def obstacle_matches(self, obstacles: ObjectData | None) -> ke.ObstacleMatches:
+        """The kernels' ``ObstacleMatches`` of ``obstacles`` and the measure's obstacle matches
+        (``Measure.match_obstacles``), or one with ``on`` = 0 for None."""
+        if obstacles is None:
+            return self.no_obstacles
+        om = ke.ObstacleMatches()
+        om.points, om.normals, om.index, om.on = obstacles.points, obstacles.normals, self.measure.obstacle_index, 1
+        return om
+
+    def evaluate(self, obj: ObjectData, active=None, obstacles: ObjectData | None = None) -> wp.array:
+        """E* (B,) of ``active`` (B,) int hypotheses (the state's ``active`` if None), zero elsewhere, with
+        E_obs against ``obstacles`` (matched by ``Measure.match_obstacles``) when given and weighted;
         differentiable on a ``wp.Tape`` (its forward kinematics is recorded, the matches are not)."""
         s, a, d = self.state, self.arrays, self.state.device
         active = s.active if active is None else active
-        ep = self.params(obj)
+        obstacles = self.obstacle_term(obstacles)
+        ep = self.params(obj, obstacles)
         s.energy.zero_()
         self.measure.forward_kinematics()
         wp.launch(ke.point_energy_kernel, (s.B, self.measure.P),
@@ -69,6 +94,10 @@ class Energy:
         wp.launch(ke.joint_barrier_kernel, (s.B, self.J),
                   inputs=[ep, s.q, a.limits.lower, a.limits.upper, a.limits.band, active],
                   outputs=[s.energy], device=d)
+        if obstacles is not None:
+            wp.launch(ke.obstacle_energy_kernel, (s.B, self.measure.P),
+                      inputs=[a.data, ep, s.body_X, self.obstacle_matches(obstacles), active], outputs=[s.energy],
+                      device=d)
         return s.energy
 
 
@@ -80,11 +109,15 @@ def energy_of(hand, config, state: PlanState) -> tuple[Energy, Measure]:
     return Energy(arrays, energy_params(hand, config), state, measure), measure
 
 
-def grasp_energies(hand, config, obj: ObjectData, wrist_pose: np.ndarray, joint_positions: np.ndarray) -> np.ndarray:
-    """E* (G,) float32 of grasps (G, 7) [m, (x, y, z, w)] / (G, J) [rad or m] on ``obj``, with fresh
-    nearest-neighbour matches (``Planner.energy``, ``metrics.bsm``)."""
+def grasp_energies(hand, config, obj: ObjectData, wrist_pose: np.ndarray, joint_positions: np.ndarray,
+                   obstacles: ObjectData | None = None) -> np.ndarray:
+    """E* (G,) float32 of grasps (G, 7) [m, (x, y, z, w)] / (G, J) [rad or m] on ``obj`` (and E_obs against
+    ``obstacles`` when given), with fresh nearest-neighbour matches (``Planner.energy``, ``metrics.bsm``)."""
     state = PlanState.allocate(hand, len(wrist_pose), obj.device)
     state.load(wrist_pose, joint_positions)
     energy, measure = energy_of(hand, config, state)
     measure.match(obj)
-    return energy.evaluate(obj).numpy().copy()
+    obstacles = energy.obstacle_term(obstacles)
+    if obstacles is not None:
+        measure.match_obstacles(obstacles)
+    return energy.evaluate(obj, obstacles=obstacles).numpy().copy()

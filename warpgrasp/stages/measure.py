@@ -89,6 +89,9 @@ class Measure:
         self.depth = wp.zeros(B, dtype=float, device=d)
         """(B,) the deepest sample below the surface [m]."""
         self.obstacle_gap = None  # (B, L) link gaps to an obstacle cloud, allocated on first use
+        self.obstacle_index = None
+        """(B, P) obstacle point matched to each sample (the energy's E_obs), -1 = none; allocated on first use."""
+        self.obstacle_dist = None  # (B, P) its distance [m]
         self.M = int(settings.patch_points)
         self.patch = wp.full((B, L * self.M), -1, dtype=int, device=d)
         """(B, L * M) object point of each link's contact points (the last ``patches``), -1 = none."""
@@ -116,6 +119,18 @@ class Measure:
         wp.launch(ke.select_contacts_kernel, self.B,
                   inputs=[self.arrays.data, self.nn_dist, self.points, self.settings.contact_fraction, active],
                   outputs=[self.contacts], device=self.device, record_tape=False)
+
+    def match_obstacles(self, obstacles: ObjectData, active=None):
+        """Match every hand sample, at its position of the last :meth:`match`, to its nearest point of
+        ``obstacles`` (``obstacle_index``) for ``active`` (B,) int (the state's ``active`` if None): the matches
+        of the energy's obstacle barrier, piecewise constant like the object's; not taped."""
+        if self.obstacle_index is None:
+            self.obstacle_index = wp.full((self.B, self.P), -1, dtype=int, device=self.device)
+            self.obstacle_dist = wp.zeros((self.B, self.P), dtype=float, device=self.device)
+        wp.launch(kn.nearest_neighbor_kernel, (self.B, self.P),
+                  inputs=[obstacles.nn_grid.id, obstacles.field, obstacles.points, self.points,
+                          self.state.active if active is None else active, self.point_all],
+                  outputs=[self.obstacle_index, self.obstacle_dist], device=self.device, record_tape=False)
 
     def gaps(self, obj: ObjectData, active=None, contacts: bool = False, closing: bool = False):
         """Fresh matches and every link's gap to ``obj`` (``link_gap``, ``link_index``) for ``active`` (B,) int

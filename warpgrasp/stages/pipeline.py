@@ -51,13 +51,14 @@ class Stages:
     def test(self, obj: ObjectData, converged: np.ndarray, settled_mask: np.ndarray | None, start_dropped: np.ndarray,
              obstacles: ObjectData | None = None) -> dict:
         """The last stages of a pass, after the descent, approach and closing: the validity test (``check``),
-        the hold stage on the valid hypotheses and, with ``obstacles``, the obstacle test.
+        the hold stage on the valid hypotheses and, with ``obstacles``, the obstacle test (and the final E*'s
+        obstacle barrier).
 
         Returns:
             The GraspSet columns of every hypothesis by name (``CheckResult`` and ``HoldResult`` fields and
             ``obstacle_collision``); ``valid`` also requires the hold stage's admission and no obstacle hit.
         """
-        checked = self.check.run(obj, converged, settled_mask, start_dropped)
+        checked = self.check.run(obj, converged, settled_mask, start_dropped, obstacles)
         held = self.hold.run(obj, checked.valid)
         blocked = self.check.obstacle_collision(obstacles)  # last: it re-matches against the obstacles
         valid = checked.valid & self.hold.admitted(held) & ~blocked
