@@ -168,6 +168,8 @@ def test_scenes_end_to_end(tmp_path, can_planner):
     world = tf.pose_to_matrix(sc["object_poses"][0].astype(np.float64))
     back = world @ tf.pose_to_matrix(local.wrist_pose.astype(np.float64))
     np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.wrist_pose[:, :3], atol=1e-5)
+    back = world @ tf.pose_to_matrix(local.extra["pregrasp_pose"].astype(np.float64))  # the pregrasp moves along
+    np.testing.assert_allclose(tf.matrix_to_pose(back)[:, :3], g.extra["pregrasp_pose"][:, :3], atol=1e-5)
     m = measure(local, can_planner.hand, meshes[0])
     assert m["starts"] == 4 and 0 <= m["valid"] <= 4 and 0.0 <= m["valid_success_fraction"] <= 1.0
 

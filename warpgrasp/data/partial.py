@@ -78,11 +78,15 @@ def full_clouds(meshes, poses: np.ndarray, object_index: int, cfg):
 
 
 def to_object_frame(grasps, pose: np.ndarray):
-    """A copy of scene-frame ``grasps`` moved into the frame of the object at ``pose`` (7,) [x y z qx qy qz qw]."""
+    """A copy of scene-frame ``grasps`` moved into the frame of the object at ``pose`` (7,) [x y z qx qy qz qw]
+    (the wrist poses, the ``pregrasp_pose`` column where there is one, and the start points)."""
     T_inv = np.linalg.inv(tf.pose_to_matrix(np.asarray(pose, np.float64)))
     out = grasps.subset(np.arange(len(grasps)))
     pose = T_inv @ tf.pose_to_matrix(grasps.wrist_pose.astype(np.float64))
     out.wrist_pose = tf.matrix_to_pose(pose).astype(np.float32)
+    if "pregrasp_pose" in grasps.extra:  # the validator starts the wrist there: same frame as the grasp
+        pre = T_inv @ tf.pose_to_matrix(np.asarray(grasps.extra["pregrasp_pose"], np.float64))
+        out.extra["pregrasp_pose"] = tf.matrix_to_pose(pre).astype(np.float32)
     out.start_point = (np.asarray(grasps.start_point, np.float64) @ T_inv[:3, :3].T + T_inv[:3, 3]).astype(np.float32)
     return out
 
