@@ -19,6 +19,9 @@ matters is valid-and-held per start, partial over full (target >= 70 %).
     python bench/mask_table.py --device cuda --scenes 6 --starts 256 --validate     # GPU
     python bench/mask_table.py --device cpu --scenes 1 --starts 8 --objects-per-scene 2   # CI size
 
+``--set FIELD=VALUE`` (repeatable, value as JSON) plans with ``PlannerConfig`` overrides, e.g. ``--set
+w_obstacle=0`` for a descent blind to the obstacles; use another ``--out`` per variant (rows resume).
+
 Rows go to ``--out``/<hand>/rows.json (reruns resume, adding the conditions a row lacks); scenes to
 ``--out``/scenes/. Skips cleanly (exit 0) when the objects folder is absent.
 """
@@ -54,7 +57,17 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-objects", type=int, default=None, help="first N objects only (CI)")
     p.add_argument("--out", type=Path, default=Path("warpgrasp-bench") / "mask")
-    return p.parse_args(argv)
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", dest="overrides",
+                   help="PlannerConfig field override, value as JSON (repeatable), e.g. --set w_obstacle=0")
+    args = p.parse_args(argv)
+    args.config = {}
+    for item in args.overrides:
+        key, _, value = item.partition("=")
+        try:
+            args.config[key] = json.loads(value)
+        except ValueError:
+            args.config[key] = value
+    return args
 
 
 def make_scenes(files, args, device) -> list[dict]:
@@ -94,7 +107,7 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
     rows_path = args.out / hand_name / "rows.json"
     rows = json.loads(rows_path.read_text()) if rows_path.is_file() else {}
     hand = Hand.load(hand_name)
-    planner = Planner(hand, PlannerConfig(device=str(device)))
+    planner = Planner(hand, PlannerConfig(device=str(device), **args.config))
     for k, sc in enumerate(scenes):
         for i, name in enumerate(sc["object_names"]):
             key = f"{k}/{i}/{name}"
@@ -181,7 +194,8 @@ def main(argv=None) -> int:
     what = "valid and held in simulation" if args.validate else "valid and in force closure on the true mesh"
     print(f"\ngood = {what}, per start; part/full = that cloud's good rate over the full cloud's (target >= 0.70 for"
           " a single view: 'partial' as seen, 'completed' mirror-completed; 'fused' back-projects every camera)")
-    print(f"device {device}; scenes {args.scenes} x {args.objects_per_scene} objects; {args.starts} starts per object")
+    print(f"device {device}; scenes {args.scenes} x {args.objects_per_scene} objects; {args.starts} starts per object"
+          + (f"; config {args.config}" if args.config else ""))
     return 0
 
 
