@@ -30,6 +30,9 @@ over objects (``bench/mask_stats.py``), and the valid grasps that hit the table 
     python bench/mask_table.py --device cpu --scenes 4 --objects-per-scene 4 --starts 64 --validate   # CPU size
     python bench/mask_table.py --device cpu --scenes 1 --starts 8 --objects-per-scene 2   # CI size
 
+``--set FIELD=VALUE`` (repeatable, value as JSON) plans with ``PlannerConfig`` overrides, e.g. ``--set
+w_obstacle=0`` for a descent blind to the obstacles; use another ``--out`` per variant (rows resume).
+
 Rows go to ``--out``/<hand>/rows.json, written atomically after every condition (reruns resume, adding the
 conditions a row lacks or holds at another ``--starts`` or without the validation); scenes to ``--out``/scenes/;
 the summary with every interval to ``--out``/summary.json. Skips cleanly (exit 0) when the objects folder is absent.
