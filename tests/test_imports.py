@@ -255,3 +255,13 @@ def test_checkout_exposes_kernels_and_assets_only():
         assert Path(module.__file__).resolve().parent == (ROOT / "warpgrasp" / sub if installed else ROOT / sub)
     for name in ("warpgrasp.bench", "warpgrasp.tests", "warpgrasp.README"):
         assert importlib.util.find_spec(name) is None, name
+
+
+def test_every_subpackage_is_installed():
+    """pyproject.toml's ``packages`` lists every folder of the package that has an ``__init__.py`` (a plain
+    checkout and an editable install import a missing one anyway; a wheel would lack it)."""
+    tomllib = pytest.importorskip("tomllib")
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {"warpgrasp." + ".".join(p.parent.relative_to(ROOT / "warpgrasp").parts) if p.parent != ROOT / "warpgrasp"
+             else "warpgrasp" for p in (ROOT / "warpgrasp").rglob("__init__.py")}
+    assert found - listed == set(), f"packages missing from pyproject.toml: {sorted(found - listed)}"
