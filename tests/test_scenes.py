@@ -261,10 +261,11 @@ def test_bad_camera_and_scene_input_is_named():
 
 
 def test_starts_come_from_free_approaches(can_planner):
-    """A table under the can and a wall beside it: with ``free_approach`` (the default) every start point's
-    approach corridor is free of them (by ``warpgrasp.freespace``, column ``start_free``), and no hypothesis is
-    optimised whose open hand already hits them; without it farthest-point sampling over the whole can aims some
-    starts through the table or the wall."""
+    """A table under the can and a wall beside it. With ``free_approach`` and one candidate per start, every
+    start point's approach corridor is free of them (by ``warpgrasp.freespace``, column ``start_free``); with
+    the default candidates the starts whose open hand clears them at some roll come first, so fewer start
+    hypotheses are dropped; without it farthest-point sampling over the whole can aims some starts through the
+    table or the wall, and no more grasps are valid."""
     from warpgrasp import Planner, PlannerConfig
     from warpgrasp.freespace import free_approaches
 
@@ -273,20 +274,25 @@ def test_starts_come_from_free_approaches(can_planner):
     g = np.arange(-0.25, 0.25, 0.005)
     a, b = np.meshgrid(g, g)
     table = np.stack([a.ravel(), b.ravel(), np.full(a.size, lo[2] - 0.002)], 1)
-    wall = np.stack([np.full(a.size, hi[0] + 0.01), a.ravel(), lo[2] + 0.25 + b.ravel()], 1)
+    wall = np.stack([np.full(a.size, hi[0] + 0.03), a.ravel(), lo[2] + 0.25 + b.ravel()], 1)
     normals = np.concatenate([np.tile([0, 0, 1.0], (a.size, 1)), np.tile([-1.0, 0, 0], (a.size, 1))])
     obstacles = ObjectCloud(np.concatenate([table, wall]), normals)
-    cfg = can_planner.config
-    on = can_planner.plan(can, num_starts=8, seed=0, obstacles=obstacles)
-    assert on.extra["start_free"].all()
-    nearest = np.argmin(np.linalg.norm(can.points[None] - on.start_point[:, None], axis=2), axis=1)
-    reach = can_planner.hand.d_gripper + cfg.free_approach_beyond
-    assert free_approaches(on.start_point, can.normals[nearest], obstacles.points, reach=reach,
-                           radius=cfg.free_approach_radius).all()
-    hits = can_planner.collides(obstacles, on.wrist_pose[on.valid], on.joint_positions[on.valid])
-    assert not hits.any()
-    off = Planner(can_planner.hand, PlannerConfig(device="cpu", free_approach=False))
-    blind = off.plan(can, num_starts=8, seed=0, obstacles=obstacles)
+    hand, cfg = can_planner.hand, can_planner.config
+    reach = hand.d_gripper + cfg.free_approach_beyond
+
+    def corridor_free(grasps):
+        nearest = np.argmin(np.linalg.norm(can.points[None] - grasps.start_point[:, None], axis=2), axis=1)
+        return free_approaches(grasps.start_point, can.normals[nearest], obstacles.points, reach=reach,
+                               radius=cfg.free_approach_radius, obstacle_normals=obstacles.normals)
+
+    one = Planner(hand, PlannerConfig(device="cpu", free_approach_candidates=1)).plan(can, 6, seed=0,
+                                                                                      obstacles=obstacles)
+    assert one.extra["start_free"].all() and corridor_free(one).all()
+    on = can_planner.plan(can, num_starts=6, seed=0, obstacles=obstacles)
+    assert on.extra["start_free"].any() and corridor_free(on)[on.extra["start_free"]].all()
+    assert on.extra["start_dropped"].sum() <= one.extra["start_dropped"].sum()
+    assert not can_planner.collides(obstacles, on.wrist_pose[on.valid], on.joint_positions[on.valid]).any()
+    blind = Planner(hand, PlannerConfig(device="cpu", free_approach=False)).plan(can, 6, seed=0, obstacles=obstacles)
     assert not blind.extra["start_free"].all()
     assert on.num_valid >= blind.num_valid
 

@@ -213,6 +213,9 @@ class PlannerConfig:
     the surface to ``d_gripper + free_approach_beyond`` out along the normal), blocked ones only when too few
     are free; and start hypotheses whose open hand already hits an obstacle are dropped, so no start is spent
     on a hand aimed through the table or a neighbour (column ``start_free``)."""
+    free_approach_candidates: int = 4
+    """Among obstacles with ``free_approach``: farthest-point candidate points placed per start, of which the
+    first whose open hand clears the obstacles at some roll are planned (1: no such test, only the corridor)."""
     free_approach_radius: float = 0.015
     """Radius of the free-approach corridor [m] (the wrist and the palm's middle; the open hand's own
     collisions with obstacles are tested at the start pose)."""
@@ -249,6 +252,9 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
         if self.rolls < 1:
             raise ValueError(f"PlannerConfig.rolls must be >= 1, got {self.rolls}")
+        if self.free_approach_candidates < 1:
+            raise ValueError(f"PlannerConfig.free_approach_candidates must be >= 1, got "
+                             f"{self.free_approach_candidates}")
         if self.closing_iterations < 0:
             raise ValueError(f"PlannerConfig.closing_iterations must be >= 0, got {self.closing_iterations}")
         if not 0 < self.closing_step <= 1:

@@ -24,7 +24,8 @@ key                 shape, dtype    meaning
 ``squeeze_joints``  (G, J) float32  the squeeze: grasp + ``squeeze_torque`` / ``squeeze_stiffness``
 ``squeeze_torque``  (G, J) float32  joint torques pressing the squeeze's balanced contact forces [N m or N]
 ``resist_margin``   (G,) float32    drive headroom against the resistance test's pushes (>= 1 resists)
-``start_free``      (G,) bool       the start point's approach corridor is free of the plan's obstacles
+``start_free``      (G,) bool       the start's approach corridor is free of the plan's obstacles (and with
+                                    ``free_approach`` its open hand clears them at some roll)
 (extra columns)     (G, ...)        any further per-grasp arrays, e.g. ``bsm``, ``sim_success``
 =================== =============== ====================================================================
 """

@@ -35,6 +35,7 @@ from .stages import (
     Sampling,
     SamplingSettings,
     Stages,
+    Starts,
     energy_of,
     grasp_energies,
     settled,
@@ -94,7 +95,7 @@ class Planner:
         t0 = time.perf_counter()
         odata = self.object_data(obj)
         among = self._obstacle_data(obstacles)
-        starts = self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
+        starts = self._sample_starts(obj, odata, num_starts, seed, mask, obstacles, among)
         S, timings = len(starts.start_point), {"sampling_s": time.perf_counter() - t0}
         chunk, stages = self.allocate(K * self.batch_size(S), multiple=K)
         rows = []
@@ -224,6 +225,34 @@ class Planner:
         return self.sampling.open_q()
 
     # ------------------------------------------------------------------ batches and objects
+    def _sample_starts(self, obj, odata: ObjectData, num_starts: int, seed: int, mask, obstacles,
+                       among: ObjectData | None) -> Starts:
+        """The sampling stage's starts; among obstacles with ``free_approach``, ``free_approach_candidates``
+        times as many farthest-point candidates are placed (``Sampling.place``) and the first ``num_starts``
+        whose open hand clears the obstacles at some roll are kept, in sampling order (then the others, if too
+        few clear): a farthest-point prefix, so when the first ``num_starts`` all clear the starts are those of
+        a plain sample. ``Starts.free`` then also requires a clear roll."""
+        cfg, K = self.config, self.config.rolls
+        if among is None or not cfg.free_approach or cfg.free_approach_candidates <= 1:
+            return self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
+        n = len(obj.points) if mask is None else int(np.count_nonzero(mask))
+        cand = self.sampling.sample(obj, odata, min(n, cfg.free_approach_candidates * num_starts), seed, mask,
+                                    obstacles)
+        C = len(cand.start_point)
+        clear = np.zeros(C, bool)
+        chunk, stages = self.allocate(K * self.batch_size(C), multiple=K)
+        for s in range(0, C * K, chunk):
+            e = min(s + chunk, C * K)
+            stages = stages if stages.B == e - s else self.stages(e - s)
+            bad = self.sampling.place(stages.state, stages.check, odata, cand.wrist_pose[s:e],
+                                      cand.joint_positions[s:e], cand.normal[s:e], among)
+            clear[s // K : e // K] = ~bad.reshape(-1, K).all(axis=1)
+        ok = clear & cand.free
+        pick = np.concatenate([np.flatnonzero(ok), np.flatnonzero(~ok)])[:num_starts]
+        rows = (pick[:, None] * K + np.arange(K)).reshape(-1)
+        return Starts(cand.start_point[pick], cand.wrist_pose[rows], cand.joint_positions[rows], cand.normal[rows],
+                      ok[pick])
+
     def batch_size(self, num_starts: int) -> int:
         """Starts per batch (each ``config.rolls`` hypotheses): ``max_batch`` if set, else what fits half the
         device's free memory."""
