@@ -40,6 +40,8 @@ def _pose7(pose, what: str) -> np.ndarray:
     return np.concatenate([p[:3], p[3:] / np.linalg.norm(p[3:])])
 
 
+PLACEHOLDER_SPACING = 5.0  # [m] between the obstacles' placeholder frames (and from the origin) in the template
+
 @dataclass(frozen=True)
 class ValidationScene:
     """What surrounds the grasped object, in the object frame of the grasps.
@@ -180,16 +182,25 @@ class SurroundingsLayout:
 def add_surroundings(builder, scene: ValidationScene, cfg, hand_shapes: int) -> SurroundingsLayout:
     """Add the table and the neighbours of ``scene`` to a one-world builder as static shapes (body -1) in the
     object's collision group, each neighbour as convex parts when ``cfg.object_collision`` is ``"coacd"``.
-    Their transforms here are placeholders: :meth:`SceneContacts.place` sets them per world."""
+    Their transforms here are placeholders, each obstacle ``PLACEHOLDER_SPACING`` away from the origin and from
+    the others, so the model's first forward pass (MuJoCo's, at the template's pose) sees no contact with them
+    (at the origin a neighbour's many convex parts inside the hand overflowed C MuJoCo's arena):
+    :meth:`SceneContacts.place` sets them per world."""
     import newton  # heavy (seconds to import), needed by the simulation only
 
     shape_cfg = newton.ModelBuilder.ShapeConfig(density=0.0, mu=cfg.mu, gap=0.0, collision_group=1)
     poses, labels = [], []
+
+    def placeholder(o: int) -> np.ndarray:  # obstacle o's frame while the template is built
+        T = np.eye(4)
+        T[:3, 3] = (PLACEHOLDER_SPACING * (o + 1), 0.0, -PLACEHOLDER_SPACING)
+        return T
+
     if scene.table_pose is not None:
         hx, hy = scene.table_half_size
         hz = 0.5 * scene.table_thickness
-        builder.add_shape_box(-1, xform=wp.transform_identity(), hx=hx, hy=hy, hz=hz, cfg=shape_cfg,
-                              label="scene_table")
+        builder.add_shape_box(-1, xform=wp.transform(wp.vec3(*placeholder(0)[:3, 3]), wp.quat_identity()), hx=hx,
+                              hy=hy, hz=hz, cfg=shape_cfg, label="scene_table")
         T = tf.pose_to_matrix(scene.table_pose)
         centre = np.eye(4)
         centre[2, 3] = -hz  # the box's centre lies half its thickness under the top face
@@ -198,7 +209,8 @@ def add_surroundings(builder, scene: ValidationScene, cfg, hand_shapes: int) -> 
     meshes = []
     for k, (mesh, pose) in enumerate(scene.obstacles):
         label = f"scene_obstacle_{k}"
-        s = builder.add_shape_mesh(-1, xform=wp.transform_identity(), cfg=shape_cfg, label=label,
+        s = builder.add_shape_mesh(-1, xform=wp.transform(wp.vec3(*placeholder(len(labels))[:3, 3]),
+                                                          wp.quat_identity()), cfg=shape_cfg, label=label,
                                    mesh=newton.Mesh(np.asarray(mesh.vertices, np.float32),
                                                     np.asarray(mesh.faces, np.int32).ravel(),
                                                     maxhullvert=cfg.object_hull_vertices))
@@ -214,7 +226,9 @@ def add_surroundings(builder, scene: ValidationScene, cfg, hand_shapes: int) -> 
             if builder.shape_body[s] == -1 and (label == name or label.startswith(name + "_convex_")):
                 shapes.append(s)
                 owner.append(o)
-                local.append(tf.pose_to_matrix(np.asarray(builder.shape_transform[s], np.float64)))
+                # the part in its obstacle's frame (CoACD's parts carry their offset from the placeholder)
+                local.append(np.linalg.inv(placeholder(o)) @ tf.pose_to_matrix(
+                    np.asarray(builder.shape_transform[s], np.float64)))
     return SurroundingsLayout(np.asarray(shapes, np.int32), np.asarray(owner, np.int32),
                               np.asarray(local, np.float64).reshape(-1, 4, 4),
                               np.asarray(poses, np.float64).reshape(-1, 4, 4), int(hand_shapes))
