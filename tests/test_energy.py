@@ -29,6 +29,17 @@ def sphere_cloud():
     return ObjectCloud.from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.04), num_points=1024, seed=0)
 
 
+def turned(pose: np.ndarray, dw: np.ndarray | None) -> np.ndarray:
+    """A float64 copy of wrist poses (B, 7) [m, (x, y, z, w)] turned by the rotation vectors ``dw`` (B, 3) [rad]
+    applied on the left (the descent's ``wrist_dw``); unturned when ``dw`` is None."""
+    pose = pose.astype(np.float64).copy()
+    if dw is not None:
+        angle = np.linalg.norm(dw, axis=1)
+        axis = np.where(angle[:, None] > 0, dw / np.maximum(angle, 1e-30)[:, None], [1.0, 0, 0])
+        pose[:, 3:] = tf.quat_multiply(tf.quat_from_axis_angle(axis, angle), pose[:, 3:])
+    return pose
+
+
 def _ipc(d, dhat, d0):
     d = np.asarray(d, np.float64)
     raw = lambda x: -((x - dhat) ** 2) * np.log(x / dhat)  # noqa: E731
@@ -110,11 +121,7 @@ def test_energy_term_value_and_gradient(barrett, sphere_cloud, term, device):
 
     def energy_at(pose_, q_, dw=None):
         """Float64 finite differences of the independent NumPy E* (same matches and contacts)."""
-        pose_ = pose_.astype(np.float64).copy()
-        if dw is not None:
-            angle = np.linalg.norm(dw, axis=1)
-            axis = np.where(angle[:, None] > 0, dw / np.maximum(angle, 1e-30)[:, None], [1.0, 0, 0])
-            pose_[:, 3:] = tf.quat_multiply(tf.quat_from_axis_angle(axis, angle), pose_[:, 3:])
+        pose_ = turned(pose_, dw)
         return _reference_energy(hand, cfg, obj, pose_, q_.astype(np.float64), nn, contacts)
 
     h = {"t": 1e-5, "w": 1e-5, "q": 1e-5}

@@ -12,9 +12,8 @@ import pytest
 import trimesh
 import warp as wp
 from scipy.spatial import cKDTree
-from test_energy import _ipc
+from test_energy import _ipc, turned
 
-from warpgrasp import transforms as tf
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
@@ -161,11 +160,7 @@ def test_obstacle_gradient_analytic_tape_and_finite_differences(which, barrett, 
 
     def energy_at(pose_, q_, dw=None):
         """The float64 NumPy E_obs with the matches frozen."""
-        pose_ = pose_.astype(np.float64).copy()
-        if dw is not None:
-            angle = np.linalg.norm(dw, axis=1)
-            axis = np.where(angle[:, None] > 0, dw / np.maximum(angle, 1e-30)[:, None], [1.0, 0, 0])
-            pose_[:, 3:] = tf.quat_multiply(tf.quat_from_axis_angle(axis, angle), pose_[:, 3:])
+        pose_ = turned(pose_, dw)
         return _reference(hand, cfg, obstacles, obs.spacing, pose_, q_.astype(np.float64), index)[0]
 
     _, g_t, g_w, g_q = mine
