@@ -110,6 +110,12 @@ def test_bad_arguments(barrett):
         PlannerConfig(self_collision_tolerance=-1e-3)
     with pytest.raises(ValueError, match="PlannerConfig.rolls must be >= 1"):
         PlannerConfig(rolls=0)
+    with pytest.raises(ValueError, match="PlannerConfig.free_approach_candidates must be >= 1"):
+        PlannerConfig(free_approach_candidates=0)
+    with pytest.raises(ValueError, match="PlannerConfig.free_approach_radius must be positive"):
+        PlannerConfig(free_approach_radius=0.0)
+    with pytest.raises(ValueError, match="PlannerConfig.free_approach_beyond must be >= 0"):
+        PlannerConfig(free_approach_beyond=-0.01)
     with pytest.raises(ValueError, match="PlannerConfig.closing_iterations must be >= 0"):
         PlannerConfig(closing_iterations=-1)
     with pytest.raises(ValueError, match=r"PlannerConfig.closing_step must be in \(0, 1\]"):
