@@ -411,3 +411,33 @@ def test_nonconvex_object_is_decomposed_and_effort_reaches_mujoco(designed):
     mj = v._sim.solver.mj_model
     bounded = mj.jnt_actfrclimited.astype(bool) & np.isclose(mj.jnt_actfrcrange, [-0.7, 0.7]).all(axis=1)
     assert bounded.sum() == len(hand.joint_names), mj.jnt_actfrcrange  # every finger drive, not the wrist
+
+
+def test_prismatic_drives_act_like_a_fingertip_at_the_lever_arm():
+    """The bundled parallel jaw's prismatic finger gets the rotational drive settings converted at its
+    ``Hand.drive_arm``: stiffness, damping and armature over arm**2, effort over arm (in N, as MuJoCo's force
+    range), and the uniform margins times arm; a revolute hand keeps them as given."""
+    from warpgrasp import Hand
+    from warpgrasp.sim.scene import build_template
+
+    hand = Hand.load("parallel_jaw")
+    arm = hand.config.prismatic_arm
+    assert hand.joint_prismatic.tolist() == [True] and np.allclose(hand.drive_arm, [arm])
+    cfg = ValidationConfig(joint_ke=5.0, joint_kd=0.1, joint_effort=0.7, joint_armature=0.01, **FAST)
+    builder, layout = build_template(hand, trimesh.creation.box((0.03, 0.03, 0.03)), cfg)
+    label = [lab.rsplit("/", 1)[-1] for lab in builder.joint_label]
+    lead, follow = (builder.joint_qd_start[label.index(n)] for n in ("pj_finger_joint1", "pj_finger_joint2"))
+    assert np.isclose(builder.joint_target_ke[lead], 5.0 / arm**2)
+    assert np.isclose(builder.joint_target_kd[lead], 0.1 / arm**2)
+    assert np.isclose(builder.joint_effort_limit[lead], 0.7 / arm)
+    assert np.isclose(builder.joint_armature[lead], 0.01 / arm**2) and np.isclose(builder.joint_armature[follow],
+                                                                                  0.01 / arm**2)
+    v = Validator(hand, trimesh.creation.box((0.03, 0.03, 0.03)), ValidationConfig(**FAST), device="cpu")
+    q = np.array([[0.03]], np.float32)
+    q_pre, q_sq = v.targets(q)
+    c = v.config
+    opened = np.minimum(c.pregrasp_open * arm, np.abs(q - v.open_q))  # 5 mm, not 0.1 m
+    assert np.allclose(q_pre, q - hand.closing_sign * opened, atol=1e-6) and np.all(q_pre > q)
+    assert np.allclose(q_sq, np.clip(q + hand.closing_sign * c.squeeze * arm, v.lower, v.upper), atol=1e-6)
+    barrett = Hand.load("barrett")
+    assert not barrett.joint_prismatic.any() and np.all(barrett.drive_arm == 1.0)

@@ -38,7 +38,7 @@ from ..kernels.collision import HandBoxes
 from ..kernels.contact import HandLinks
 from ..kernels.fk import HandData
 from ..object import farthest_point_indices
-from ..urdf import KinematicTree, load_link_meshes, parse_urdf
+from ..urdf import JOINT_PRISMATIC, KinematicTree, load_link_meshes, parse_urdf
 from . import cache as hand_cache
 from . import setup
 from .describe import describe, render
@@ -95,6 +95,11 @@ class HandConfig:
     joint_values: dict | None = None
     """Joint name -> value [rad or m]: joints locked at that value (joints above the palm are locked at
     their URDF zero, clipped into the limits, unless named here)."""
+    prismatic_arm: float = 0.05
+    """Lever arm at which drive settings given in rotational units carry over to prismatic joints [m]
+    (``Hand.drive_arm``): a prismatic finger is driven like the fingertip of a revolute joint this far out, so
+    stiffness, damping and armature are divided by its square, efforts (N m) by it, and joint margins (rad)
+    multiplied by it. 0.05: DexGraspBench's kp 5 N m/rad becomes 2,000 N/m, a 1 N m effort 20 N."""
 
     def __post_init__(self):
         if self.num_points < 16:
@@ -105,6 +110,8 @@ class HandConfig:
             raise ValueError(f"HandConfig.d_gripper must be positive [m], got {self.d_gripper}")
         if self.approach is not None and (np.shape(self.approach) != (3,) or not np.linalg.norm(self.approach) > 0):
             raise ValueError(f"HandConfig.approach must be a non-zero 3-vector, got {self.approach!r}")
+        if not self.prismatic_arm > 0:
+            raise ValueError(f"HandConfig.prismatic_arm must be a positive length [m], got {self.prismatic_arm!r}")
         for name, s in (self.closing or {}).items():
             if s not in (1, -1):
                 raise ValueError(f"HandConfig.closing[{name!r}] must be +1 or -1, got {s!r}")
@@ -519,6 +526,20 @@ class Hand:
         for j in range(len(self.joint_names)):
             out[j] = setup.descendants(tree, np.flatnonzero(tree.body_dof == j))[tree.link_body]
         return out
+
+    @property
+    def joint_prismatic(self) -> np.ndarray:
+        """(J,) bool: actuated joints that are prismatic (values in m, drive efforts in N)."""
+        tree = self.tree
+        return np.array([np.any(tree.body_type[tree.body_dof == j] == JOINT_PRISMATIC)
+                         for j in range(len(self.joint_names))], bool)
+
+    @property
+    def drive_arm(self) -> np.ndarray:
+        """(J,) float64 lever arm of each actuated joint's drive [m per rad]: 1 for revolute joints (settings in
+        rotational units apply as given), ``config.prismatic_arm`` for prismatic ones. A setting converts as:
+        angle x arm, torque / arm, stiffness, damping and armature / arm**2 (``HandConfig.prismatic_arm``)."""
+        return np.where(self.joint_prismatic, float(self.config.prismatic_arm), 1.0)
 
     def describe(self) -> str:
         """What the automatic set-up derived, as text (:func:`warpgrasp.hand.describe.describe`)."""

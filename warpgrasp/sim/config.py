@@ -115,7 +115,9 @@ class ValidationConfig:
     mu: float = 0.5
     """Coulomb friction coefficient of every hand and object shape (the epsilon metric's mu). Default 0.5."""
     joint_ke: float = 50.0
-    """PD stiffness of the actuated hand joints [N m/rad or N/m]. Default 50."""
+    """PD stiffness of the actuated hand joints [N m/rad]. Default 50. Prismatic joints get this (and
+    ``joint_kd``, ``joint_armature``) over the square of their ``Hand.drive_arm``, ``joint_effort`` over it,
+    and the ``pregrasp_open`` and ``squeeze`` margins times it: driven like a fingertip that far out."""
     joint_kd: float = 2.0
     """PD damping of the actuated hand joints [N m s/rad or N s/m]. Default 2."""
     joint_effort: float | None = 1.0

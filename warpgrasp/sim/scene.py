@@ -27,6 +27,7 @@ import numpy as np
 import trimesh
 
 from ..hand import cache
+from ..hand.model import HandConfig
 from ..urdf import resolve_mesh_path
 from .surroundings import add_surroundings
 
@@ -243,20 +244,24 @@ def build_template(hand, mesh, cfg, scene=None):
     missing = [n for n in actuated if n not in label_to_joint]
     if missing:
         raise ValueError(f"hand.joint_names not in {hand.urdf_path}: {missing}")
+    prismatic_arm = float(getattr(getattr(hand, "config", None), "prismatic_arm", HandConfig.prismatic_arm))
     for j, label in enumerate(builder.joint_label):
         if j == wrist_joint or builder.joint_type[j] not in (newton.JointType.REVOLUTE, newton.JointType.PRISMATIC):
             continue
         name = label.rsplit("/", 1)[-1]
         d = builder.joint_qd_start[j]
         leader = builder.joint_mimic_joint[j]
+        # a prismatic joint is driven like a revolute joint's fingertip at the hand's prismatic_arm (Hand.drive_arm)
+        arm = prismatic_arm if builder.joint_type[j] == newton.JointType.PRISMATIC else 1.0
         if name in actuated:
             act_idx.append(actuated.index(name))
             coeffs.append((0.0, 1.0))
-            builder.joint_target_ke[d] = cfg.joint_ke
-            builder.joint_target_kd[d] = cfg.joint_kd
+            builder.joint_target_ke[d] = cfg.joint_ke / arm**2
+            builder.joint_target_kd[d] = cfg.joint_kd / arm**2
             builder.joint_target_mode[d] = int(newton.JointTargetMode.POSITION)
             # unbounded: a limit far above any drive torque (a URDF's own effort, or its 0, would apply otherwise)
-            builder.joint_effort_limit[d] = cfg.joint_effort if cfg.joint_effort is not None else _UNBOUNDED_EFFORT
+            effort = cfg.joint_effort / arm if cfg.joint_effort is not None else _UNBOUNDED_EFFORT
+            builder.joint_effort_limit[d] = effort
             driven.append(1)
         elif leader >= 0:
             leader_name = builder.joint_label[leader].rsplit("/", 1)[-1]
@@ -270,7 +275,7 @@ def build_template(hand, mesh, cfg, scene=None):
             driven.append(0)
         else:
             raise ValueError(f"joint {name} of {hand.urdf_path} is neither actuated nor a mimic follower")
-        builder.joint_armature[d] = cfg.joint_armature
+        builder.joint_armature[d] = cfg.joint_armature / arm**2
         builder.joint_damping[d] = 0.0  # URDF <dynamics> (e.g. 100 N m s/rad in bh282.urdf) would stall the PD
         builder.joint_friction[d] = 0.0
         names.append(name)

@@ -251,6 +251,9 @@ class Validator:
         if unknown:
             raise ValueError(f"ValidationConfig.squeeze_joints not joints of hand {hand.name!r}: {sorted(unknown)}")
         self.serial = serial_closing_joints(hand)
+        self.arm = np.asarray(getattr(hand, "drive_arm", np.ones(len(hand.joint_names))), np.float64)
+        """(J,) lever arm of each joint's drive (``Hand.drive_arm``): margins, stiffness and effort in
+        rotational units carry over to prismatic joints at it."""
         self.timeline = make_timeline(self.config, on_table=self._on_table)
         self._sim = None
         self._layout = self._builder = self._world_cap = self._tiler = None
@@ -267,7 +270,8 @@ class Validator:
         the pre-grasp opens it by ``pregrasp_open`` but not past ``open_q``, the squeeze target closes it
         ``squeeze`` further, clipped to the joint limits. Both margins are per finger: a finger that n closing
         joints move in series (the Allegro's three flexions, the Barrett's one with its mimic distal) gets
-        1/n of them at each joint (:func:`serial_closing_joints`), so its fingertip travels about as far.
+        1/n of them at each joint (:func:`serial_closing_joints`), so its fingertip travels about as far; a
+        prismatic joint gets them times its ``Hand.drive_arm`` [m].
 
         Args:
             q: (G, J) planned values in ``hand.joint_names`` order [rad or m].
@@ -287,6 +291,7 @@ class Validator:
         elif getattr(self.hand, "spread_joint", None) is not None:
             direction = direction * ~np.asarray(self.hand.spread_joint, bool)
         share = self.serial  # a finger closed by n joints in series gets 1/n of the margin at each
+        share = share / self.arm  # margins in rad: a prismatic joint moves its arm times as far [m]
         q_pre = q - direction * np.minimum(self.config.pregrasp_open / share, np.abs(delta))
         q_sq = np.clip(q + direction * self.config.squeeze / share, self.lower, self.upper)
         return q_pre.astype(np.float32), q_sq.astype(np.float32)

@@ -147,7 +147,8 @@ class HoldStage:
         links.link_finger = wp.array(finger.astype(np.int32), dtype=int, device=d)
         links.link_point_start = wp.array(np.searchsorted(hand.point_link, np.arange(L + 1)).astype(np.int32),
                                           dtype=int, device=d)
-        effort = np.where(np.asarray(hand.locked_joint, bool), _LOCKED_EFFORT, settings.joint_effort)
+        # a prismatic joint's drive limit in N: joint_effort [N m] at its lever arm (Hand.drive_arm)
+        effort = np.where(np.asarray(hand.locked_joint, bool), _LOCKED_EFFORT, settings.joint_effort / hand.drive_arm)
         links.effort = wp.array(effort.astype(np.float32), dtype=float, device=d)
         self.links = links
         self.forces_buf = wp.zeros((B, C), dtype=wp.vec3, device=d)
@@ -240,7 +241,8 @@ class HoldStage:
             pre_pose, pre_q = self.pregrasp(obj, active)
             forces.update(pregrasp_pose=pre_pose, pregrasp_joints=pre_q)
             out.update({k: np.where(valid.reshape((B,) + (1,) * (v.ndim - 1)), v, out[k]) for k, v in forces.items()})
-        out["squeeze_joints"] = np.clip(q + out["squeeze_torque"] / st.squeeze_stiffness, hand.joint_lower,
+        stiffness = st.squeeze_stiffness / hand.drive_arm**2  # (J,) [N m/rad or N/m]
+        out["squeeze_joints"] = np.clip(q + out["squeeze_torque"] / stiffness, hand.joint_lower,
                                         hand.joint_upper).astype(np.float32)
         return HoldResult(**out)
 
