@@ -112,6 +112,9 @@ def test_bad_arguments(barrett):
         PlannerConfig(rolls=0)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_candidates must be >= 1"):
         PlannerConfig(free_approach_candidates=0)
+    for bad in (0, True, 2.0):
+        with pytest.raises(ValueError, match="PlannerConfig.fit_candidates must be an integer >= 1"):
+            PlannerConfig(fit_candidates=bad)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_radius must be positive"):
         PlannerConfig(free_approach_radius=0.0)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_beyond must be >= 0"):
@@ -125,6 +128,43 @@ def test_bad_arguments(barrett):
             PlannerConfig(**bad)
     with pytest.raises(ValueError, match=r"joint_positions must have shape \(G, 4\)"):
         planner.energy(obj, np.zeros((2, 7)), np.zeros((2, 3)))
+
+
+def test_starts_are_chosen_where_the_open_hand_fits(barrett):
+    """``Sampling.fits`` on a 6 x 16 x 21 cm box (a cracker box) and the bundled parallel jaw (80 mm aperture):
+    it can close across the box from the 6 cm-wide faces' normals, never from a 16 x 21 cm face's centre; the
+    planner's starts then come from the faces it fits (plain farthest-point sampling puts some on the wide
+    faces), and a hand that fits everywhere (the Barrett on a 5 cm box) gets the plain sample's starts."""
+    from warpgrasp import Hand
+
+    hand = Hand.load("parallel_jaw")
+    half = np.array([0.03, 0.08, 0.105])
+    obj = ObjectCloud.from_mesh(trimesh.creation.box(2 * half), num_points=4096, seed=0)
+    planner = Planner(hand, PlannerConfig(device="cpu"))
+    sampling = planner.sampling
+    axis, aperture, depth, _ = sampling.reach()
+    assert np.isclose(aperture, 0.08 - 2 * PlannerConfig().joint_band * 0.04, atol=1e-3) and np.isclose(depth, 0.054,
+                                                                                                          atol=2e-3)
+    points = np.array([[half[0], 0, 0], [0, half[1], 0], [0, 0, half[2]], [-half[0], 0.01, -0.02]])
+    normals = np.sign(points) * (np.abs(points) == np.abs(points).max(axis=1, keepdims=True))
+    wrist, _ = sampling.start_poses(points, normals, seed=0, obj=obj)
+    assert sampling.fits(obj, wrist, normals, points).tolist() == [False, True, True, False]
+
+    def on_wide_face(p):  # within 1 cm of a 16 x 21 cm face, away from its rims
+        return (np.abs(np.abs(p[:, 0]) - half[0]) < 2e-3) & (np.abs(p[:, 1]) < half[1] - 0.03) & (
+            np.abs(p[:, 2]) < half[2] - 0.03)
+
+    plain = planner._sample_starts(obj, planner.object_data(obj), 16, 0, None, None, None)
+    fixed = Planner(hand, PlannerConfig(device="cpu", fit_candidates=1))
+    same = fixed._sample_starts(obj, fixed.object_data(obj), 16, 0, None, None, None)
+    assert on_wide_face(same.start_point).sum() >= 2 and on_wide_face(plain.start_point).sum() == 0
+    C, K = len(plain.start_point), PlannerConfig().rolls
+    assert sampling.fits(obj, plain.wrist_pose, plain.normal[::K], plain.start_point).all() and C == 16
+    small = ObjectCloud.from_mesh(trimesh.creation.box((0.05, 0.05, 0.05)), num_points=1024, seed=0)
+    a, b = (Planner(barrett, PlannerConfig(device="cpu", fit_candidates=c)) for c in (1, 4))
+    sa = a._sample_starts(small, a.object_data(small), 8, 0, None, None, None)
+    sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)
+    assert np.array_equal(sa.start_point, sb.start_point) and np.array_equal(sa.wrist_pose, sb.wrist_pose)
 
 
 def test_graph_capture_gives_the_same_grasps(barrett, monkeypatch):

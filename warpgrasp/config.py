@@ -171,8 +171,8 @@ class PlannerConfig:
     test and the pregrasp (columns ``pregrasp_joints``, ``squeeze_joints``, ``squeeze_torque``,
     ``resist_margin``, ``squeeze_imbalance``, ``opposed``; ``warpgrasp.stages.hold``)."""
     joint_effort: float = 1.0
-    """Torque (force) limit of every finger drive in the squeeze and the resistance test [N m or N] (the
-    validator's ``joint_effort`` default)."""
+    """Torque limit of every finger drive in the squeeze and the resistance test [N m] (the validator's
+    ``joint_effort`` default); a prismatic joint's is this over its ``Hand.drive_arm`` [N]."""
     squeeze_effort: float = 1.0
     """Share of ``joint_effort`` the most loaded joint gets in the squeeze."""
     squeeze_friction_weight: float = 10.0
@@ -180,7 +180,8 @@ class PlannerConfig:
     ``force_residual_weight``: the squeeze balances by opposing normals first, friction where it must."""
     squeeze_stiffness: float = 5.0
     """Drive stiffness the ``squeeze_joints`` column assumes [N m/rad or N/m]: squeeze = grasp + torque /
-    stiffness, clipped to the limits (5: DexGraspBench's Allegro). The validator uses ``squeeze_torque``
+    stiffness, clipped to the limits (5: DexGraspBench's Allegro; a prismatic joint's is this over the square
+    of its ``Hand.drive_arm`` [N/m]). The validator uses ``squeeze_torque``
     with its own stiffness instead."""
     object_mass: float = 0.1
     """Object mass of the resistance test [kg] (DexGraspBench's 0.1 kg)."""
@@ -216,6 +217,11 @@ class PlannerConfig:
     free_approach_candidates: int = 4
     """Among obstacles with ``free_approach``: farthest-point candidate points placed per start, of which the
     first whose open hand clears the obstacles at some roll are planned (1: no such test, only the corridor)."""
+    fit_candidates: int = 4
+    """Farthest-point candidate points placed per start, of which the first that the open hand can close across
+    (``Sampling.fits``: the object no wider there than the fingertips' aperture, at some roll) are planned, in
+    sampling order, then the others if too few fit; 1: no such test. A farthest-point prefix: when the first
+    ones fit, the starts are those of a plain sample."""
     free_approach_radius: float = 0.015
     """Radius of the free-approach corridor [m] (the wrist and the palm's middle; the open hand's own
     collisions with obstacles are tested at the start pose)."""
@@ -269,6 +275,8 @@ class PlannerConfig:
         for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
+        if isinstance(self.fit_candidates, bool) or not isinstance(self.fit_candidates, int) or self.fit_candidates < 1:
+            raise ValueError(f"PlannerConfig.fit_candidates must be an integer >= 1, got {self.fit_candidates!r}")
         if not (self.patch_points >= 1 and self.force_iterations >= 1):
             raise ValueError(f"PlannerConfig needs patch_points >= 1 and force_iterations >= 1, got "
                              f"{self.patch_points}, {self.force_iterations}")

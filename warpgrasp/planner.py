@@ -227,31 +227,45 @@ class Planner:
     # ------------------------------------------------------------------ batches and objects
     def _sample_starts(self, obj, odata: ObjectData, num_starts: int, seed: int, mask, obstacles,
                        among: ObjectData | None) -> Starts:
-        """The sampling stage's starts; among obstacles with ``free_approach``, ``free_approach_candidates``
-        times as many farthest-point candidates are placed (``Sampling.place``) and the first ``num_starts``
-        whose open hand clears the obstacles at some roll are kept, in sampling order (then the others, if too
-        few clear): a farthest-point prefix, so when the first ``num_starts`` all clear the starts are those of
-        a plain sample. ``Starts.free`` then also requires a clear roll."""
+        """The sampling stage's starts, chosen from more farthest-point candidates than needed: with
+        ``fit_candidates`` > 1 the first ``num_starts`` that the open hand can close across
+        (``Sampling.fits``), and among obstacles with ``free_approach`` also ``free_approach_candidates`` times
+        as many candidates, placed (``Sampling.place``), the first whose open hand clears the obstacles at some
+        roll; kept in sampling order, then the others if too few pass: a farthest-point prefix, so when the
+        first ``num_starts`` pass the starts are those of a plain sample. ``Starts.free`` then also requires a
+        clear roll."""
         cfg, K = self.config, self.config.rolls
-        if among is None or not cfg.free_approach or cfg.free_approach_candidates <= 1:
-            return self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
+        free_test = among is not None and cfg.free_approach and cfg.free_approach_candidates > 1
+        factor = max(cfg.fit_candidates, cfg.free_approach_candidates if free_test else 1)
         n = len(obj.points) if mask is None else int(np.count_nonzero(mask))
-        cand = self.sampling.sample(obj, odata, min(n, cfg.free_approach_candidates * num_starts), seed, mask,
-                                    obstacles)
+        plain = self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
+        if factor <= 1 or n <= num_starts:
+            return plain
+        if not free_test and self.sampling.fits(obj, plain.wrist_pose, plain.normal[::K], plain.start_point).all():
+            return plain  # every start of the plain sample fits: no candidates needed
+        cand = self.sampling.sample(obj, odata, min(n, factor * num_starts), seed, mask,
+                                    None if among is None else obstacles)
         C = len(cand.start_point)
-        clear = np.zeros(C, bool)
-        chunk, stages = self.allocate(K * self.batch_size(C), multiple=K)
-        for s in range(0, C * K, chunk):
-            e = min(s + chunk, C * K)
-            stages = stages if stages.B == e - s else self.stages(e - s)
-            bad = self.sampling.place(stages.state, stages.check, odata, cand.wrist_pose[s:e],
-                                      cand.joint_positions[s:e], cand.normal[s:e], among)
-            clear[s // K : e // K] = ~bad.reshape(-1, K).all(axis=1)
-        ok = clear & cand.free
-        pick = np.concatenate([np.flatnonzero(ok), np.flatnonzero(~ok)])[:num_starts]
+        ok = cand.free.copy()
+        if free_test:
+            clear = np.zeros(C, bool)
+            chunk, stages = self.allocate(K * self.batch_size(C), multiple=K)
+            for s in range(0, C * K, chunk):
+                e = min(s + chunk, C * K)
+                stages = stages if stages.B == e - s else self.stages(e - s)
+                bad = self.sampling.place(stages.state, stages.check, odata, cand.wrist_pose[s:e],
+                                          cand.joint_positions[s:e], cand.normal[s:e], among)
+                clear[s // K : e // K] = ~bad.reshape(-1, K).all(axis=1)
+            ok &= clear
+        passed = ok.copy()
+        if cfg.fit_candidates > 1:  # tested in order, among the candidates that passed so far, until enough fit
+            sel = np.flatnonzero(passed)
+            passed[sel] = self.sampling.fits(obj, cand.wrist_pose.reshape(C, K, 7)[sel].reshape(-1, 7),
+                                             cand.normal[::K][sel], cand.start_point[sel], need=num_starts)
+        pick = np.concatenate([np.flatnonzero(passed), np.flatnonzero(~passed)])[:num_starts]
         rows = (pick[:, None] * K + np.arange(K)).reshape(-1)
         return Starts(cand.start_point[pick], cand.wrist_pose[rows], cand.joint_positions[rows], cand.normal[rows],
-                      ok[pick])
+                      (ok if free_test else cand.free)[pick])
 
     def batch_size(self, num_starts: int) -> int:
         """Starts per batch (each ``config.rolls`` hypotheses): ``max_batch`` if set, else what fits half the

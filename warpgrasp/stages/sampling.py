@@ -96,6 +96,8 @@ class Sampling:
 
     def __init__(self, hand, settings: SamplingSettings):
         self.hand, self.settings = hand, settings
+        self._reach = False  # not yet derived (reach())
+        self._last_tree = None  # (points, cKDTree) of the last object (_tree())
 
     def open_q(self) -> np.ndarray:
         """(J,) float32 the open hand (``Hand.open_q``) moved inside the joint-barrier band (locked joints
@@ -196,6 +198,93 @@ class Sampling:
         w, v = np.linalg.eigh(move.T @ move)
         return v[:, -1]
 
+    def reach(self) -> tuple[np.ndarray, float, float, float] | None:
+        """How far the open hand (``open_q``) reaches around an object, in the root frame: (grasp axis (3,)
+        (:meth:`grasp_axis`), aperture [m]: the widest gap along it between two fingertip links' samples, depth
+        [m]: how far past the palm centre the fingertips reach along the approach, half width [m]: half the
+        fingertips' spread across both, at least 1 cm), or None when the hand has no grasp axis."""
+        if self._reach is not False:
+            return self._reach
+        hand, axis = self.hand, self.grasp_axis()
+        self._reach = None
+        if axis is not None and len(hand.tip_bodies) > 1:
+            pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]], np.float32)
+            pts = hand.surface_points(pose, self.open_q()[None])[0][0].astype(np.float64) - hand.palm_center
+            a = np.asarray(hand.approach, np.float64)
+            side = np.cross(a, axis)
+            tip = np.isin(hand.point_body, hand.tip_bodies)
+            iv = [(p.min(), p.max()) for p in (pts[hand.point_body == b] @ axis for b in hand.tip_bodies)]
+            aperture = max(lo - hi for lo, _ in iv for _, hi in iv)
+            depth = float((pts[tip] @ a).max())
+            if aperture > 0 and depth > 0:
+                half = max(0.01, 0.5 * float(np.ptp(pts[tip] @ side)))
+                self._reach = (axis, float(aperture), depth, half)
+        return self._reach
+
+    def cross_sections(self, obj, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray,
+                       need: int | None = None) -> np.ndarray:
+        """The object's extent across each start hypothesis, where its fingertips would close (:meth:`reach`):
+        along the hypothesis' grasp axis, of the object points within the fingertips' depth below the start
+        point and within their half width of the plane of the normal and that axis, as far as the open
+        fingertips reach around the point (half the aperture) plus 2 cm.
+
+        Args:
+            obj: the ``ObjectCloud``.
+            wrist: (S K, 7) start poses (``start_poses``), K = ``rolls`` per point.
+            normals: (S, 3) outward normals at ``points`` (S, 3).
+            need: stop once this many points fit (:meth:`fits`); the rest stay NaN (untested). None: all.
+
+        Returns:
+            (S, K, 2) float64 (lowest, highest) coordinate along the grasp axis from the start point [m]; (0, 0)
+            where the band holds fewer than 2 points; all NaN without a grasp axis.
+        """
+        S, K = len(points), self.settings.rolls
+        out = np.full((S, K, 2), np.nan)
+        reach = self.reach()
+        if reach is None:
+            return out
+        axis, aperture, depth, half = reach
+        tree = self._tree(obj)
+        u = tf.quat_to_matrix(np.asarray(wrist[:, 3:], np.float64)).reshape(S, K, 3, 3) @ axis  # (S, K, 3)
+        n = np.asarray(normals, np.float64)
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        radius = float(np.hypot(0.5 * aperture + 0.02, depth))
+        found = 0
+        for i in range(S):
+            x = obj.points[tree.query_ball_point(points[i], radius)] - points[i]
+            below = -(x @ n[i])
+            x = x[(below >= -0.005) & (below <= depth)]
+            for k in range(K):
+                across = x @ u[i, k]
+                band = np.abs(x @ np.cross(n[i], u[i, k])) <= half
+                out[i, k] = (across[band].min(), across[band].max()) if band.sum() >= 2 else (0.0, 0.0)
+            found += bool(np.any(out[i, :, 1] - out[i, :, 0] <= aperture))
+            if need is not None and found >= need:
+                break
+        return out
+
+    def fits(self, obj, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray, need: int | None = None,
+             sections: np.ndarray | None = None) -> np.ndarray:
+        """Which start points the open hand can close across: (S,) bool, True where at some roll hypothesis the
+        object's cross-section (:meth:`cross_sections`, or the given ``sections`` (S, K, 2)) is no wider than
+        the fingertips' aperture (:meth:`reach`); all True without a grasp axis. A hand whose fingertips cannot
+        straddle the object there can only close on one side of it (a parallel gripper on a 16 cm box face: an
+        edge pinch without force closure). Arguments as :meth:`cross_sections`; untested points are False."""
+        reach = self.reach()
+        if reach is None:
+            return np.ones(len(points), bool)
+        if sections is None:
+            sections = self.cross_sections(obj, wrist, normals, points, need)
+        with np.errstate(invalid="ignore"):
+            return np.any(sections[..., 1] - sections[..., 0] <= reach[1], axis=1)
+
+    def _tree(self, obj) -> cKDTree:
+        """A k-d tree of ``obj.points`` (the last object's is kept)."""
+        last = self._last_tree
+        if last is None or last[0] is not obj.points:
+            last = self._last_tree = (obj.points, cKDTree(obj.points))
+        return last[1]
+
     def _aligned_rolls(self, obj, points: np.ndarray, normals: np.ndarray, fallback: np.ndarray) -> np.ndarray:
         """(S,) rolls: where the grasp axis and the object's local minor axis both exist, the roll about
         ``-normals`` (S, 3) that turns the one onto the other at ``points`` (S, 3); ``fallback`` elsewhere."""
@@ -206,7 +295,7 @@ class Sampling:
         pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
         tips = hand.body_transforms(pose, hand.open_q[None].astype(np.float64))[0, hand.tip_bodies, :3, 3]
         span = float(np.linalg.norm(tips[:, None] - tips[None], axis=2).max()) if len(tips) > 1 else hand.d_gripper
-        tree = cKDTree(obj.points)
+        tree = self._tree(obj)
         rolls = fallback.copy()
         u = tf.rotation_between(hand.approach, -normals) @ axis  # (S, 3) the grasp axis before the roll
         for i, near in enumerate(tree.query_ball_point(points, 0.5 * max(span, 1e-3))):
