@@ -382,7 +382,8 @@ def test_hold_columns_are_saved_and_loaded(sphere_plan, tmp_path):
 
 def test_parallel_jaw_centres_on_a_box():
     """The bundled parallel-jaw gripper on a 3 x 5 x 8 cm box: the closing stage centres the wrist, so valid
-    grasps touch with both fingers, and the patches' several points per pad put them in force closure."""
+    grasps touch with both fingers, and the patches' several points per pad put them in force closure; its
+    prismatic drive's squeeze force is the effort converted at ``Hand.drive_arm``."""
     import trimesh
 
     from warpgrasp import Hand
@@ -397,6 +398,36 @@ def test_parallel_jaw_centres_on_a_box():
     fingers = [hand.link_names.index("pj_left_finger"), hand.link_names.index("pj_right_finger")]
     assert (gap[:, fingers] <= PlannerConfig().contact_tolerance + 1e-6).all(), gap[:, fingers]
     assert (grasps.extra["eps"][grasps.valid] > 0).all()
+    # the prismatic drive in N at its lever arm: the squeeze presses with squeeze_effort x joint_effort / arm
+    cfg, arm = PlannerConfig(), hand.drive_arm
+    tau = grasps.extra["squeeze_torque"][grasps.valid]
+    assert np.allclose(np.abs(tau).max(axis=1), cfg.squeeze_effort * cfg.joint_effort / arm[0], rtol=1e-3), tau
+    q = grasps.joint_positions[grasps.valid]
+    want = np.clip(q + tau * arm**2 / cfg.squeeze_stiffness, hand.joint_lower, hand.joint_upper)
+    assert np.allclose(grasps.extra["squeeze_joints"][grasps.valid], want, atol=1e-6)
+
+
+def test_closing_at_rest_within_the_validity_tests_resolution():
+    """A closing joint the loop leaves moving counts as at rest when its nearest link lies within
+    [-penetration_tolerance, fc_contact_tolerance] of the object and, for a parallel jaw's coupled fingers,
+    both fingertips lie within fc_contact_tolerance; a joint that stopped always is."""
+    from warpgrasp import Hand
+    from warpgrasp.kernels.contact import CLOSE_MOVING, CLOSE_TOUCHING
+
+    hand = Hand.load("parallel_jaw")
+    cfg = PlannerConfig(device="cpu")
+    closing = Planner(hand, cfg).stages(1).closing
+    left, right = hand.link_names.index("pj_left_finger"), hand.link_names.index("pj_right_finger")
+    cases = [  # (left gap, right gap) [m] -> at rest
+        ((0.0005, 0.0015), True), ((0.0005, 0.0025), False), ((-0.0005, 0.001), True), ((-0.0015, 0.001), False),
+        ((0.003, 0.003), False)]
+    gap = np.full((len(cases), len(hand.link_names)), 0.05)
+    for i, ((a, b), _) in enumerate(cases):
+        gap[i, left], gap[i, right] = a, b
+    moving = np.full((len(cases), 1), int(CLOSE_MOVING))
+    assert closing._at_rest(moving, gap).tolist() == [want for _, want in cases]
+    assert closing._at_rest(np.full_like(moving, int(CLOSE_TOUCHING)), gap).all()
+    assert cfg.penetration_tolerance == 0.001 and cfg.fc_contact_tolerance == 0.002  # the cases' band
 
 
 def test_hold_stage_off_fills_neutral_columns(barrett):

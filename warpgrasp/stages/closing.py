@@ -11,6 +11,7 @@ import warp as wp
 
 from ..hand.setup import ROLE_CLOSE
 from ..kernels import closing as kc
+from ..kernels.contact import CLOSE_MOVING
 from .measure import Measure
 from .objects import ObjectData
 from .state import HandArrays, PlanState
@@ -42,16 +43,20 @@ def coupled_fingers(hand) -> tuple[np.ndarray, np.ndarray] | None:
 @dataclass(frozen=True)
 class ClosingSettings:
     """The ``PlannerConfig`` fields of the closing stage (units there): ``closing_iterations``,
-    ``closing_step``, ``contact_tolerance`` and ``stage_overlap``."""
+    ``closing_step``, ``contact_tolerance``, ``stage_overlap``, and the validity test's
+    ``penetration_tolerance`` and ``fc_contact_tolerance`` (the band of :meth:`Closing._at_rest`)."""
 
     iterations: int
     step: float
     contact_tolerance: float
     stage_overlap: float
+    penetration_tolerance: float
+    fc_contact_tolerance: float
 
     @classmethod
     def from_config(cls, cfg) -> ClosingSettings:
-        return cls(cfg.closing_iterations, cfg.closing_step, cfg.contact_tolerance, cfg.stage_overlap)
+        return cls(cfg.closing_iterations, cfg.closing_step, cfg.contact_tolerance, cfg.stage_overlap,
+                   cfg.penetration_tolerance, cfg.fc_contact_tolerance)
 
 
 class Closing:
@@ -91,8 +96,8 @@ class Closing:
         moves touches them.
 
         Returns:
-            (B,) bool: no closing joint is still moving (the grasp is a fixed point of the stage); None when
-            ``iterations`` is 0 (the stage is skipped).
+            (B,) bool: no closing joint is still moving, or would stop at its next step (the grasp is a fixed
+            point of the stage, :meth:`_at_rest`); None when ``iterations`` is 0 (the stage is skipped).
         """
         cfg, s, m, d = self.settings, self.state, self.measure, self.state.device
         if not cfg.iterations:
@@ -120,8 +125,28 @@ class Closing:
         wp.launch(kc.closing_restore_kernel, (s.B, s.q.shape[1]),
                   inputs=[hl, m.link_gap, cfg.contact_tolerance, self.q_before, s.live],
                   outputs=[s.q], device=d)
-        closes = self.hand.joint_role == ROLE_CLOSE
-        return ~(self.status.numpy()[:, closes] == 0).any(1)
+        return self._at_rest(self.status.numpy(), m.link_gap.numpy())
+
+    def _at_rest(self, status: np.ndarray, gap: np.ndarray) -> np.ndarray:
+        """(B,) bool: the closing is at rest. A joint the loop left moving (``status`` (B, J)) counts as at rest
+        when what is left of its search lies inside the validity test's own resolution: its nearest link within
+        [-``penetration_tolerance``, ``fc_contact_tolerance``] of the object (``gap`` (B, L), the last
+        measurement) and, for coupled fingers, every fingertip it moves within ``fc_contact_tolerance`` (the
+        bracketing and the centring only move such a grasp by less than the test tells apart)."""
+        cfg, hand = self.settings, self.hand
+        links = np.asarray(hand.joint_links, bool)  # (J, L)
+        jgap = np.where(links[None], gap[:, None, :], np.inf).min(axis=2)  # (B, J)
+        rest = (jgap >= -cfg.penetration_tolerance) & (jgap <= cfg.fc_contact_tolerance)
+        if self.coupled is not None:
+            chains = self.coupled.tip_links.numpy().astype(bool)  # (T, L)
+            for j in np.flatnonzero(hand.joint_role == ROLE_CLOSE):
+                tips = chains & links[j]
+                tips = tips[tips.any(axis=1)]
+                if len(tips) >= 2:
+                    tip_gap = np.where(tips[None], gap[:, None, :], np.inf).min(axis=2)  # (B, T_j)
+                    rest[:, j] &= (tip_gap <= cfg.fc_contact_tolerance).all(axis=1)
+        still = (status == int(CLOSE_MOVING)) & (hand.joint_role == ROLE_CLOSE)[None]
+        return ~(still & ~rest).any(axis=1)
 
     def _gaps(self, obj, obstacles, active, closing: bool):
         self.measure.stage_gaps(obj, obstacles, active, closing=closing)
