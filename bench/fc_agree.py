@@ -9,9 +9,11 @@ min_epsilon``) are also counted in host force closure.
 
     python bench/fc_agree.py --hands barrett schunk_svh parallel_jaw shared --starts 8 --device cpu
 
-Prints per hand: grasps compared, agreement of the verdicts, and the share of valid grasps the host also finds
-in force closure; ``--out`` gets the rows as JSON. The bundled box is always among the objects (edges, where the
-two metrics pick different contacts). Skips cleanly when the objects folder is absent.
+Prints per hand: grasps compared, agreement of the verdicts, agreement "at margin" (both verdicts ``eps >
+min_epsilon``, the planner's own force-closure criterion applied to the exact value too), and the share of valid
+grasps the host also finds in force closure; ``--out`` gets the rows as JSON (with every grasp's ``device_eps``
+and ``host_eps``). The bundled box is always among the objects (edges, where the two metrics pick different
+contacts). Skips cleanly when the objects folder is absent.
 """
 
 from __future__ import annotations
@@ -74,20 +76,28 @@ def main(argv=None) -> int:
                          "agree": int(((dev > _DEVICE_FC) == (host > 0)).sum()),
                          "valid_host_fc": int((host[sub.valid] > 0).sum()),
                          "device_only": int(((dev > _DEVICE_FC) & (host <= 0)).sum()),
-                         "host_only": int(((dev <= _DEVICE_FC) & (host > 0)).sum())})
-            print(f"{Path(name).name} {path.stem}: {rows[-1]}", flush=True)
+                         "host_only": int(((dev <= _DEVICE_FC) & (host > 0)).sum()),
+                         "agree_margin": int(((dev > cfg.min_epsilon) == (host > cfg.min_epsilon)).sum()),
+                         "device_eps": [round(float(e), 5) for e in dev],
+                         "host_eps": [round(float(e), 5) for e in host]})
+            counts = {k: v for k, v in rows[-1].items() if not k.endswith("_eps")}
+            print(f"{Path(name).name} {path.stem}: {counts}", flush=True)
     if args.out:
         args.out.write_text(json.dumps(rows, indent=1))
-    print(f"\n{'hand':24s} {'grasps':>7s} {'agree':>7s} {'valid':>6s} {'valid in host FC':>17s} {'box agree':>10s}")
+    print(f"\n{'hand':24s} {'grasps':>7s} {'agree':>7s} {'at margin':>10s} {'valid':>6s} {'valid in host FC':>17s} "
+          f"{'box agree':>10s}")
     for name in dict.fromkeys(r["hand"] for r in rows):
         mine = [r for r in rows if r["hand"] == name]
         box = [r for r in mine if r["object"] == "box"]
         g, a = sum(r["grasps"] for r in mine), sum(r["agree"] for r in mine)
         v, vh = sum(r["valid"] for r in mine), sum(r["valid_host_fc"] for r in mine)
         bx = f"{box[0]['agree'] / box[0]['grasps']:.2f}" if box else "-"
-        print(f"{Path(name).name[:24]:24s} {g:7d} {a / max(g, 1):7.2f} {v:6d} {vh / max(v, 1):17.2f} {bx:>10s}")
+        am = sum(r["agree_margin"] for r in mine)
+        print(f"{Path(name).name[:24]:24s} {g:7d} {a / max(g, 1):7.2f} {am / max(g, 1):10.2f} {v:6d} "
+              f"{vh / max(v, 1):17.2f} {bx:>10s}")
     g, a = sum(r["grasps"] for r in rows), sum(r["agree"] for r in rows)
-    print(f"{'all':24s} {g:7d} {a / max(g, 1):7.2f}")
+    am = sum(r["agree_margin"] for r in rows)
+    print(f"{'all':24s} {g:7d} {a / max(g, 1):7.2f} {am / max(g, 1):10.2f}")
     return 0
 
 
