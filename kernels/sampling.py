@@ -43,3 +43,41 @@ def farthest_point_kernel(
         if lane != winner:
             pick = -1
         last = wp.tile_max(wp.tile(pick))[0]
+
+
+@wp.kernel(enable_backward=False)
+def cross_section_kernel(
+    points: wp.array[wp.vec3],  # (N,) object cloud [m]
+    start: wp.array[wp.vec3],  # (S,) start points [m]
+    normal: wp.array[wp.vec3],  # (S,) unit outward normals at them
+    axis: wp.array2d[wp.vec3],  # (S, K) unit grasp axis of each roll hypothesis
+    depth: float,  # how far below the start point the fingertips reach [m]
+    half: float,  # half width of the band about the plane of the normal and the axis [m]
+    reach: float,  # only points this close to the start point count [m]
+    # outputs
+    out_lo: wp.array2d[float],  # (S, K) lowest coordinate along the axis [m]
+    out_hi: wp.array2d[float],  # (S, K) highest [m]
+    out_count: wp.array2d[int],  # (S, K) points in the band
+):
+    """The object's extent along each hypothesis' grasp axis, of the points within ``reach`` of its start point,
+    between 5 mm above and ``depth`` below it along the normal, and within ``half`` of the plane of the normal
+    and the axis (``Sampling.cross_sections``; the host loop ``cross_sections_reference`` is the reference)."""
+    s, k = wp.tid()
+    p = start[s]
+    n = normal[s]
+    u = axis[s, k]
+    side = wp.cross(n, u)
+    lo = float(1.0e9)
+    hi = float(-1.0e9)
+    count = int(0)
+    for i in range(points.shape[0]):
+        x = points[i] - p
+        below = -wp.dot(x, n)
+        if wp.length_sq(x) <= reach * reach and below >= -0.005 and below <= depth and wp.abs(wp.dot(x, side)) <= half:
+            a = wp.dot(x, u)
+            lo = wp.min(lo, a)
+            hi = wp.max(hi, a)
+            count += 1
+    out_lo[s, k] = lo
+    out_hi[s, k] = hi
+    out_count[s, k] = count

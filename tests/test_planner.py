@@ -148,7 +148,8 @@ def test_starts_are_chosen_where_the_open_hand_fits(barrett):
     points = np.array([[half[0], 0, 0], [0, half[1], 0], [0, 0, half[2]], [-half[0], 0.01, -0.02]])
     normals = np.sign(points) * (np.abs(points) == np.abs(points).max(axis=1, keepdims=True))
     wrist, _ = sampling.start_poses(points, normals, seed=0, obj=obj)
-    assert sampling.fits(obj, wrist, normals, points).tolist() == [False, True, True, False]
+    odata = planner.object_data(obj)
+    assert sampling.fits(odata, wrist, normals, points).tolist() == [False, True, True, False]
 
     def on_wide_face(p):  # within 1 cm of a 16 x 21 cm face, away from its rims
         return (np.abs(np.abs(p[:, 0]) - half[0]) < 2e-3) & (np.abs(p[:, 1]) < half[1] - 0.03) & (
@@ -159,12 +160,30 @@ def test_starts_are_chosen_where_the_open_hand_fits(barrett):
     same = fixed._sample_starts(obj, fixed.object_data(obj), 16, 0, None, None, None)
     assert on_wide_face(same.start_point).sum() >= 2 and on_wide_face(plain.start_point).sum() == 0
     C, K = len(plain.start_point), PlannerConfig().rolls
-    assert sampling.fits(obj, plain.wrist_pose, plain.normal[::K], plain.start_point).all() and C == 16
+    assert sampling.fits(odata, plain.wrist_pose, plain.normal[::K], plain.start_point).all() and C == 16
     small = ObjectCloud.from_mesh(trimesh.creation.box((0.05, 0.05, 0.05)), num_points=1024, seed=0)
     a, b = (Planner(barrett, PlannerConfig(device="cpu", fit_candidates=c)) for c in (1, 4))
     sa = a._sample_starts(small, a.object_data(small), 8, 0, None, None, None)
     sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)
     assert np.array_equal(sa.start_point, sb.start_point) and np.array_equal(sa.wrist_pose, sb.wrist_pose)
+
+
+def test_cross_section_kernel_matches_the_host_reference(barrett):
+    """``Sampling.cross_sections`` (the device kernel) against ``cross_sections_reference`` (k-d tree and NumPy)
+    at random start points and rolls on the bundled mug, for the Barrett and the parallel jaw."""
+    from warpgrasp import Hand
+
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "mug.obj", num_points=2048, seed=0)
+    rng = np.random.default_rng(3)
+    for hand in (barrett, Hand.load("parallel_jaw")):
+        planner = Planner(hand, PlannerConfig(device="cpu"))
+        idx = rng.choice(len(obj.points), 24, replace=False)
+        wrist, _ = planner.sampling.start_poses(obj.points[idx], obj.normals[idx], seed=int(rng.integers(99)))
+        got = planner.sampling.cross_sections(planner.object_data(obj), wrist, obj.normals[idx], obj.points[idx])
+        want = planner.sampling.cross_sections_reference(obj, wrist, obj.normals[idx], obj.points[idx])
+        assert got.shape == want.shape == (24, PlannerConfig().rolls, 2)
+        assert np.allclose(got, want, atol=2e-5), np.abs(got - want).max()
+        assert (want[..., 1] - want[..., 0] > 0.01).any()  # real extents, not only empty bands
 
 
 def test_graph_capture_gives_the_same_grasps(barrett, monkeypatch):

@@ -241,7 +241,7 @@ class Planner:
         plain = self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
         if factor <= 1 or n <= num_starts:
             return plain
-        if not free_test and self.sampling.fits(obj, plain.wrist_pose, plain.normal[::K], plain.start_point).all():
+        if not free_test and self.sampling.fits(odata, plain.wrist_pose, plain.normal[::K], plain.start_point).all():
             return plain  # every start of the plain sample fits: no candidates needed
         cand = self.sampling.sample(obj, odata, min(n, factor * num_starts), seed, mask,
                                     None if among is None else obstacles)
@@ -258,10 +258,10 @@ class Planner:
                 clear[s // K : e // K] = ~bad.reshape(-1, K).all(axis=1)
             ok &= clear
         passed = ok.copy()
-        if cfg.fit_candidates > 1:  # tested in order, among the candidates that passed so far, until enough fit
+        if cfg.fit_candidates > 1:  # among the candidates that passed so far
             sel = np.flatnonzero(passed)
-            passed[sel] = self.sampling.fits(obj, cand.wrist_pose.reshape(C, K, 7)[sel].reshape(-1, 7),
-                                             cand.normal[::K][sel], cand.start_point[sel], need=num_starts)
+            passed[sel] = self.sampling.fits(odata, cand.wrist_pose.reshape(C, K, 7)[sel].reshape(-1, 7),
+                                             cand.normal[::K][sel], cand.start_point[sel])
         pick = np.concatenate([np.flatnonzero(passed), np.flatnonzero(~passed)])[:num_starts]
         rows = (pick[:, None] * K + np.arange(K)).reshape(-1)
         return Starts(cand.start_point[pick], cand.wrist_pose[rows], cand.joint_positions[rows], cand.normal[rows],

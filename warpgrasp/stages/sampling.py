@@ -221,35 +221,51 @@ class Sampling:
                 self._reach = (axis, float(aperture), depth, half)
         return self._reach
 
-    def cross_sections(self, obj, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray,
-                       need: int | None = None) -> np.ndarray:
+    def cross_sections(self, odata: ObjectData, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray
+                       ) -> np.ndarray:
         """The object's extent across each start hypothesis, where its fingertips would close (:meth:`reach`):
         along the hypothesis' grasp axis, of the object points within the fingertips' depth below the start
         point and within their half width of the plane of the normal and that axis, as far as the open
-        fingertips reach around the point (half the aperture) plus 2 cm.
+        fingertips reach around the point (half the aperture) plus 2 cm (``kernels.sampling.cross_section_kernel``
+        on ``odata``'s device; :meth:`cross_sections_reference` is the host reference).
 
         Args:
-            obj: the ``ObjectCloud``.
+            odata: the object's ``ObjectData``.
             wrist: (S K, 7) start poses (``start_poses``), K = ``rolls`` per point.
             normals: (S, 3) outward normals at ``points`` (S, 3).
-            need: stop once this many points fit (:meth:`fits`); the rest stay NaN (untested). None: all.
 
         Returns:
             (S, K, 2) float64 (lowest, highest) coordinate along the grasp axis from the start point [m]; (0, 0)
             where the band holds fewer than 2 points; all NaN without a grasp axis.
         """
         S, K = len(points), self.settings.rolls
+        args = self._section_args(wrist, normals, S, K)
+        if args is None or S == 0:
+            return np.full((S, K, 2), np.nan)
+        u, n, depth, half, radius = args
+        d = odata.device
+        lo, hi = wp.zeros((S, K), dtype=float, device=d), wp.zeros((S, K), dtype=float, device=d)
+        count = wp.zeros((S, K), dtype=int, device=d)
+        wp.launch(ks.cross_section_kernel, (S, K),
+                  inputs=[odata.points, wp.array(np.asarray(points, np.float32), dtype=wp.vec3, device=d),
+                          wp.array(n.astype(np.float32), dtype=wp.vec3, device=d),
+                          wp.array(u.astype(np.float32), dtype=wp.vec3, device=d), depth, half, radius],
+                  outputs=[lo, hi, count], device=d)
+        out = np.stack([lo.numpy(), hi.numpy()], axis=-1).astype(np.float64)
+        out[count.numpy() < 2] = 0.0
+        return out
+
+    def cross_sections_reference(self, obj, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray
+                                 ) -> np.ndarray:
+        """:meth:`cross_sections` on the host (a k-d tree ball query per start point, NumPy per roll), of the
+        ``ObjectCloud`` ``obj``: the reference of the device kernel."""
+        S, K = len(points), self.settings.rolls
         out = np.full((S, K, 2), np.nan)
-        reach = self.reach()
-        if reach is None:
+        args = self._section_args(wrist, normals, S, K)
+        if args is None:
             return out
-        axis, aperture, depth, half = reach
+        u, n, depth, half, radius = args
         tree = self._tree(obj)
-        u = tf.quat_to_matrix(np.asarray(wrist[:, 3:], np.float64)).reshape(S, K, 3, 3) @ axis  # (S, K, 3)
-        n = np.asarray(normals, np.float64)
-        n = n / np.linalg.norm(n, axis=1, keepdims=True)
-        radius = float(np.hypot(0.5 * aperture + 0.02, depth))
-        found = 0
         for i in range(S):
             x = obj.points[tree.query_ball_point(points[i], radius)] - points[i]
             below = -(x @ n[i])
@@ -258,25 +274,33 @@ class Sampling:
                 across = x @ u[i, k]
                 band = np.abs(x @ np.cross(n[i], u[i, k])) <= half
                 out[i, k] = (across[band].min(), across[band].max()) if band.sum() >= 2 else (0.0, 0.0)
-            found += bool(np.any(out[i, :, 1] - out[i, :, 0] <= aperture))
-            if need is not None and found >= need:
-                break
         return out
 
-    def fits(self, obj, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray, need: int | None = None,
+    def _section_args(self, wrist, normals, S: int, K: int):
+        """(axes (S, K, 3), unit normals (S, 3), depth, half width, reach) of the cross-section test, or None
+        without a grasp axis."""
+        reach = self.reach()
+        if reach is None:
+            return None
+        axis, aperture, depth, half = reach
+        u = tf.quat_to_matrix(np.asarray(wrist[:, 3:], np.float64)).reshape(S, K, 3, 3) @ axis
+        n = np.asarray(normals, np.float64).reshape(S, 3)
+        n = n / np.linalg.norm(n, axis=1, keepdims=True)
+        return u, n, float(depth), float(half), float(np.hypot(0.5 * aperture + 0.02, depth))
+
+    def fits(self, odata: ObjectData, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray,
              sections: np.ndarray | None = None) -> np.ndarray:
         """Which start points the open hand can close across: (S,) bool, True where at some roll hypothesis the
         object's cross-section (:meth:`cross_sections`, or the given ``sections`` (S, K, 2)) is no wider than
         the fingertips' aperture (:meth:`reach`); all True without a grasp axis. A hand whose fingertips cannot
         straddle the object there can only close on one side of it (a parallel gripper on a 16 cm box face: an
-        edge pinch without force closure). Arguments as :meth:`cross_sections`; untested points are False."""
+        edge pinch without force closure). Arguments as :meth:`cross_sections`."""
         reach = self.reach()
         if reach is None:
             return np.ones(len(points), bool)
         if sections is None:
-            sections = self.cross_sections(obj, wrist, normals, points, need)
-        with np.errstate(invalid="ignore"):
-            return np.any(sections[..., 1] - sections[..., 0] <= reach[1], axis=1)
+            sections = self.cross_sections(odata, wrist, normals, points)
+        return np.any(sections[..., 1] - sections[..., 0] <= reach[1], axis=1)
 
     def _tree(self, obj) -> cKDTree:
         """A k-d tree of ``obj.points`` (the last object's is kept)."""
