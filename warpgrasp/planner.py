@@ -265,7 +265,7 @@ class Planner:
         pick = np.concatenate([np.flatnonzero(passed), np.flatnonzero(~passed)])[:num_starts]
         rows = (pick[:, None] * K + np.arange(K)).reshape(-1)
         return Starts(cand.start_point[pick], cand.wrist_pose[rows], cand.joint_positions[rows], cand.normal[rows],
-                      (ok if free_test else cand.free)[pick])
+                      ok[pick])
 
     def batch_size(self, num_starts: int) -> int:
         """Starts per batch (each ``config.rolls`` hypotheses): ``max_batch`` if set, else what fits half the

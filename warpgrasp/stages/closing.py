@@ -89,6 +89,14 @@ class Closing:
             self.coupled = kc.CoupledFingers()
             self.coupled.tip_body = wp.array(coupled[0], dtype=int, device=d)
             self.coupled.tip_links = wp.array(coupled[1], dtype=int, device=d)
+        links = np.asarray(hand.joint_links, bool)  # (J, L)
+        self._joint_links = links
+        self._joint_tips = []  # (closing joint, (T_j, L) links of each fingertip it moves) where it moves >= 2
+        for j in np.flatnonzero(hand.joint_role == ROLE_CLOSE) if coupled is not None else ():
+            tips = coupled[1].astype(bool) & links[j]
+            tips = tips[tips.any(axis=1)]
+            if len(tips) >= 2:
+                self._joint_tips.append((int(j), tips))
 
     def run(self, obj: ObjectData, obstacles: ObjectData | None = None) -> np.ndarray | None:
         """``iterations`` auto-grasp steps (``kernels.closing.closing_step_kernel``), then closing joints none of
@@ -134,17 +142,11 @@ class Closing:
         measurement) and, for coupled fingers, every fingertip it moves within ``fc_contact_tolerance`` (the
         bracketing and the centring only move such a grasp by less than the test tells apart)."""
         cfg, hand = self.settings, self.hand
-        links = np.asarray(hand.joint_links, bool)  # (J, L)
-        jgap = np.where(links[None], gap[:, None, :], np.inf).min(axis=2)  # (B, J)
+        jgap = np.where(self._joint_links[None], gap[:, None, :], np.inf).min(axis=2)  # (B, J)
         rest = (jgap >= -cfg.penetration_tolerance) & (jgap <= cfg.fc_contact_tolerance)
-        if self.coupled is not None:
-            chains = self.coupled.tip_links.numpy().astype(bool)  # (T, L)
-            for j in np.flatnonzero(hand.joint_role == ROLE_CLOSE):
-                tips = chains & links[j]
-                tips = tips[tips.any(axis=1)]
-                if len(tips) >= 2:
-                    tip_gap = np.where(tips[None], gap[:, None, :], np.inf).min(axis=2)  # (B, T_j)
-                    rest[:, j] &= (tip_gap <= cfg.fc_contact_tolerance).all(axis=1)
+        for j, tips in self._joint_tips:
+            tip_gap = np.where(tips[None], gap[:, None, :], np.inf).min(axis=2)  # (B, T_j)
+            rest[:, j] &= (tip_gap <= cfg.fc_contact_tolerance).all(axis=1)
         still = (status == int(CLOSE_MOVING)) & (hand.joint_role == ROLE_CLOSE)[None]
         return ~(still & ~rest).any(axis=1)
 
