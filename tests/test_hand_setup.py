@@ -143,6 +143,9 @@ def test_bad_set_up_input(tmp_path):
         HandConfig(approach=(0, 0, 0))
     with pytest.raises(ValueError, match="HandConfig.approach must be a non-zero 3-vector"):
         HandConfig(approach=(1, 0))
+    for bad in (0.0, -0.05, float("nan")):
+        with pytest.raises(ValueError, match="HandConfig.prismatic_arm must be a positive length"):
+            HandConfig(prismatic_arm=bad)
     empty = tmp_path / "empty"
     empty.mkdir()
     with pytest.raises(ValueError, match="must hold exactly one .urdf, found"):
