@@ -8,12 +8,15 @@ closing moved the object, and how well the planner's resistance margin predicts 
 
 ``--hands`` takes bundled names, URDF paths or hand folders, and ``shared`` for every folder of
 ``../shared/hands``. ``--planner NAME=JSON`` (repeatable) plans with ``PlannerConfig`` overrides (``"_points"``:
-the object cloud's samples for that variant), ``--validate NAME=JSON`` (repeatable) simulates with
+the object cloud's samples for that variant; ``"_hypotheses": "all"``: every roll hypothesis of every start is
+simulated, see below), ``--validate NAME=JSON`` (repeatable) simulates with
 ``ValidationConfig.preset(protocol, **overrides)``; every planner variant meets every validation variant (one
 Validator per hand, object and physics, reused). Rows go to ``--out``/rows.jsonl as they finish (a rerun skips
 finished rows); the summary table is printed last and written to ``--out``/summary.json.
 
-Columns: valid = planner-valid grasps per start; held/valid, held/start = simulated successes; shift =
+Columns: valid = planner-valid grasps per start; held/valid, held/start = simulated successes (with
+``"_hypotheses": "all"``: valid = starts with a valid hypothesis, held/valid over the valid hypotheses, held/start =
+starts with a hypothesis that held, i.e. what the best possible choice among the rolls would hold); shift =
 median displacement of the object by the closing [mm] and its rotation [deg] (``sim_close_shift_mm``,
 ``sim_close_rot_deg``); margin table = held per valid grasp by the planner's ``resist_margin`` (0, (0, 1), [1, 3),
 >= 3). Skips cleanly (exit 0) when the objects folder is absent.
@@ -85,13 +88,17 @@ def summary(rows: list[dict]) -> list[dict]:
         mine = [r for r in rows if (r["hand"], r["planner"], r["validate"]) == (hand, planner, validate)]
         starts = sum(r["starts"] for r in mine)
         valid = sum(r["valid"] for r in mine)
+        # starts with a valid / a held row (rows without start_index: one row per start)
+        valid_starts = sum(len(set(r.get("start_index", range(r["valid"])))) for r in mine)
+        held_starts = sum(len({s for s, h in zip(r.get("start_index", range(r["valid"])), r["held"], strict=True)
+                               if h}) for r in mine)
         held = np.concatenate([r["held"] for r in mine]).astype(bool) if valid else np.zeros(0, bool)
         shift = np.concatenate([r["close_shift_mm"] for r in mine]) if valid else np.zeros(0)
         rot = np.concatenate([r["close_rot_deg"] for r in mine]) if valid else np.zeros(0)
         out.append({"hand": hand, "planner": planner, "validate": validate, "starts": starts, "valid": valid,
-                    "valid_per_start": valid / max(starts, 1), "held": int(held.sum()),
+                    "valid_per_start": valid_starts / max(starts, 1), "held": int(held.sum()),
                     "held_per_valid": float(held.mean()) if len(held) else 0.0,
-                    "held_per_start": float(held.sum()) / max(starts, 1),
+                    "held_per_start": held_starts / max(starts, 1),
                     "close_shift_mm_median": float(np.nanmedian(shift)) if np.isfinite(shift).any() else None,
                     "close_rot_deg_median": float(np.nanmedian(rot)) if np.isfinite(rot).any() else None,
                     "plan_s": sum(r["plan_s"] for r in mine), "sim_s": sum(r["sim_s"] for r in mine)})
@@ -164,10 +171,11 @@ def main(argv=None) -> int:
             for pname in dict.fromkeys(p for p, _ in todo):
                 pover = dict(planners[pname])
                 points = int(pover.pop("_points", args.points))  # the object cloud's samples, per variant
+                hypotheses = pover.pop("_hypotheses", "best")
                 obj = ObjectCloud.from_file(obj_path, num_points=points, seed=args.seed)
                 planner = Planner(hand, PlannerConfig(device=args.device, **pover))
                 tic = time.perf_counter()
-                parts.append((pname, planner.plan(obj, num_starts=args.starts, seed=args.seed)))
+                parts.append((pname, planner.plan(obj, num_starts=args.starts, seed=args.seed, hypotheses=hypotheses)))
                 plan_s[pname] = time.perf_counter() - tic
             grasps = concatenate([g for _, g in parts])
             owner = np.concatenate([np.full(len(g), i) for i, (_, g) in enumerate(parts)])
@@ -189,15 +197,20 @@ def main(argv=None) -> int:
                         continue
                     rows_i = np.flatnonzero(owner == i)
                     valid = rows_i[g.valid]
+                    # rows per start: 1, or the rolls with "_hypotheses": "all"
+                    per_start = g.meta["config"]["rolls"] if g.meta.get("hypotheses") == "all" else 1
                     row = {"hand": hand_name, "planner": pname, "validate": vname, "object": obj_path.stem,
-                           "starts": len(g), "valid": int(len(valid)), "plan_s": plan_s[pname],
+                           "starts": len(g) // per_start, "valid": int(len(valid)), "plan_s": plan_s[pname],
+                           "start_index": (np.flatnonzero(g.valid) // per_start).tolist(),
                            "sim_s": sim_s * len(valid) / max(int(grasps.valid.sum()), 1),
                            "held": res.success[valid].astype(int).tolist(),
                            "close_shift_mm": [float(v) for v in res.close_shift_mm[valid].round(2)],
                            "close_rot_deg": [float(v) for v in res.close_rot_deg[valid].round(2)],
                            "failed_phase": res.failed_phase[valid].tolist(),
                            "resist_margin": grasps.extra["resist_margin"][valid].round(3).tolist(),
-                           "eps": grasps.extra["eps"][valid].round(4).tolist(), "device": str(args.device)}
+                           "eps": grasps.extra["eps"][valid].round(4).tolist(),
+                           "squeeze_imbalance": grasps.extra["squeeze_imbalance"][valid].round(4).tolist(),
+                           "device": str(args.device)}
                     rows.append(row)
                     with rows_path.open("a") as f:
                         f.write(json.dumps(row) + "\n")

@@ -118,3 +118,21 @@ def test_one_camera_picks_the_object_and_names_bad_input(tmp_path, barrett):
     assert im.size[0] > 3 * w and im.size[1] > 3 * h
     with pytest.raises(ValueError, match="visible must be in"):
         one_camera.picture(scene, 0, 0, cloud, 301, g, barrett, tmp_path / "q.png")
+
+
+def test_hold_table_summary_per_start_with_every_hypothesis():
+    """hold_table's summary: one row per start counts valid and held grasps per start; rows of every roll
+    hypothesis (start_index) count the starts with a valid and with a held hypothesis instead."""
+    import hold_table
+
+    best = {"hand": "h", "planner": "best", "validate": "v", "object": "o", "starts": 4, "valid": 3,
+            "held": [1, 0, 1], "close_shift_mm": [1.0, 2.0, 3.0], "close_rot_deg": [0.0, 0.0, 0.0],
+            "plan_s": 1.0, "sim_s": 1.0}
+    every = dict(best, planner="all", valid=5, held=[1, 1, 0, 0, 1], start_index=[0, 0, 1, 2, 2],
+                 close_shift_mm=[1.0] * 5, close_rot_deg=[0.0] * 5)
+    lines = {r["planner"]: r for r in hold_table.summary([best, every])}
+    assert (lines["best"]["valid_per_start"], lines["best"]["held_per_start"]) == (0.75, 0.5)
+    assert lines["best"]["held_per_valid"] == 2 / 3
+    # starts 0, 1, 2 have a valid hypothesis; 0 and 2 one that held
+    assert (lines["all"]["valid_per_start"], lines["all"]["held_per_start"]) == (0.75, 0.5)
+    assert lines["all"]["held_per_valid"] == 3 / 5

@@ -66,6 +66,24 @@ def test_batches_split_and_give_the_same_result(barrett, can_plan):
     np.testing.assert_array_equal(split.valid, first.valid)
 
 
+def test_every_hypothesis_and_the_best_of_each_start(barrett, can_plan):
+    obj, planner, best = can_plan
+    K = planner.config.rolls
+    every = planner.plan(obj, num_starts=64, seed=0, hypotheses="all")
+    assert len(every) == 64 * K and every.meta["hypotheses"] == "all"
+    np.testing.assert_array_equal(every.extra["roll_hypothesis"], np.tile(np.arange(K), 64))
+    np.testing.assert_array_equal(every.start_point, np.repeat(best.start_point, K, axis=0))
+    # the default pick is one of each start's hypotheses: the valid one with the highest epsilon
+    rows = np.arange(64) * K + best.extra["roll_hypothesis"]
+    np.testing.assert_array_equal(every.wrist_pose[rows], best.wrist_pose)
+    np.testing.assert_array_equal(every.valid[rows], best.valid)
+    v, e = every.valid.reshape(64, K), every.extra["eps"].reshape(64, K)
+    assert (best.valid == v.any(1)).all()
+    assert (best.extra["eps"][best.valid] >= np.where(v, e, -1).max(1)[best.valid]).all()
+    with pytest.raises(ValueError, match="hypotheses must be 'best' or 'all'"):
+        planner.plan(obj, num_starts=4, hypotheses="some")
+
+
 def test_mask_restricts_the_starts(barrett):
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=1024, seed=0)
     mask = obj.points[:, 2] > 0.02

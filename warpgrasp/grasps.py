@@ -1,7 +1,9 @@
 """Grasp containers and their on-disk format.
 
 A :class:`GraspSet` holds one row per start pose of a planning call, valid or not, so the valid proportion
-can be read off the file. Poses are expressed in the object's frame; quaternions are (x, y, z, w), as in Warp.
+can be read off the file (``Planner.plan(..., hypotheses="all")``: one row per roll hypothesis, ``rolls`` rows per
+start in start order, ``meta["hypotheses"] == "all"``). Poses are expressed in the object's frame; quaternions are
+(x, y, z, w), as in Warp.
 
 File format (``GraspSet.save`` / ``GraspSet.load``): one ``.npz`` with
 
@@ -94,7 +96,7 @@ def atomic_save_npz(path: str | os.PathLike, /, **arrays) -> Path:
 
 @dataclass
 class GraspSet:
-    """Planned grasps of one hand on one object; one row per start pose.
+    """Planned grasps of one hand on one object; one row per start pose (or per roll hypothesis, see above).
 
     Attributes:
         wrist_pose: (G, 7) float32 root-link position [m] and quaternion (x, y, z, w), object frame.

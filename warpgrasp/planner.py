@@ -70,7 +70,7 @@ class Planner:
 
     # ------------------------------------------------------------------ planning
     def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None,
-             obstacles=None) -> GraspSet:
+             obstacles=None, hypotheses: str = "best") -> GraspSet:
         """Plan from ``num_starts`` farthest-point-sampled starts (restricted to ``mask`` (N,) bool if given).
 
         Args:
@@ -85,11 +85,16 @@ class Planner:
                 ``start_free``); the approach and closing stages stop at obstacles as at the object; a grasp
                 whose hand boxes contain obstacle points or whose samples sink behind the obstacle surface is
                 invalid (column ``obstacle_collision``). The contacts and force closure see ``obj`` only.
+            hypotheses: ``"best"``: each start's best roll hypothesis (valid first, then the highest epsilon,
+                then the lowest E*); ``"all"``: every hypothesis, ``rolls`` rows per start in start order (column
+                ``roll_hypothesis``), e.g. to see what choosing among them could gain.
 
         Returns:
-            A GraspSet with one row per start (valid or not), in the frame of ``obj``.
+            A GraspSet with one row per start (``"all"``: per hypothesis), valid or not, in the frame of ``obj``.
         """
         cfg, K = self.config, self.config.rolls
+        if hypotheses not in ("best", "all"):
+            raise ValueError(f"hypotheses must be 'best' or 'all', got {hypotheses!r}")
         if not isinstance(num_starts, (int, np.integer)) or num_starts < 1:
             raise ValueError(f"num_starts must be a positive integer, got {num_starts!r}")
         t0 = time.perf_counter()
@@ -112,8 +117,12 @@ class Planner:
             with _timed(timings, "collision_s", self.device):
                 rows.append(stages.test(odata, converged, settled(touching, closed), dropped, among))
         cat = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
-        pick = _best_hypotheses(cat["valid"], cat["eps"], cat["energy"], K)  # (S,) one row per start
+        if hypotheses == "all":
+            pick = np.arange(len(cat["valid"]))  # (S * K,) start-major
+        else:
+            pick = _best_hypotheses(cat["valid"], cat["eps"], cat["energy"], K)  # (S,) one row per start
         cat = {k: v[pick] for k, v in cat.items()}
+        start_of = pick // K
         timings["total_s"] = time.perf_counter() - t0
         meta = {
             "hand": self.hand.name,
@@ -128,14 +137,15 @@ class Planner:
             "config": self.config.to_dict(),
             "timings": {k: timings[k] for k in ("sampling_s", "optimisation_s", "collision_s", "total_s")},
             "valid": int(cat["valid"].sum()),
+            "hypotheses": hypotheses,
         }
         extra = {k: cat[k] for k in ("eps", "converged", "start_dropped", "contact_links", "penetration_estimate",
                                      "box_points", "self_collisions")}
         extra.update(roll_hypothesis=(pick % K).astype(np.int32), obstacle_collision=cat["obstacle_collision"],
-                     start_free=starts.free,
+                     start_free=starts.free[start_of],
                      **{k: cat[k] for k in HOLD_COLUMNS})
         return GraspSet(cat["wrist_pose"], self.hand.joint_names, cat["joint_positions"], cat["energy"], cat["valid"],
-                        starts.start_point, meta, extra=extra)
+                        starts.start_point[start_of], meta, extra=extra)
 
     def refine(self, obj, wrist_pose: np.ndarray, joint_positions: np.ndarray, steps: int | None = None,
                closing: bool = True, obstacles=None) -> GraspSet:
