@@ -26,6 +26,14 @@ def test_plan_writes_a_graspset(tmp_path, capsys):
     assert "6 starts" in lines[0] and "valid" in lines[0] and "ms per valid grasp" in lines[0] and " on cpu" in lines[0]
     g = GraspSet.load(out)
     assert len(g) == 6 and g.meta["hand"] == "barrett" and g.meta["seed"] == 0
+    every = tmp_path / "all.npz"
+    assert main(["plan", "--hand", "barrett", "--object", "box", "--out", str(every), "--all-hypotheses", *FAST]) == 0
+    line = capsys.readouterr().out.strip()
+    rolls = g.meta["config"]["rolls"]
+    assert f"6 starts ({6 * rolls} hypotheses)" in line
+    g_all = GraspSet.load(every)
+    assert len(g_all) == 6 * rolls and g_all.meta["hypotheses"] == "all"
+    np.testing.assert_array_equal(g_all.valid.reshape(6, rolls).any(1), g.valid)
 
 
 def test_plan_with_a_urdf_path_the_project_never_saw(tmp_path):

@@ -77,14 +77,16 @@ def _plan(args, obj_path: Path):
     hand = load_hand(args)
     planner = Planner(hand, PlannerConfig(device=args.device), progress=_progress_printer("planning"))
     t0 = time.perf_counter()
-    grasps = planner.plan(obj, num_starts=args.starts, seed=args.seed)
+    hypotheses = "all" if getattr(args, "all_hypotheses", False) else "best"
+    grasps = planner.plan(obj, num_starts=args.starts, seed=args.seed, hypotheses=hypotheses)
     return hand, obj, grasps, time.perf_counter() - t0
 
 
 def _plan_line(hand, obj, grasps, seconds: float, device: str, out: Path) -> str:
     n = grasps.num_valid
     ms = 1000.0 * seconds / n if n else float("inf")
-    return (f"{hand.name} on {Path(obj.source).name}: {len(grasps)} starts, {n} valid "
+    rows = f" ({len(grasps)} hypotheses)" if grasps.meta.get("hypotheses") == "all" else ""
+    return (f"{hand.name} on {Path(obj.source).name}: {grasps.meta['num_starts']} starts{rows}, {n} valid "
             f"({100 * grasps.valid_fraction:.1f}%), {seconds:.2f} s on {device}, {ms:.1f} ms per valid grasp -> {out}")
 
 
@@ -149,6 +151,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--object", required=True, help="mesh (.obj/.stl/.ply/...) or cloud (.ply/.npy/.npz) file, or a "
                                                    "bundled object: box, bottle, can, mug, sphere (.obj optional)")
     p.add_argument("--out", required=True, help="output .npz (GraspSet format)")
+    p.add_argument("--all-hypotheses", action="store_true",
+                   help="write every roll hypothesis of every start (rolls rows per start) instead of each start's "
+                        "best")
     common(p, 256)
     p.set_defaults(func=cmd_plan)
 
