@@ -42,6 +42,7 @@ from ..urdf import JOINT_PRISMATIC, KinematicTree, load_link_meshes, parse_urdf
 from . import cache as hand_cache
 from . import setup
 from .describe import describe, render
+from .edges import edge_samples
 
 __all__ = ["BUNDLED_HANDS", "Hand", "HandConfig", "resolve_hand"]
 
@@ -100,6 +101,15 @@ class HandConfig:
     (``Hand.drive_arm``): a prismatic finger is driven like the fingertip of a revolute joint this far out, so
     stiffness, damping and armature are divided by its square, efforts (N m) by it, and joint margins (rad)
     multiplied by it. 0.05: DexGraspBench's kp 5 N m/rad becomes 2,000 N/m, a 1 N m effort 20 N."""
+    edge_samples: int = 0
+    """Extra samples on the collision shapes' edges and corners (box corners and edge midpoints, cylinder rims;
+    :mod:`warpgrasp.hand.edges`), farthest from the area samples first, so a box edge cannot sink into the object
+    between samples a centimetre apart; they carry no palmar weight (the gaps, the penetration test and the
+    barrier see them, the surface-matching terms do not) [count]; 0 = none (the default: 256 cut Allegro's valid
+    grasps deeper than 1 mm in the true mesh from 42 % to 12 %, but cost Barrett a fifth of its valid grasps,
+    bench/NOTES.md session 10)."""
+    edge_gap: float = 0.002
+    """Least distance of an edge sample from every other sample of its body [m]."""
 
     def __post_init__(self):
         if self.num_points < 16:
@@ -112,6 +122,10 @@ class HandConfig:
             raise ValueError(f"HandConfig.approach must be a non-zero 3-vector, got {self.approach!r}")
         if not self.prismatic_arm > 0:
             raise ValueError(f"HandConfig.prismatic_arm must be a positive length [m], got {self.prismatic_arm!r}")
+        if isinstance(self.edge_samples, bool) or not isinstance(self.edge_samples, int) or self.edge_samples < 0:
+            raise ValueError(f"HandConfig.edge_samples must be an integer >= 0, got {self.edge_samples!r}")
+        if not self.edge_gap >= 0:
+            raise ValueError(f"HandConfig.edge_gap must be a distance >= 0 [m], got {self.edge_gap!r}")
         for name, s in (self.closing or {}).items():
             if s not in (1, -1):
                 raise ValueError(f"HandConfig.closing[{name!r}] must be +1 or -1, got {s!r}")
@@ -170,6 +184,7 @@ class Hand:
             self._sample_surface()
             self._fit_boxes(parts)
             self._annotate()
+            self._add_edge_samples()
         state = self._derived_state() if use_cache else None
         if state is not None:
             hand_cache.write(entry, key, *state)
@@ -325,6 +340,21 @@ class Hand:
         self.d_gripper = (float(cfg.d_gripper) if cfg.d_gripper is not None
                           else setup.standoff(self, self.open_q, centre, on_tip))
         self.self_pairs = self._self_collision_pairs()
+
+    def _add_edge_samples(self):
+        """Append :func:`warpgrasp.hand.edges.edge_samples` (no palmar weight) after the set-up that reads the area
+        samples, keeping every per-sample array grouped by link."""
+        pts, nrm, link = edge_samples(self, self.config.edge_samples, self.config.edge_gap)
+        if not len(pts):
+            return
+        body = self.tree.link_body[link].astype(np.int32)
+        in_hand = setup.descendants(self.tree, [self.palm_body])[body]
+        cat = {"points": pts, "normals": nrm, "point_link": link, "point_body": body,
+               "palmar": np.zeros(len(pts), bool), "point_weight": np.zeros(len(pts), np.float32), "in_hand": in_hand}
+        merged = {k: np.concatenate([getattr(self, k), v.astype(getattr(self, k).dtype)]) for k, v in cat.items()}
+        order = np.argsort(merged["point_link"], kind="stable")  # consumers index samples by link ranges
+        for k, v in merged.items():
+            setattr(self, k, v[order])
 
     # ------------------------------------------------------------------ on-disk cache (hand/cache.py)
     _INPUTS = frozenset({"tree", "config", "name", "urdf_path", "urdf_sha256", "joint_names", "joint_lower",
