@@ -181,8 +181,9 @@ class PlannerConfig:
     squeeze_stiffness: float = 5.0
     """Drive stiffness the ``squeeze_joints`` column assumes [N m/rad or N/m]: squeeze = grasp + torque /
     stiffness, clipped to the limits (5: DexGraspBench's Allegro; a prismatic joint's is this over the square
-    of its ``Hand.drive_arm`` [N/m]). The validator uses ``squeeze_torque``
-    with its own stiffness instead."""
+    of its ``Hand.drive_arm`` [N/m]). The validator drives the fingers to ``squeeze_joints``: as stiff drives
+    as this exert the planned torques; stiffer ones (the paper protocol's 50 N m/rad with a 1 N m limit) press
+    every loaded joint at their limit (see ``Validator.planned_targets``)."""
     object_mass: float = 0.1
     """Object mass of the resistance test [kg] (DexGraspBench's 0.1 kg)."""
     disturbance_per_mass: float = 10.0

@@ -310,7 +310,11 @@ class Validator:
             (q_pre, q_squeeze), (G, J) float32: the squeeze target is the grasp plus ``squeeze_gain`` times the
             planned deflection, clipped to the joint limits. Drives as stiff as the planner assumed (the
             ``dexgraspbench`` preset's kp 5) then exert the planned torques; stiffer ones with an effort limit
-            (``paper``) press up to that limit in the planned proportions.
+            (``paper``: 50 N m/rad, 1 N m) press every joint whose planned torque exceeds a tenth of the largest at
+            that limit, so the planned proportions are lost. Targets at the planned torques over the validator's
+            own stiffness instead cut the paper protocol's median closing shift (Allegro 7.5 -> 1.3 mm, Shadow
+            9.6 -> 0.7 mm) but held far fewer grasps against gravity (Shadow 0.22 -> 0.02 of starts; bench/NOTES.md,
+            session 10), so the stronger squeeze stays.
         """
         q = np.asarray(q, np.float64)
         q_sq = np.clip(q + self.config.squeeze_gain * (np.asarray(q_squeeze, np.float64) - q), self.lower, self.upper)
