@@ -71,6 +71,9 @@ def edge_samples(hand, budget: int, min_gap: float) -> tuple[np.ndarray, np.ndar
     Returns:
         (points (n, 3) float32 [m], outward normals (n, 3) float32, link (n,) int32), n <= budget.
     """
+    none = np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
+    if budget <= 0:
+        return none
     cand_p, cand_n, cand_link, cand_body = [], [], [], []
     for k in range(len(hand.box_link)):
         local, direction = shape_features(int(hand.box_kind[k]), hand.box_half[k])
@@ -93,8 +96,8 @@ def edge_samples(hand, budget: int, min_gap: float) -> tuple[np.ndarray, np.ndar
         cand_n.append(direction[keep] @ T[:3, :3].T)
         cand_link.append(np.full(int(keep.sum()), hand.box_link[k]))
         cand_body.append(np.full(int(keep.sum()), body))
-    if budget <= 0 or not cand_p or not sum(len(c) for c in cand_p):
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
+    if not sum(len(c) for c in cand_p):
+        return none
     P, N = np.concatenate(cand_p), np.concatenate(cand_n)
     link, body = np.concatenate(cand_link), np.concatenate(cand_body)
     # distance of every candidate to the samples of its own body, then farthest-first with updates

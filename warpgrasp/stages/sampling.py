@@ -288,18 +288,16 @@ class Sampling:
         n = n / np.linalg.norm(n, axis=1, keepdims=True)
         return u, n, float(depth), float(half), float(np.hypot(0.5 * aperture + 0.02, depth))
 
-    def fits(self, odata: ObjectData, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray,
-             sections: np.ndarray | None = None) -> np.ndarray:
+    def fits(self, odata: ObjectData, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray) -> np.ndarray:
         """Which start points the open hand can close across: (S,) bool, True where at some roll hypothesis the
-        object's cross-section (:meth:`cross_sections`, or the given ``sections`` (S, K, 2)) is no wider than
-        the fingertips' aperture (:meth:`reach`); all True without a grasp axis. A hand whose fingertips cannot
-        straddle the object there can only close on one side of it (a parallel gripper on a 16 cm box face: an
-        edge pinch without force closure). Arguments as :meth:`cross_sections`."""
+        object's cross-section (:meth:`cross_sections`) is no wider than the fingertips' aperture (:meth:`reach`);
+        all True without a grasp axis. A hand whose fingertips cannot straddle the object there can only close on
+        one side of it (a parallel gripper on a 16 cm box face: an edge pinch without force closure). Arguments as
+        :meth:`cross_sections`."""
         reach = self.reach()
         if reach is None:
             return np.ones(len(points), bool)
-        if sections is None:
-            sections = self.cross_sections(odata, wrist, normals, points)
+        sections = self.cross_sections(odata, wrist, normals, points)
         return np.any(sections[..., 1] - sections[..., 0] <= reach[1], axis=1)
 
     def _tree(self, obj) -> cKDTree:
