@@ -235,6 +235,97 @@ def test_preshape_step_matches_numpy(can_planner):
     assert moved.any() and (~moved & free).any() and (~free).any()  # every branch exercised
 
 
+def test_reopen_sweep_matches_numpy(can_planner):
+    """kernels.approach.reopen_sweep_kernel, one round on random gaps, against a NumPy reference: a closing joint
+    not yet blocked whose moved links came nearer to an obstacle than the clearance and than at the descent is
+    blocked and set back to its last clear share; the others record the current share and try the next."""
+    import warp as wp
+
+    from warpgrasp.kernels.approach import reopen_sweep_kernel
+
+    hand, d, clear = can_planner.hand, "cpu", 0.01
+    B, L, J = 64, len(hand.link_names), len(hand.joint_names)
+    rng = np.random.default_rng(7)
+    gap = rng.choice([0.002, 0.006, 0.05], size=(B, L), p=[0.15, 0.15, 0.7]).astype(np.float32)
+    start = rng.choice([0.004, 0.05], size=(B, L), p=[0.3, 0.7]).astype(np.float32)
+    lo, hi = hand.joint_lower.astype(np.float32), hand.joint_upper.astype(np.float32)
+    q_desc = rng.uniform(lo, hi, (B, J)).astype(np.float32)
+    open_q = rng.uniform(lo, hi).astype(np.float32)
+    blocked0 = (rng.random((B, J)) < 0.2).astype(np.int32)
+    opening0 = rng.choice([0.0, 0.25], size=(B, J)).astype(np.float32)
+    now, nxt = 0.5, 0.625
+    q0 = (q_desc + now * (open_q - q_desc)).astype(np.float32)
+    arr = lambda a, t=float: wp.array(a, dtype=t, device=d)  # noqa: E731
+    blocked, opening, q = arr(blocked0, int), arr(opening0), arr(q0)
+    wp.launch(reopen_sweep_kernel, B, inputs=[hand.link_data(d), arr(gap), arr(start), arr(q_desc), arr(open_q), clear,
+                                              now, nxt, wp.ones(B, dtype=int, device=d)],
+              outputs=[blocked, opening, q], device=d)
+    closes, moves = hand.joint_role == 0, hand.joint_links.astype(bool)
+    rb, ro, rq = blocked0.copy(), opening0.copy(), q0.copy()
+    for b in range(B):
+        for j in np.flatnonzero(closes):
+            if blocked0[b, j]:
+                continue
+            g, g0 = gap[b, moves[j]].min(initial=1e6), start[b, moves[j]].min(initial=1e6)
+            if g < min(clear, g0):
+                rb[b, j], t = 1, opening0[b, j]
+            else:
+                ro[b, j], t = now, nxt
+            rq[b, j] = q_desc[b, j] + t * (open_q[j] - q_desc[b, j])
+    np.testing.assert_array_equal(blocked.numpy(), rb)
+    np.testing.assert_array_equal(opening.numpy(), ro)
+    np.testing.assert_allclose(q.numpy(), rq, atol=1e-6)
+    newly = (rb != blocked0)
+    assert newly.any() and ((ro != opening0) & ~newly).any() and blocked0[:, closes].any()  # every branch
+
+
+def test_reopen_among_obstacles_keeps_the_fingers_out_of_them(can_planner):
+    """Among obstacles the approach reopens each finger only as far as they allow (``Approach._reopen_clear``):
+    planned can grasps get a floor just under their lowest link; opening every finger fully would put a link
+    into it, the sweep keeps every link above it while the fingers that stay clear open all the way."""
+    from warpgrasp.hand.setup import ROLE_CLOSE
+    from warpgrasp.stages import ObjectData
+
+    can = ObjectCloud.from_file(OBJ / "can.obj", num_points=1024)
+    pl, d = can_planner, can_planner.device
+    hand = pl.hand
+    g = pl.plan(can, num_starts=8, seed=3)
+    g = g.subset(g.valid)
+    assert len(g) >= 3
+    od = ObjectData(can, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    stages = pl.stages(len(g))
+    s, m, ap = stages.state, stages.measure, stages.approach
+    closes = hand.joint_role == ROLE_CLOSE
+    q_open = g.joint_positions.copy()
+    q_open[:, closes] = ap.open_q[closes]
+
+    def lowest(q):  # (G,) lowest hand sample [m] in the object frame
+        s.load(g.wrist_pose, q)
+        m.match(od, s.all_active, contacts=False)
+        return m.points.numpy()[:, :, 2].min(1)
+
+    low, low_open = lowest(g.joint_positions), lowest(q_open)
+    k = int(np.argmax(low - low_open))  # the grasp whose reopening reaches farthest down
+    assert low[k] - low_open[k] > 0.01
+    z = low[k] - 0.004
+    grid = np.arange(-0.3, 0.3, 0.004)
+    a, b = np.meshgrid(grid, grid)
+    floor = ObjectCloud(np.c_[a.ravel(), b.ravel(), np.full(a.size, z)], np.tile([0, 0, 1.0], (a.size, 1)))
+    ob = ObjectData(floor, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    s.load(g.wrist_pose, g.joint_positions)
+    ap._reopen_clear(ob)
+    q = s.q.numpy().copy()
+    m.gaps(ob, s.all_active)
+    gap = m.link_gap.numpy()
+    assert gap[k].min() > 0.0  # nothing in the floor, where opening fully would be
+    assert lowest(q_open)[k] < z
+    desc = g.joint_positions
+    kept = np.abs(q[k] - q_open[k]) > 1e-6
+    assert kept[closes].any() and (~kept[closes]).any()  # one finger held back, another fully open
+    between = (q - desc) * (q_open - desc) >= -1e-7  # every joint between its descent value and open
+    assert between.all()
+
+
 def test_bad_camera_and_scene_input_is_named():
     from warpgrasp.data import DatasetConfig, SceneConfig, view_clouds
 

@@ -93,7 +93,8 @@ class PlannerConfig:
     point of ``plan(..., obstacles=)`` (the rest of a scene, a table), summed over the samples and divided by
     their number. Only with obstacles; 0 = the descent ignores them (as before the term existed)."""
     obstacle_d_hat: float = 0.01
-    """Activation distance of the obstacle barrier on the signed sample-obstacle distance [m]."""
+    """Activation distance of the obstacle barrier on the signed sample-obstacle distance [m]; also the clearance
+    the approach's reopened fingers keep from the obstacles (``reopen``)."""
     joint_band: float = 0.15
     """Joint barrier width as a fraction of each joint's range."""
     contact_fraction: float = 0.2
@@ -139,7 +140,9 @@ class PlannerConfig:
     approach_step: float = 0.02
     """First step of the approach stage [m]."""
     reopen: bool = True
-    """Open the closing joints to the open hand before the approach stage."""
+    """Open the closing joints to the open hand before the approach stage; among obstacles each only as far as
+    every link it moves keeps ``obstacle_d_hat`` from them (or the descent's gap, if smaller), tested in 8
+    shares of the way, so the closing never sweeps a finger through the table."""
     closing_iterations: int = 14
     """Steps of the closing stage after the descent (auto-grasp: every closing joint advances until a link
     it moves touches the object, backing off and halving its step when one overshoots); 0 skips it."""

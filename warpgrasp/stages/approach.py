@@ -18,13 +18,15 @@ from .state import HandArrays, PlanState
 __all__ = ["Approach", "ApproachSettings"]
 
 PRESHAPE_SHARE = 0.5  # one pre-shaping move closes a joint by this share of its first closing step
+REOPEN_ROUNDS = 8  # among obstacles the fingers reopen in this many shares, each tested against them
 OBSTACLE_ROOM = 2  # among obstacles the stage takes this many times its steps (room for pre-shaping moves)
 
 
 @dataclass(frozen=True)
 class ApproachSettings:
     """The ``PlannerConfig`` fields of the approach (units there): ``approach_iterations``, ``approach_step``,
-    ``reopen``, ``contact_tolerance``, ``stage_overlap`` and ``closing_step`` (the pre-shaping step's scale)."""
+    ``reopen``, ``contact_tolerance``, ``stage_overlap``, ``closing_step`` (the pre-shaping step's scale) and
+    ``obstacle_d_hat`` (the clearance the reopened fingers keep from obstacles)."""
 
     iterations: int
     step: float
@@ -32,11 +34,12 @@ class ApproachSettings:
     contact_tolerance: float
     stage_overlap: float
     closing_step: float
+    clearance: float
 
     @classmethod
     def from_config(cls, cfg) -> ApproachSettings:
         return cls(cfg.approach_iterations, cfg.approach_step, cfg.reopen, cfg.contact_tolerance, cfg.stage_overlap,
-                   cfg.closing_step)
+                   cfg.closing_step, cfg.obstacle_d_hat)
 
 
 class Approach:
@@ -67,7 +70,8 @@ class Approach:
         self.preshape_step = None  # (J,) the joint step of one pre-shaping move [rad or m]
 
     def run(self, obj: ObjectData, obstacles: ObjectData | None = None) -> np.ndarray | None:
-        """Open the closing joints (``reopen``), then ``iterations`` approach steps from ``step`` [m].
+        """Open the closing joints (``reopen``; among obstacles as far as they allow, see ``_reopen_clear``),
+        then ``iterations`` approach steps from ``step`` [m].
 
         Returns:
             (B,) bool: the hand touches at the end; None when ``iterations`` is 0 (the stage is skipped).
@@ -75,7 +79,9 @@ class Approach:
         cfg, s, d = self.settings, self.state, self.state.device
         if not cfg.iterations:
             return None
-        if cfg.reopen:
+        if cfg.reopen and obstacles is not None:
+            self._reopen_clear(obstacles)
+        elif cfg.reopen:
             q = s.q.numpy()
             closes = self.hand.joint_role == ROLE_CLOSE
             q[:, closes] = self.open_q[closes]
@@ -103,6 +109,28 @@ class Approach:
                       inputs=[self.measure.link_gap, a, cfg.contact_tolerance, cfg.stage_overlap, moving, hold],
                       outputs=[s.wrist_pos, s.wrist_quat, self.step, self.status, self.last], device=d)
         return self.status.numpy() == 1
+
+    def _reopen_clear(self, obstacles: ObjectData):
+        """Among obstacles the reopened fingers open only as far as the obstacles allow: the closing joints
+        open from the descent's values towards ``open_q`` in ``REOPEN_ROUNDS`` shares, each stopping at the last
+        share at which its links kept ``clearance`` (or the descent's gap) from every obstacle
+        (``kernels.approach.reopen_sweep_kernel``). A finger beside the table keeps part of its curl, so neither
+        the approach stops where open fingertips meet the table nor the closing sweeps them through it."""
+        s, m, n = self.state, self.measure, REOPEN_ROUNDS
+        q_descent = wp.clone(s.q)
+        m.gaps(obstacles, s.live)
+        start_gap = wp.clone(m.link_gap)
+        opening = wp.zeros((s.B, len(self.open_q)), dtype=float, device=s.device)
+        blocked = wp.zeros((s.B, len(self.open_q)), dtype=int, device=s.device)
+        open_q = wp.array(self.open_q, dtype=float, device=s.device)
+        for r in range(n + 1):
+            # round 0 only sets the first share; round r measures share r / n and tries share (r + 1) / n
+            if r:
+                m.gaps(obstacles, s.live)
+            wp.launch(ka.reopen_sweep_kernel, s.B,
+                      inputs=[self.arrays.links, m.link_gap if r else start_gap, start_gap, q_descent, open_q,
+                              float(self.settings.clearance), r / n, min(r + 1, n) / n, s.live],
+                      outputs=[blocked, opening, s.q], device=s.device)
 
     def _preshape(self, active):
         """Closing joints whose links touch an obstacle while the hand does not touch the object close by one
