@@ -103,22 +103,22 @@ def preshape_step_kernel(
 def reopen_sweep_kernel(
     links: HandLinks,
     obstacle_gap: wp.array2d[float],  # (B, L) gaps to the obstacles at the current joints [m]
-    start_gap: wp.array2d[float],  # (B, L) gaps to the obstacles at the descent's joints [m]
-    q_descent: wp.array2d[float],  # (B, J) the descent's joints [rad or m]
-    open_q: wp.array[float],  # (J,) the open hand [rad or m]
-    clearance: float,  # a link nearer than this to an obstacle (and nearer than the descent left it) [m]
-    share_now: float,  # share of the way to open_q the current joints were set to
+    start_gap: wp.array2d[float],  # (B, L) gaps to the obstacles at q_from [m]
+    q_from: wp.array2d[float],  # (B, J) where the opening starts (the descent's or the grasp's joints) [rad or m]
+    q_to: wp.array2d[float],  # (B, J) where it would end (the open hand, the pregrasp) [rad or m]
+    clearance: float,  # a link nearer than this to an obstacle (and nearer than at q_from) [m]
+    share_now: float,  # share of the way to q_to the current joints were set to
     share_next: float,  # share the joints still clear try next
     active: wp.array[int],  # (B,)
     # state, updated in place
     blocked: wp.array2d[int],  # (B, J) 1 once a joint's opening met an obstacle
-    opening: wp.array2d[float],  # (B, J) share of the way from the descent's joints to open_q found clear
+    opening: wp.array2d[float],  # (B, J) share of the way from q_from to q_to found clear
     q: wp.array2d[float],  # (B, J)
 ):
-    """One round of the reopening among obstacles: the closing joints open from the descent's values towards
-    ``open_q`` in shares, and a joint stops at the last share at which its links stayed at least ``clearance``
-    (or as far as the descent left them) from every obstacle, so the path the closing later takes back is clear
-    as well; a finger beside the table keeps part of its curl, the others open fully."""
+    """One round of an opening among obstacles: the closing joints open from ``q_from`` towards ``q_to`` in
+    shares, and a joint stops at the last share at which its links stayed at least ``clearance`` (or as far as
+    at ``q_from``) from every obstacle, so the path back to ``q_from`` is clear as well; a finger beside the
+    table keeps part of its curl, the others open all the way."""
     b = wp.tid()
     if active[b] == 0:
         return
@@ -131,4 +131,4 @@ def reopen_sweep_kernel(
             t = opening[b, j]
         else:
             opening[b, j] = share_now
-        q[b, j] = q_descent[b, j] + t * (open_q[j] - q_descent[b, j])
+        q[b, j] = q_from[b, j] + t * (q_to[b, j] - q_from[b, j])

@@ -237,7 +237,7 @@ def test_preshape_step_matches_numpy(can_planner):
 
 def test_reopen_sweep_matches_numpy(can_planner):
     """kernels.approach.reopen_sweep_kernel, one round on random gaps, against a NumPy reference: a closing joint
-    not yet blocked whose moved links came nearer to an obstacle than the clearance and than at the descent is
+    not yet blocked whose moved links came nearer to an obstacle than the clearance and than at the start is
     blocked and set back to its last clear share; the others record the current share and try the next."""
     import warp as wp
 
@@ -250,14 +250,14 @@ def test_reopen_sweep_matches_numpy(can_planner):
     start = rng.choice([0.004, 0.05], size=(B, L), p=[0.3, 0.7]).astype(np.float32)
     lo, hi = hand.joint_lower.astype(np.float32), hand.joint_upper.astype(np.float32)
     q_desc = rng.uniform(lo, hi, (B, J)).astype(np.float32)
-    open_q = rng.uniform(lo, hi).astype(np.float32)
+    q_to = rng.uniform(lo, hi, (B, J)).astype(np.float32)
     blocked0 = (rng.random((B, J)) < 0.2).astype(np.int32)
     opening0 = rng.choice([0.0, 0.25], size=(B, J)).astype(np.float32)
     now, nxt = 0.5, 0.625
-    q0 = (q_desc + now * (open_q - q_desc)).astype(np.float32)
+    q0 = (q_desc + now * (q_to - q_desc)).astype(np.float32)
     arr = lambda a, t=float: wp.array(a, dtype=t, device=d)  # noqa: E731
     blocked, opening, q = arr(blocked0, int), arr(opening0), arr(q0)
-    wp.launch(reopen_sweep_kernel, B, inputs=[hand.link_data(d), arr(gap), arr(start), arr(q_desc), arr(open_q), clear,
+    wp.launch(reopen_sweep_kernel, B, inputs=[hand.link_data(d), arr(gap), arr(start), arr(q_desc), arr(q_to), clear,
                                               now, nxt, wp.ones(B, dtype=int, device=d)],
               outputs=[blocked, opening, q], device=d)
     closes, moves = hand.joint_role == 0, hand.joint_links.astype(bool)
@@ -271,7 +271,7 @@ def test_reopen_sweep_matches_numpy(can_planner):
                 rb[b, j], t = 1, opening0[b, j]
             else:
                 ro[b, j], t = now, nxt
-            rq[b, j] = q_desc[b, j] + t * (open_q[j] - q_desc[b, j])
+            rq[b, j] = q_desc[b, j] + t * (q_to[b, j] - q_desc[b, j])
     np.testing.assert_array_equal(blocked.numpy(), rb)
     np.testing.assert_array_equal(opening.numpy(), ro)
     np.testing.assert_allclose(q.numpy(), rq, atol=1e-6)
@@ -324,6 +324,49 @@ def test_reopen_among_obstacles_keeps_the_fingers_out_of_them(can_planner):
     assert kept[closes].any() and (~kept[closes]).any()  # one finger held back, another fully open
     between = (q - desc) * (q_open - desc) >= -1e-7  # every joint between its descent value and open
     assert between.all()
+
+
+def test_pregrasp_among_obstacles_keeps_the_fingers_out_of_them(can_planner):
+    """Among obstacles the pregrasp's fingers open only as far as they allow (``HoldStage.pregrasp`` with
+    ``obstacles``): a floor just under a planned can grasp's backed-off hand, above where its pregrasp's opening
+    fingers reach, stays clear, and every joint ends between its grasp value and the free pregrasp's."""
+    import warp as wp
+
+    from warpgrasp.stages import ObjectData
+
+    can = ObjectCloud.from_file(OBJ / "can.obj", num_points=1024)
+    pl, d = can_planner, can_planner.device
+    g = pl.plan(can, num_starts=8, seed=3)
+    g = g.subset(g.valid)
+    od = ObjectData(can, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    stages = pl.stages(len(g))
+    s, m = stages.state, stages.measure
+    pre_pose, pre_q = g.extra["pregrasp_pose"], g.extra["pregrasp_joints"]
+
+    def lowest(wrist, q):  # (G,) lowest hand sample [m] in the object frame
+        s.load(wrist, q)
+        m.match(od, s.all_active, contacts=False)
+        return m.points.numpy()[:, :, 2].min(1)
+
+    reach = lowest(pre_pose, g.joint_positions) - lowest(pre_pose, pre_q)  # how far the opening reaches down
+    k = int(np.argmax(reach))
+    assert reach[k] > 0.005
+    z = lowest(pre_pose, g.joint_positions)[k] - 0.002
+    grid = np.arange(-0.3, 0.3, 0.004)
+    a, b = np.meshgrid(grid, grid)
+    floor = ObjectCloud(np.c_[a.ravel(), b.ravel(), np.full(a.size, z)], np.tile([0, 0, 1.0], (a.size, 1)))
+    ob = ObjectData(floor, d, pl.config.nn_max_radius, pl.config.nn_exact_radius)
+    active = wp.ones(len(g), dtype=int, device=d)
+    s.load(g.wrist_pose, g.joint_positions)
+    free_pose, free_q = stages.hold.pregrasp(od, active)
+    np.testing.assert_allclose(free_q, pre_q, atol=1e-6)  # the planner's own pregrasp, without obstacles
+    s.load(g.wrist_pose, g.joint_positions)
+    kept_pose, kept_q = stages.hold.pregrasp(od, active, obstacles=ob)
+    np.testing.assert_allclose(kept_pose, free_pose, atol=1e-6)  # the wrist backs off as before
+    assert lowest(free_pose, free_q)[k] < z < lowest(kept_pose, kept_q)[k]
+    grasp = g.joint_positions
+    assert ((kept_q - grasp) * (free_q - grasp) >= -1e-7).all()  # every joint between the grasp and the pregrasp
+    assert np.abs(kept_q - free_q).max() > 1e-3
 
 
 def test_bad_camera_and_scene_input_is_named():

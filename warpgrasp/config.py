@@ -94,7 +94,7 @@ class PlannerConfig:
     their number. Only with obstacles; 0 = the descent ignores them (as before the term existed)."""
     obstacle_d_hat: float = 0.01
     """Activation distance of the obstacle barrier on the signed sample-obstacle distance [m]; also the clearance
-    the approach's reopened fingers keep from the obstacles (``reopen``)."""
+    the approach's reopened fingers (``reopen``) and the pregrasp's opened ones keep from the obstacles."""
     joint_band: float = 0.15
     """Joint barrier width as a fraction of each joint's range."""
     contact_fraction: float = 0.2

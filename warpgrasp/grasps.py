@@ -23,6 +23,7 @@ key                 shape, dtype    meaning
                                     upper bound within a few % of the exact value), 0 without closure
 ``pregrasp_pose``   (G, 7) float32  the pregrasp's wrist: the grasp's backed off along its approach [m]
 ``pregrasp_joints`` (G, J) float32  the pregrasp's joints: each finger opened until it clears the object
+                                    (among obstacles no further than they allow)
 ``squeeze_joints``  (G, J) float32  the squeeze: grasp + ``squeeze_torque`` / ``squeeze_stiffness``
 ``squeeze_torque``  (G, J) float32  joint torques pressing the squeeze's balanced contact forces [N m or N]
 ``resist_margin``   (G,) float32    drive headroom against the resistance test's pushes (>= 1 resists)

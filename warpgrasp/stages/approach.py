@@ -15,7 +15,7 @@ from .measure import Measure
 from .objects import ObjectData
 from .state import HandArrays, PlanState
 
-__all__ = ["Approach", "ApproachSettings"]
+__all__ = ["Approach", "ApproachSettings", "open_clear"]
 
 PRESHAPE_SHARE = 0.5  # one pre-shaping move closes a joint by this share of its first closing step
 REOPEN_ROUNDS = 8  # among obstacles the fingers reopen in this many shares, each tested against them
@@ -111,26 +111,12 @@ class Approach:
         return self.status.numpy() == 1
 
     def _reopen_clear(self, obstacles: ObjectData):
-        """Among obstacles the reopened fingers open only as far as the obstacles allow: the closing joints
-        open from the descent's values towards ``open_q`` in ``REOPEN_ROUNDS`` shares, each stopping at the last
-        share at which its links kept ``clearance`` (or the descent's gap) from every obstacle
-        (``kernels.approach.reopen_sweep_kernel``). A finger beside the table keeps part of its curl, so neither
-        the approach stops where open fingertips meet the table nor the closing sweeps them through it."""
-        s, m, n = self.state, self.measure, REOPEN_ROUNDS
-        q_descent = wp.clone(s.q)
-        m.gaps(obstacles, s.live)
-        start_gap = wp.clone(m.link_gap)
-        opening = wp.zeros((s.B, len(self.open_q)), dtype=float, device=s.device)
-        blocked = wp.zeros((s.B, len(self.open_q)), dtype=int, device=s.device)
-        open_q = wp.array(self.open_q, dtype=float, device=s.device)
-        for r in range(n + 1):
-            # round 0 only sets the first share; round r measures share r / n and tries share (r + 1) / n
-            if r:
-                m.gaps(obstacles, s.live)
-            wp.launch(ka.reopen_sweep_kernel, s.B,
-                      inputs=[self.arrays.links, m.link_gap if r else start_gap, start_gap, q_descent, open_q,
-                              float(self.settings.clearance), r / n, min(r + 1, n) / n, s.live],
-                      outputs=[blocked, opening, s.q], device=s.device)
+        """Among obstacles the reopened fingers open only as far as the obstacles allow (``open_clear`` from the
+        descent's joints towards ``open_q``). A finger beside the table keeps part of its curl, so neither the
+        approach stops where open fingertips meet the table nor the closing sweeps them through it."""
+        s = self.state
+        q_to = wp.array(np.tile(self.open_q, (s.B, 1)), dtype=float, device=s.device)
+        open_clear(self.arrays.links, s, self.measure, obstacles, q_to, self.settings.clearance)
 
     def _preshape(self, active):
         """Closing joints whose links touch an obstacle while the hand does not touch the object close by one
@@ -140,3 +126,29 @@ class Approach:
                   inputs=[a.links, m.link_gap, m.obstacle_gap, a.limits.lower, a.limits.upper,
                           self.settings.contact_tolerance, self.preshape_step, active],
                   outputs=[s.q, self.status, self.curled], device=s.device)
+
+
+def open_clear(links, state: PlanState, measure: Measure, obstacles: ObjectData, q_to: wp.array, clearance: float,
+               active=None, rounds: int = REOPEN_ROUNDS):
+    """Open the closing joints of ``state``'s hypotheses ``active`` (B,) int (``live`` if None) from their
+    current values towards ``q_to`` (B, J) as far as ``obstacles`` allow: in ``rounds`` shares of the way, each
+    joint stopping at the last share at which every link it moves kept ``clearance`` [m] (or its gap at the
+    start, if smaller) from the obstacles (``kernels.approach.reopen_sweep_kernel``), so the way back to the
+    start is clear of them too. The approach's reopening and the pregrasp among obstacles
+    (``HoldStage.pregrasp``) use it; ``state.q`` ends at the result, the wrists are not moved."""
+    s, m, d = state, measure, state.device
+    active = s.live if active is None else active
+    q_from = wp.clone(s.q)
+    m.gaps(obstacles, active)
+    start_gap = wp.clone(m.link_gap)
+    J = s.q.shape[1]
+    opening = wp.zeros((s.B, J), dtype=float, device=d)
+    blocked = wp.zeros((s.B, J), dtype=int, device=d)
+    for r in range(rounds + 1):
+        # round 0 only sets the first share; round r measures share r / rounds and tries share (r + 1) / rounds
+        if r:
+            m.gaps(obstacles, active)
+        wp.launch(ka.reopen_sweep_kernel, s.B,
+                  inputs=[links, m.link_gap if r else start_gap, start_gap, q_from, q_to, float(clearance),
+                          r / rounds, min(r + 1, rounds) / rounds, active],
+                  outputs=[blocked, opening, s.q], device=d)

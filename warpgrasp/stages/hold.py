@@ -17,6 +17,7 @@ import warp as wp
 
 from ..hand.setup import ROLE_CLOSE
 from ..kernels import hold as kh
+from .approach import open_clear
 from .measure import Measure
 from .objects import ObjectData
 from .state import HandArrays, PlanState
@@ -69,13 +70,15 @@ class HoldSettings:
     pregrasp_backoff: float
     require_opposition: bool
     min_resist_margin: float
+    obstacle_clearance: float
 
     @classmethod
     def from_config(cls, cfg) -> HoldSettings:
         return cls(cfg.hold, cfg.mu, cfg.force_residual_weight, cfg.force_iterations,
                    cfg.disturbance_per_mass * cfg.object_mass, cfg.disturbance_arm, cfg.squeeze_effort,
                    cfg.opposition_angle, cfg.squeeze_friction_weight, cfg.joint_effort, cfg.squeeze_stiffness,
-                   cfg.pregrasp_gap, cfg.pregrasp_backoff, cfg.require_opposition, cfg.min_resist_margin)
+                   cfg.pregrasp_gap, cfg.pregrasp_backoff, cfg.require_opposition, cfg.min_resist_margin,
+                   cfg.obstacle_d_hat)
 
     def params(self, obj: ObjectData) -> kh.HoldParams:
         """The ``HoldParams`` struct of ``hold_kernel`` for ``obj`` (its radius and centre)."""
@@ -191,11 +194,15 @@ class HoldStage:
                 "resist_margin": self.resist.numpy().copy(), "opposed": self.opposed.numpy().astype(bool),
                 "squeeze_friction": self.friction.numpy().copy()}
 
-    def pregrasp(self, obj: ObjectData, active, iterations: int = PREGRASP_BISECTIONS) -> tuple[np.ndarray, np.ndarray]:
+    def pregrasp(self, obj: ObjectData, active, iterations: int = PREGRASP_BISECTIONS,
+                 obstacles: ObjectData | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Pregrasps of the grasps ``active`` (B,) int: the wrist moved back along its approach axis by
         ``pregrasp_backoff``, and there each finger opened the least fraction of the way to ``open_q`` at which
         every link it moves clears ``obj`` by ``pregrasp_gap``, to 1/2**(``iterations`` - 1) of the way
-        (bisection). The state's wrists and joints are restored afterwards.
+        (bisection). Among ``obstacles`` each joint then opens only as far towards that as they allow
+        (``approach.open_clear`` with ``obstacle_d_hat``): the pregrasp never puts a finger into the table,
+        and the closing from it to the grasp does not pass through it. The state's wrists and joints are
+        restored afterwards.
 
         Returns:
             (B, 7) float32 wrist poses and (B, J) float32 joints of the pregrasps.
@@ -219,15 +226,19 @@ class HoldStage:
                       outputs=[self.s_lo, self.s_hi, self.s_now], device=d)
         wp.launch(kh.pregrasp_set_kernel, (s.B, J), inputs=[self.joint_group, self.q_grasp, q_open, self.s_hi],
                   outputs=[s.q], device=d)
+        if obstacles is not None:
+            q_to = wp.clone(s.q)
+            wp.copy(s.q, self.q_grasp)
+            open_clear(self.arrays.links, s, m, obstacles, q_to, st.obstacle_clearance, active)
         wrist, q_pre = s.pose()
         wp.copy(s.q, self.q_grasp)
         wp.copy(s.wrist_pos, self.wrist_grasp)
         return wrist, q_pre
 
-    def run(self, obj: ObjectData, valid: np.ndarray) -> HoldResult:
+    def run(self, obj: ObjectData, valid: np.ndarray, obstacles: ObjectData | None = None) -> HoldResult:
         """The hold stage on the grasps ``valid`` (B,) bool, at the state's current poses, after the validity
-        test's ``Measure.patches``: the squeeze and resistance columns and the pregrasp (the grasp's own joints
-        and zeros elsewhere, or everywhere when ``enabled`` is off)."""
+        test's ``Measure.patches``: the squeeze and resistance columns and the pregrasp (among ``obstacles``
+        kept out of them; the grasp's own joints and zeros elsewhere, or everywhere when ``enabled`` is off)."""
         st, hand = self.settings, self.hand
         wrist, q = self.state.pose()
         B, J = q.shape
@@ -238,7 +249,7 @@ class HoldStage:
         if st.enabled and valid.any():
             active = wp.array(valid.astype(np.int32), dtype=int, device=self.state.device)
             forces = self.forces(obj, active)  # contacts of the validity test just run
-            pre_pose, pre_q = self.pregrasp(obj, active)
+            pre_pose, pre_q = self.pregrasp(obj, active, obstacles=obstacles)
             forces.update(pregrasp_pose=pre_pose, pregrasp_joints=pre_q)
             out.update({k: np.where(valid.reshape((B,) + (1,) * (v.ndim - 1)), v, out[k]) for k, v in forces.items()})
         stiffness = st.squeeze_stiffness / hand.drive_arm**2  # (J,) [N m/rad or N/m]

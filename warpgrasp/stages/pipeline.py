@@ -59,7 +59,7 @@ class Stages:
             ``obstacle_collision``); ``valid`` also requires the hold stage's admission and no obstacle hit.
         """
         checked = self.check.run(obj, converged, settled_mask, start_dropped, obstacles)
-        held = self.hold.run(obj, checked.valid)
+        held = self.hold.run(obj, checked.valid, obstacles)
         blocked = self.check.obstacle_collision(obstacles)  # last: it re-matches against the obstacles
         valid = checked.valid & self.hold.admitted(held) & ~blocked
         return {**vars(checked), "valid": valid, "obstacle_collision": blocked, **held.columns()}
