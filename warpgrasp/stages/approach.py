@@ -34,7 +34,7 @@ class ApproachSettings:
     contact_tolerance: float
     stage_overlap: float
     closing_step: float
-    clearance: float
+    obstacle_clearance: float
 
     @classmethod
     def from_config(cls, cfg) -> ApproachSettings:
@@ -116,7 +116,7 @@ class Approach:
         approach stops where open fingertips meet the table nor the closing sweeps them through it."""
         s = self.state
         q_to = wp.array(np.tile(self.open_q, (s.B, 1)), dtype=float, device=s.device)
-        open_clear(self.arrays.links, s, self.measure, obstacles, q_to, self.settings.clearance)
+        open_clear(self.arrays.links, s, self.measure, obstacles, q_to, self.settings.obstacle_clearance)
 
     def _preshape(self, active):
         """Closing joints whose links touch an obstacle while the hand does not touch the object close by one
@@ -130,7 +130,8 @@ class Approach:
 
 def open_clear(links, state: PlanState, measure: Measure, obstacles: ObjectData, q_to: wp.array, clearance: float,
                active=None, rounds: int = REOPEN_ROUNDS):
-    """Open the closing joints of ``state``'s hypotheses ``active`` (B,) int (``live`` if None) from their
+    """Open the closing joints of ``state``'s hypotheses ``active`` (B,) int (``live`` if None; ``links`` the
+    hand's ``kernels.contact.HandLinks``, ``HandArrays.links``, and ``measure`` the state's) from their
     current values towards ``q_to`` (B, J) as far as ``obstacles`` allow: in ``rounds`` shares of the way, each
     joint stopping at the last share at which every link it moves kept ``clearance`` [m] (or its gap at the
     start, if smaller) from the obstacles (``kernels.approach.reopen_sweep_kernel``), so the way back to the
