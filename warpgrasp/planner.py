@@ -225,7 +225,7 @@ class Planner:
         return self.sampling.start_poses(points, normals, seed, obj=obj)
 
     def grasp_axis(self) -> np.ndarray | None:
-        """(3,) unit axis along which the hand's fingertips close towards each other, or None; see
+        """(3,) unit axis along which the hand's fingertips oppose one another, or None; see
         ``Sampling.grasp_axis``."""
         return self.sampling.grasp_axis()
 

@@ -18,7 +18,8 @@ from .check import Check
 from .objects import ObjectData
 from .state import PlanState
 
-__all__ = ["Sampling", "SamplingSettings", "Starts", "farthest_point_sample_device"]
+__all__ = ["Sampling", "SamplingSettings", "Starts", "farthest_point_sample_device", "opposition_axis",
+           "tip_motion_axis"]
 
 FPS_BLOCK_DIM = 256  # threads of the one block that runs the device farthest-point sampling
 
@@ -184,19 +185,20 @@ class Sampling:
         return pose, np.tile(self.open_q(), (len(n), 1))
 
     def grasp_axis(self) -> np.ndarray | None:
-        """(3,) unit axis in the root frame, across the approach, along which the hand's fingertips close
-        towards each other (the principal direction of their open-to-closed motions, sign-free), or None when
-        they barely move across the approach."""
+        """(3,) unit axis in the root frame, across the approach, along which the hand's fingertips oppose one
+        another, or None when they barely move across the approach.
+
+        Every pair of fingertips that closing brings together (their gap across the approach is shorter in
+        the closed hand than in the open one) votes for the direction of its open gap, weighted by how much
+        it shrinks; the axis is the votes' principal direction (sign-free). On a hand with a thumb the
+        thumb-finger pairs decide it, since fingers that curl side by side barely converge; on a gripper it
+        is the direction its fingers close along. Where no pair converges, the principal direction of the
+        fingertips' open-to-closed motions (:func:`tip_motion_axis`), which on a hand with a thumb follows the
+        fingers' curl and lies 30-45 deg off the thumb's opposition (``bench/NOTES.md``, session 12)."""
         hand = self.hand
         pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
         X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
-        move = X[1, hand.tip_bodies, :3, 3] - X[0, hand.tip_bodies, :3, 3]  # (F, 3)
-        a = np.asarray(hand.approach, np.float64)
-        move = move - np.outer(move @ a, a)
-        if np.linalg.norm(move, axis=1).max() < 1e-4:
-            return None
-        w, v = np.linalg.eigh(move.T @ move)
-        return v[:, -1]
+        return opposition_axis(X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3], hand.approach)
 
     def reach(self) -> tuple[np.ndarray, float, float, float] | None:
         """How far the open hand (``open_q``) reaches around an object, in the root frame: (grasp axis (3,)
@@ -356,3 +358,43 @@ class Sampling:
             bad = bad | check.obstacle_collision(obstacles)
         state.load(wrist, q, active=~bad)
         return bad
+
+
+def _across(p: np.ndarray, approach) -> np.ndarray:
+    """``p`` (..., 3) without its component along ``approach`` (3,)."""
+    a = np.asarray(approach, np.float64) / np.linalg.norm(approach)
+    return p - (p @ a)[..., None] * a
+
+
+def tip_motion_axis(open_tips: np.ndarray, closed_tips: np.ndarray, approach) -> np.ndarray | None:
+    """(3,) principal direction, across ``approach``, of the fingertips' motions from ``open_tips`` (F, 3) to
+    ``closed_tips`` (F, 3) [m] (sign-free), or None when none moves 0.1 mm across it."""
+    move = _across(np.asarray(closed_tips, np.float64) - np.asarray(open_tips, np.float64), approach)
+    if len(move) == 0 or np.linalg.norm(move, axis=1).max() < 1e-4:
+        return None
+    return np.linalg.eigh(move.T @ move)[1][:, -1]
+
+
+def opposition_axis(open_tips: np.ndarray, closed_tips: np.ndarray, approach) -> np.ndarray | None:
+    """(3,) unit axis across ``approach`` along which fingertips at ``open_tips`` (F, 3) converge when they
+    close to ``closed_tips`` (F, 3) [m]: the principal direction of the pairs' open gaps, each pair weighted by
+    how much its gap across the approach shrinks (``Sampling.grasp_axis``), signed to point along
+    :func:`tip_motion_axis`; that axis where no pair converges, None where the tips barely move across the
+    approach."""
+    motion = tip_motion_axis(open_tips, closed_tips, approach)
+    if motion is None:
+        return None
+    po = _across(np.asarray(open_tips, np.float64), approach)
+    pc = _across(np.asarray(closed_tips, np.float64), approach)
+    i, j = np.triu_indices(len(po), 1)
+    gap = po[i] - po[j]  # (P, 3) open gaps of the pairs
+    length = np.linalg.norm(gap, axis=1)
+    shrink = np.clip(length - np.linalg.norm(pc[i] - pc[j], axis=1), 0.0, None)
+    keep = (shrink > 1e-4) & (length > 1e-6)
+    if not keep.any():
+        return motion
+    u = gap[keep] / length[keep, None]
+    axis = np.linalg.eigh((u * shrink[keep, None]).T @ u)[1][:, -1]
+    if abs(axis @ motion) > 1.0 - 1e-6:  # they agree (grippers, the Barrett): the motion axis, bit for bit
+        return motion
+    return axis if axis @ motion >= 0 else -axis
