@@ -113,6 +113,27 @@ def test_real_schunk_svh_plans_valid_grasps():
     assert (links >= 2).all() and depth.max() <= 0.002
 
 
+def test_among_obstacles_every_start_gets_obstacle_rolls_hypotheses(barrett):
+    """``plan(..., obstacles=)`` plans ``obstacle_rolls`` roll hypotheses per start (a kept planner with that many
+    rolls, the same as a planner configured so from the start), without obstacles ``rolls``; None: ``rolls``."""
+    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=512, seed=0)
+    table = ObjectCloud.from_points(np.c_[np.random.default_rng(0).uniform(-0.15, 0.15, (400, 2)),
+                                          np.full(400, obj.points[:, 2].min() - 0.004)],
+                                    np.tile([0.0, 0.0, 1.0], (400, 1)))
+    short = dict(device="cpu", outer_iterations=2, inner_iterations=3, approach_iterations=2, closing_iterations=2)
+    planner = Planner(barrett, PlannerConfig(rolls=2, obstacle_rolls=3, **short))
+    free = planner.plan(obj, num_starts=4, seed=0, hypotheses="all")
+    among = planner.plan(obj, num_starts=4, seed=0, obstacles=table, hypotheses="all")
+    assert len(free) == 8 and len(among) == 12 and among.meta["config"]["rolls"] == 3
+    assert planner.among_obstacles() is planner.among_obstacles() is not planner
+    same = Planner(barrett, PlannerConfig(rolls=3, obstacle_rolls=None, **short))
+    assert same.among_obstacles() is same
+    np.testing.assert_array_equal(same.plan(obj, num_starts=4, seed=0, obstacles=table, hypotheses="all").wrist_pose,
+                                  among.wrist_pose)
+    best = planner.plan(obj, num_starts=4, seed=0, obstacles=table)
+    assert len(best) == 4 and (best.extra["roll_hypothesis"] < 3).all()
+
+
 def test_bad_arguments(barrett):
     obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "box.obj", num_points=64, seed=0)
     planner = Planner(barrett, PlannerConfig(device="cpu"))
@@ -128,6 +149,8 @@ def test_bad_arguments(barrett):
         PlannerConfig(self_collision_tolerance=-1e-3)
     with pytest.raises(ValueError, match="PlannerConfig.rolls must be >= 1"):
         PlannerConfig(rolls=0)
+    with pytest.raises(ValueError, match="PlannerConfig.obstacle_rolls must be None or >= 1"):
+        PlannerConfig(obstacle_rolls=0)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_candidates must be >= 1"):
         PlannerConfig(free_approach_candidates=0)
     for bad in (0, True, 2.0):

@@ -86,9 +86,10 @@ def test_plan_with_obstacles(can_planner):
     x, y = np.meshgrid(g, g)
     wall = ObjectCloud(np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1), np.tile([0, 0, 1.0], (x.size, 1)))
     far = wall.transformed(np.eye(3), [0.0, 0.0, 5.0])
-    same = can_planner.plan(can, num_starts=6, seed=1, obstacles=far)
-    np.testing.assert_array_equal(same.valid, free.valid)
-    np.testing.assert_array_equal(same.wrist_pose, free.wrist_pose)
+    same = can_planner.plan(can, num_starts=6, seed=1, obstacles=far)  # with obstacle_rolls rolls per start
+    ref = can_planner.among_obstacles().plan(can, num_starts=6, seed=1)
+    np.testing.assert_array_equal(same.valid, ref.valid)
+    np.testing.assert_array_equal(same.wrist_pose, ref.wrist_pose)
     np.testing.assert_array_equal(can_planner.collides(wall, free.wrist_pose, free.joint_positions), np.ones(6, bool))
     walled = can_planner.plan(can, num_starts=6, seed=1, obstacles=wall)
     hits = walled.extra["obstacle_collision"]

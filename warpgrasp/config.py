@@ -131,6 +131,10 @@ class PlannerConfig:
     rolls: int = 4
     """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced; all
     are optimised and the best is returned (valid first, then the highest epsilon, then the lowest E*)."""
+    obstacle_rolls: int | None = 8
+    """Hypotheses per start among obstacles (``Planner.plan(..., obstacles=)``); None = ``rolls``. Obstacles
+    block or drop many hypotheses, and more rolls find free ones: on the Barrett in table scenes 8 rolls made
+    31 % of starts valid against 19 % with 4, at 1.6x the planning time (``bench/NOTES.md``, session 12)."""
     aligned_rolls: bool = True
     """The first roll hypothesis of each start closes the hand's fingertips across the object's thinnest
     direction around the start point (``Planner.start_poses``); False: a uniform random first roll."""
@@ -262,6 +266,8 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
         if self.rolls < 1:
             raise ValueError(f"PlannerConfig.rolls must be >= 1, got {self.rolls}")
+        if self.obstacle_rolls is not None and self.obstacle_rolls < 1:
+            raise ValueError(f"PlannerConfig.obstacle_rolls must be None or >= 1, got {self.obstacle_rolls}")
         if self.free_approach_candidates < 1:
             raise ValueError(f"PlannerConfig.free_approach_candidates must be >= 1, got "
                              f"{self.free_approach_candidates}")

@@ -67,6 +67,17 @@ class Planner:
         self.sampling = Sampling(hand, SamplingSettings.from_config(self.config))
         """The sampling stage: start points, start poses and their collision push-back."""
         self._objects = {}
+        self._obstacle_planner = None
+
+    def among_obstacles(self) -> Planner:
+        """The planner that ``plan(..., obstacles=)`` runs: this one, or with ``obstacle_rolls`` rolls (kept)."""
+        cfg = self.config
+        if cfg.obstacle_rolls is None or cfg.obstacle_rolls == cfg.rolls:
+            return self
+        if self._obstacle_planner is None:
+            self._obstacle_planner = Planner(self.hand, replace(cfg, rolls=cfg.obstacle_rolls, obstacle_rolls=None))
+        self._obstacle_planner.progress = self.progress  # the caller's, as set now
+        return self._obstacle_planner
 
     # ------------------------------------------------------------------ planning
     def plan(self, obj, num_starts: int = 256, seed: int = 0, mask: np.ndarray | None = None,
@@ -84,7 +95,8 @@ class Planner:
                 corridor is free of them and starts whose open hand hits them are dropped (column
                 ``start_free``); the approach and closing stages stop at obstacles as at the object; a grasp
                 whose hand boxes contain obstacle points or whose samples sink behind the obstacle surface is
-                invalid (column ``obstacle_collision``). The contacts and force closure see ``obj`` only.
+                invalid (column ``obstacle_collision``). The contacts and force closure see ``obj`` only. Planned
+                with ``obstacle_rolls`` rolls per start (``among_obstacles``).
             hypotheses: ``"best"``: each start's best roll hypothesis (valid first, then the highest epsilon,
                 then the lowest E*); ``"all"``: every hypothesis, ``rolls`` rows per start in start order (column
                 ``roll_hypothesis``), e.g. to see what choosing among them could gain.
@@ -92,6 +104,8 @@ class Planner:
         Returns:
             A GraspSet with one row per start (``"all"``: per hypothesis), valid or not, in the frame of ``obj``.
         """
+        if obstacles is not None and self.among_obstacles() is not self:
+            return self.among_obstacles().plan(obj, num_starts, seed, mask, obstacles, hypotheses)
         cfg, K = self.config, self.config.rolls
         if hypotheses not in ("best", "all"):
             raise ValueError(f"hypotheses must be 'best' or 'all', got {hypotheses!r}")
