@@ -194,7 +194,7 @@ class Sampling:
         thumb-finger pairs decide it, since fingers that curl side by side barely converge; on a gripper it
         is the direction its fingers close along. Where no pair converges, the principal direction of the
         fingertips' open-to-closed motions (:func:`tip_motion_axis`), which on a hand with a thumb follows the
-        fingers' curl and lies 30-45 deg off the thumb's opposition (``bench/NOTES.md``, session 12)."""
+        fingers' curl and lies 25-45 deg off the thumb's opposition (``bench/NOTES.md``, session 12)."""
         hand = self.hand
         pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
         X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
