@@ -198,7 +198,8 @@ def main(argv=None) -> int:
                     rows_i = np.flatnonzero(owner == i)
                     valid = rows_i[g.valid]
                     # rows per start: 1, or the rolls with "_hypotheses": "all"
-                    per_start = g.meta["config"]["rolls"] if g.meta.get("hypotheses") == "all" else 1
+                    kept = g.meta["config"].get("kept_rolls") or g.meta["config"]["rolls"]
+                    per_start = kept if g.meta.get("hypotheses") == "all" else 1
                     row = {"hand": hand_name, "planner": pname, "validate": vname, "object": obj_path.stem,
                            "starts": len(g) // per_start, "valid": int(len(valid)), "plan_s": plan_s[pname],
                            "start_index": (np.flatnonzero(g.valid) // per_start).tolist(),
@@ -211,6 +212,12 @@ def main(argv=None) -> int:
                            "eps": grasps.extra["eps"][valid].round(4).tolist(),
                            "squeeze_imbalance": grasps.extra["squeeze_imbalance"][valid].round(4).tolist(),
                            "device": str(args.device)}
+                    if per_start > 1:  # every hypothesis, to replay choices among the rolls offline
+                        row.update(roll=g.extra["roll_hypothesis"][g.valid].tolist(),
+                                   all_valid=g.valid.astype(int).tolist(),
+                                   all_eps=g.extra["eps"].round(4).tolist(),
+                                   all_energy=[float(v) for v in g.energy.round(5)],
+                                   all_descent_energy=[float(v) for v in g.extra["descent_energy"].round(5)])
                     rows.append(row)
                     with rows_path.open("a") as f:
                         f.write(json.dumps(row) + "\n")
