@@ -11,13 +11,6 @@
 #   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
 #                                         # DATA/objects/dev, before/after planner x dexgraspbench/paper/six-direction
 #                                         # (planned and uniform closing); resumes from /tmp/hold across calls
-#   bash bench/gpu_ab.sh rolls DATA       # kept_rolls (session 13): plan_speed at 2,000 starts with 4 rolls, 8 rolls
-#                                         # keeping 4 past the descent, and 8 rolls; then bench/hold_table.py with the
-#                                         # three on every hand of DATA/hands and the bundled ones, dexgraspbench and
-#                                         # paper; resumes from /tmp/rolls across calls
-#   bash bench/gpu_ab.sh oracle DATA      # every roll hypothesis of 8 (rolls=8, hypotheses all) of the dexterous hands
-#                                         # of DATA/hands and the bundled SVH simulated in dexgraspbench, to replay
-#                                         # choices among the rolls offline; resumes from /tmp/oracle across calls
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -100,25 +93,5 @@ oracle)
      --validate dgb='{"protocol": "dexgraspbench"}' --out /tmp/oracle > /tmp/oracle_log.txt 2>&1
   echo "exit $?"; cp /tmp/oracle/rows.jsonl /tmp/oracle_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/oracle/rows.jsonl; tail -25 /tmp/oracle_log.txt
-  ;;
-rolls)
-  data=$2
-  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
-  if [ ! -f /tmp/rolls_speed.txt ]; then
-    for v in "r4:" "r8k4:--set rolls=8 --set kept_rolls=4" "r8:--set rolls=8"; do
-      name=${v%%:*}; sets=${v#*:}
-      timeout 120 python bench/plan_speed.py --device cuda:0 --hands barrett schunk_svh --objects mug.obj --starts 2000 \
-         --repeats 2 --no-torch --no-profile --no-record $sets --out "$OUT/plan_$name.json" > "$OUT/plan_$name.txt" 2>&1
-      echo "== $name exit $?" >> /tmp/rolls_speed.txt; tail -4 "$OUT/plan_$name.txt" >> /tmp/rolls_speed.txt
-    done
-  fi
-  cp /tmp/rolls_speed.txt "$OUT/"
-  hands="$(ls -d "$data"/hands/*/ | tr '\n' ' ') barrett schunk_svh parallel_jaw"
-  timeout "${HOLD_TIMEOUT:-420}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
-     --starts "${STARTS:-16}" --planner r4='{}' r8k4='{"rolls": 8, "kept_rolls": 4}' r8='{"rolls": 8}' \
-     --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}' \
-     --out /tmp/rolls > /tmp/rolls_log.txt 2>&1
-  echo "hold exit $?"; cp /tmp/rolls/rows.jsonl /tmp/rolls/summary.json /tmp/rolls_log.txt "$OUT/" 2>/dev/null
-  cat /tmp/rolls_speed.txt; wc -l /tmp/rolls/rows.jsonl; tail -40 /tmp/rolls_log.txt
   ;;
 esac

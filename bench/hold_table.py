@@ -9,8 +9,9 @@ closing moved the object, and how well the planner's resistance margin predicts 
 ``--hands`` takes bundled names, URDF paths or hand folders, and ``shared`` for every folder of
 ``../shared/hands``. ``--planner NAME=JSON`` (repeatable) plans with ``PlannerConfig`` overrides (``"_points"``:
 the object cloud's samples for that variant; ``"_hypotheses": "all"``: every roll hypothesis of every start is
-simulated, see below), ``--validate NAME=JSON`` (repeatable) simulates with
-``ValidationConfig.preset(protocol, **overrides)``; every planner variant meets every validation variant (one
+simulated, see below; its rows also carry each valid one's ``roll`` and every hypothesis's ``all_valid``,
+``all_eps`` and ``all_energy``, for ``bench/roll_replay.py``), ``--validate NAME=JSON`` (repeatable) simulates
+with ``ValidationConfig.preset(protocol, **overrides)``; every planner variant meets every validation variant (one
 Validator per hand, object and physics, reused). Rows go to ``--out``/rows.jsonl as they finish (a rerun skips
 finished rows); the summary table is printed last and written to ``--out``/summary.json.
 
@@ -198,8 +199,7 @@ def main(argv=None) -> int:
                     rows_i = np.flatnonzero(owner == i)
                     valid = rows_i[g.valid]
                     # rows per start: 1, or the rolls with "_hypotheses": "all"
-                    kept = g.meta["config"].get("kept_rolls") or g.meta["config"]["rolls"]
-                    per_start = kept if g.meta.get("hypotheses") == "all" else 1
+                    per_start = g.meta["config"]["rolls"] if g.meta.get("hypotheses") == "all" else 1
                     row = {"hand": hand_name, "planner": pname, "validate": vname, "object": obj_path.stem,
                            "starts": len(g) // per_start, "valid": int(len(valid)), "plan_s": plan_s[pname],
                            "start_index": (np.flatnonzero(g.valid) // per_start).tolist(),
@@ -216,8 +216,7 @@ def main(argv=None) -> int:
                         row.update(roll=g.extra["roll_hypothesis"][g.valid].tolist(),
                                    all_valid=g.valid.astype(int).tolist(),
                                    all_eps=g.extra["eps"].round(4).tolist(),
-                                   all_energy=[float(v) for v in g.energy.round(5)],
-                                   all_descent_energy=[float(v) for v in g.extra["descent_energy"].round(5)])
+                                   all_energy=[float(v) for v in g.energy.round(5)])
                     rows.append(row)
                     with rows_path.open("a") as f:
                         f.write(json.dumps(row) + "\n")

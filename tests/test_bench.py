@@ -136,3 +136,22 @@ def test_hold_table_summary_per_start_with_every_hypothesis():
     # starts 0, 1, 2 have a valid hypothesis; 0 and 2 one that held
     assert (lines["all"]["valid_per_start"], lines["all"]["held_per_start"]) == (0.75, 0.5)
     assert lines["all"]["held_per_valid"] == 3 / 5
+
+
+def test_roll_replay_picks_among_a_subset_as_the_planner_would(tmp_path, capsys):
+    """roll_replay: 2 starts x 4 rolls; a subset's pick is its valid hypothesis of highest eps, the oracle counts
+    a start where any valid hypothesis held."""
+    import roll_replay
+
+    row = {"hand": "h", "validate": "v", "starts": 2, "all_valid": [1, 1, 0, 1, 0, 1, 0, 0],
+           "all_eps": [0.1, 0.3, 0.0, 0.2, 0.0, 0.05, 0.0, 0.0], "all_energy": [1.0] * 8,
+           "start_index": [0, 0, 0, 1], "roll": [0, 1, 3, 1], "held": [1, 0, 1, 1]}
+    path = tmp_path / "rows.jsonl"
+    path.write_text(json.dumps(row) + "\n")
+    parts = roll_replay.load([path])[("h", "v")]
+    assert roll_replay.held_per_start(parts, [0, 2]) == 0.5  # start 0: roll 0 held; start 1: nothing valid
+    assert roll_replay.held_per_start(parts, [0, 1, 2, 3]) == 0.5  # start 0 picks roll 1 (eps 0.3): failed
+    assert roll_replay.held_per_start(parts, [1, 3]) == 0.5
+    assert roll_replay.main([str(path), "--subsets", "0,2"]) == 0
+    out = capsys.readouterr().out
+    assert "0,2 0.50" in out and "all 4 0.50" in out and "oracle 1.00" in out

@@ -132,46 +132,6 @@ def test_among_obstacles_every_start_gets_obstacle_rolls_hypotheses(barrett):
                                   among.wrist_pose)
     best = planner.plan(obj, num_starts=4, seed=0, obstacles=table)
     assert len(best) == 4 and (best.extra["roll_hypothesis"] < 3).all()
-    pruned = Planner(barrett, PlannerConfig(rolls=3, kept_rolls=1, obstacle_rolls=2, **short))  # no kept_rolls there
-    assert len(pruned.plan(obj, num_starts=4, seed=0, obstacles=table, hypotheses="all")) == 8
-    assert len(pruned.plan(obj, num_starts=4, seed=0, hypotheses="all")) == 4
-
-
-def test_kept_rolls_continue_the_full_plans_best_hypotheses(barrett):
-    """With ``kept_rolls`` each start's lowest-E* hypotheses after the descent run the later stages and come out
-    exactly as in the plan that keeps every roll (hypotheses are independent; chunks of 3 starts and a shorter
-    last one exercise the kept stages' reallocation)."""
-    obj = ObjectCloud.from_file(ASSETS_DIR / "objects" / "can.obj", num_points=512, seed=0)
-    short = dict(device="cpu", rolls=6, max_batch=3, outer_iterations=3, inner_iterations=4, approach_iterations=3,
-                 closing_iterations=4)
-    full = Planner(barrett, PlannerConfig(**short)).plan(obj, num_starts=5, seed=0, hypotheses="all")
-    kept = Planner(barrett, PlannerConfig(kept_rolls=2, **short)).plan(obj, num_starts=5, seed=0, hypotheses="all")
-    assert len(full) == 30 and len(kept) == 10
-    roll = kept.extra["roll_hypothesis"].reshape(5, 2)
-    energy = full.extra["descent_energy"].reshape(5, 6)
-    dropped = full.extra["start_dropped"].reshape(5, 6)
-    for s in range(5):  # the kept rolls: not dropped first, then the lowest descent E*, in roll order
-        order = sorted(range(6), key=lambda k: (dropped[s, k], energy[s, k]))
-        assert roll[s].tolist() == sorted(order[:2])
-    rows = (np.arange(5)[:, None] * 6 + roll).reshape(-1)
-    for name in ("wrist_pose", "joint_positions", "energy", "valid"):
-        np.testing.assert_array_equal(getattr(kept, name), getattr(full, name)[rows], err_msg=name)
-    for name in ("eps", "descent_energy", "pregrasp_pose", "squeeze_joints", "resist_margin"):
-        np.testing.assert_array_equal(kept.extra[name], full.extra[name][rows], err_msg=name)
-    best = Planner(barrett, PlannerConfig(kept_rolls=2, **short)).plan(obj, num_starts=5, seed=0)
-    assert len(best) == 5 and np.isin(best.extra["roll_hypothesis"], roll).all()
-
-
-def test_kept_hypotheses_against_a_loop():
-    from warpgrasp.planner import kept_hypotheses
-
-    rng = np.random.default_rng(3)
-    for k, kept in ((8, 4), (5, 1), (3, 3)):
-        dropped, energy = rng.random(7 * k) < 0.3, rng.random(7 * k).astype(np.float32)
-        rows = kept_hypotheses(dropped, energy, k, kept)
-        ref = [s * k + j for s in range(7)
-               for j in sorted(sorted(range(k), key=lambda j: (dropped[s * k + j], energy[s * k + j]))[:kept])]
-        assert rows.tolist() == ref
 
 
 def test_bad_arguments(barrett):
@@ -189,9 +149,6 @@ def test_bad_arguments(barrett):
         PlannerConfig(self_collision_tolerance=-1e-3)
     with pytest.raises(ValueError, match="PlannerConfig.rolls must be >= 1"):
         PlannerConfig(rolls=0)
-    for bad in (0, 5):
-        with pytest.raises(ValueError, match="PlannerConfig.kept_rolls must be None or in"):
-            PlannerConfig(rolls=4, kept_rolls=bad)
     with pytest.raises(ValueError, match="PlannerConfig.obstacle_rolls must be None or >= 1"):
         PlannerConfig(obstacle_rolls=0)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_candidates must be >= 1"):

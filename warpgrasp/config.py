@@ -131,11 +131,6 @@ class PlannerConfig:
     rolls: int = 4
     """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced; all
     are optimised and the best is returned (valid first, then the highest epsilon, then the lowest E*)."""
-    kept_rolls: int | None = None
-    """Hypotheses per start that go on past the descent: each start's ``kept_rolls`` lowest-E* hypotheses
-    (those not dropped at the start first) run the approach, closing, validity and hold stages, the rest are
-    discarded; None: all ``rolls``. The stages after the descent take most of the planning time, so more
-    rolls cost little when most are discarded there. Among obstacles every one of ``obstacle_rolls`` goes on."""
     obstacle_rolls: int | None = 8
     """Hypotheses per start among obstacles (``Planner.plan(..., obstacles=)``); None = ``rolls``. Obstacles
     block or drop many hypotheses, and more rolls find free ones: on the Barrett in table scenes 8 rolls made
@@ -271,9 +266,6 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig.joint_band must be in [0, 0.5), got {self.joint_band}")
         if self.rolls < 1:
             raise ValueError(f"PlannerConfig.rolls must be >= 1, got {self.rolls}")
-        if self.kept_rolls is not None and not 1 <= self.kept_rolls <= self.rolls:
-            raise ValueError(f"PlannerConfig.kept_rolls must be None or in [1, rolls = {self.rolls}], got "
-                             f"{self.kept_rolls}")
         if self.obstacle_rolls is not None and self.obstacle_rolls < 1:
             raise ValueError(f"PlannerConfig.obstacle_rolls must be None or >= 1, got {self.obstacle_rolls}")
         if self.free_approach_candidates < 1:

@@ -70,14 +70,12 @@ class Planner:
         self._obstacle_planner = None
 
     def among_obstacles(self) -> Planner:
-        """The planner that ``plan(..., obstacles=)`` runs: this one, or one with ``obstacle_rolls`` rolls, every
-        one of which goes on past the descent (no ``kept_rolls``; kept on this planner)."""
+        """The planner that ``plan(..., obstacles=)`` runs: this one, or with ``obstacle_rolls`` rolls (kept)."""
         cfg = self.config
-        if cfg.obstacle_rolls is None or (cfg.obstacle_rolls == cfg.rolls and cfg.kept_rolls is None):
+        if cfg.obstacle_rolls is None or cfg.obstacle_rolls == cfg.rolls:
             return self
         if self._obstacle_planner is None:
-            self._obstacle_planner = Planner(self.hand, replace(cfg, rolls=cfg.obstacle_rolls, kept_rolls=None,
-                                                                obstacle_rolls=None))
+            self._obstacle_planner = Planner(self.hand, replace(cfg, rolls=cfg.obstacle_rolls, obstacle_rolls=None))
         self._obstacle_planner.progress = self.progress  # the caller's, as set now
         return self._obstacle_planner
 
@@ -101,8 +99,7 @@ class Planner:
                 with ``obstacle_rolls`` rolls per start (``among_obstacles``).
             hypotheses: ``"best"``: each start's best roll hypothesis (valid first, then the highest epsilon,
                 then the lowest E*); ``"all"``: every hypothesis, ``rolls`` rows per start in start order (column
-                ``roll_hypothesis``; with ``kept_rolls`` the ``kept_rolls`` kept ones), e.g. to see what choosing
-                among them could gain.
+                ``roll_hypothesis``), e.g. to see what choosing among them could gain.
 
         Returns:
             A GraspSet with one row per start (``"all"``: per hypothesis), valid or not, in the frame of ``obj``.
@@ -120,8 +117,6 @@ class Planner:
         starts = self._sample_starts(obj, odata, num_starts, seed, mask, obstacles, among)
         S, timings = len(starts.start_point), {"sampling_s": time.perf_counter() - t0}
         chunk, stages = self.allocate(K * self.batch_size(S), multiple=K)
-        Kk = K if cfg.kept_rolls is None else cfg.kept_rolls  # hypotheses per start past the descent
-        kept = stages if Kk == K else self.stages(chunk // K * Kk)
         rows = []
         for s in range(0, len(starts.wrist_pose), chunk):
             e = min(s + chunk, len(starts.wrist_pose))
@@ -131,30 +126,17 @@ class Planner:
                 dropped = self.sampling.place(stages.state, stages.check, odata, starts.wrist_pose[s:e],
                                               starts.joint_positions[s:e], starts.normal[s:e], among)
                 converged = stages.descent.run(odata, cfg.outer_iterations * cfg.inner_iterations, report, among)
-                descent_energy = stages.state.energy.numpy().copy()  # E* where the descent left each hypothesis
-                descent_energy[dropped] = 0.0  # never descended (the buffer may hold an earlier batch's)
-                roll = np.arange(e - s) % K
-                if Kk < K:  # only each start's best kept_rolls hypotheses go on
-                    keep = kept_hypotheses(dropped, descent_energy, K, Kk)
-                    kept = kept if kept.B == len(keep) else self.stages(len(keep))
-                    st = stages.state  # as the descent left them (pose() would renormalise the quaternions)
-                    wrist = np.concatenate([st.wrist_pos.numpy(), st.wrist_quat.numpy()], 1)
-                    kept.state.load(wrist[keep], st.q.numpy()[keep], active=~dropped[keep])
-                    converged, dropped, descent_energy, roll = (converged[keep], dropped[keep], descent_energy[keep],
-                                                                roll[keep])
-                on = kept if Kk < K else stages
-                touching = on.approach.run(odata, among)
-                closed = on.closing.run(odata, among)
+                touching = stages.approach.run(odata, among)
+                closed = stages.closing.run(odata, among)
             with _timed(timings, "collision_s", self.device):
-                rows.append({**on.test(odata, converged, settled(touching, closed), dropped, among),
-                             "descent_energy": descent_energy, "roll_hypothesis": roll.astype(np.int32)})
+                rows.append(stages.test(odata, converged, settled(touching, closed), dropped, among))
         cat = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
         if hypotheses == "all":
-            pick = np.arange(len(cat["valid"]))  # (S * Kk,) start-major
+            pick = np.arange(len(cat["valid"]))  # (S * K,) start-major
         else:
-            pick = _best_hypotheses(cat["valid"], cat["eps"], cat["energy"], Kk)  # (S,) one row per start
+            pick = _best_hypotheses(cat["valid"], cat["eps"], cat["energy"], K)  # (S,) one row per start
         cat = {k: v[pick] for k, v in cat.items()}
-        start_of = pick // Kk
+        start_of = pick // K
         timings["total_s"] = time.perf_counter() - t0
         meta = {
             "hand": self.hand.name,
@@ -172,8 +154,8 @@ class Planner:
             "hypotheses": hypotheses,
         }
         extra = {k: cat[k] for k in ("eps", "converged", "start_dropped", "contact_links", "penetration_estimate",
-                                     "box_points", "self_collisions", "descent_energy")}
-        extra.update(roll_hypothesis=cat["roll_hypothesis"], obstacle_collision=cat["obstacle_collision"],
+                                     "box_points", "self_collisions")}
+        extra.update(roll_hypothesis=(pick % K).astype(np.int32), obstacle_collision=cat["obstacle_collision"],
                      start_free=starts.free[start_of],
                      **{k: cat[k] for k in HOLD_COLUMNS})
         return GraspSet(cat["wrist_pose"], self.hand.joint_names, cat["joint_positions"], cat["energy"], cat["valid"],
@@ -366,14 +348,6 @@ class _timed:
     def __exit__(self, *exc):
         wp.synchronize_device(self.device)
         self.timings[self.key] = self.timings.get(self.key, 0.0) + time.perf_counter() - self.t0
-
-
-def kept_hypotheses(dropped: np.ndarray, energy: np.ndarray, k: int, kept: int) -> np.ndarray:
-    """Rows (S kept,) of each start's ``kept`` best of its ``k`` consecutive hypotheses (S k,): those not
-    ``dropped`` first, then the lowest ``energy``; in roll order within each start."""
-    s = len(dropped) // k
-    order = np.lexsort((energy.reshape(s, k), dropped.reshape(s, k)), axis=-1)[:, :kept]  # ascending: best first
-    return (np.arange(s)[:, None] * k + np.sort(order, axis=1)).reshape(-1)
 
 
 def _best_hypotheses(valid: np.ndarray, eps: np.ndarray, energy: np.ndarray, k: int) -> np.ndarray:
