@@ -2,6 +2,7 @@
 
     python bench/hold_table.py --planner r8all='{"rolls": 8, "_hypotheses": "all"}' --out runs/oracle ...
     python bench/roll_replay.py runs/oracle/rows.jsonl --subsets 0,2,4,6 0,1,4,7
+    python bench/roll_replay.py bench/results/hold_table_session13_rolls8all_cpu.json     # a saved run
 
 Every valid hypothesis of every start was simulated, so any subset of the rolls can be replayed as if only those
 had been planned (the hypotheses are independent: the subset 0,2,4,6 of 8 rolls is what 4 rolls plan) and picked
@@ -25,8 +26,9 @@ def load(paths) -> dict:
     -1 where not simulated (not valid)."""
     out = defaultdict(list)
     for path in paths:
-        for line in Path(path).read_text().splitlines():
-            r = json.loads(line)
+        text = Path(path).read_text()
+        rows = json.loads(text)["rows"] if Path(path).suffix == ".json" else map(json.loads, text.splitlines())
+        for r in rows:
             if "all_valid" not in r:
                 continue
             S = r["starts"]
@@ -53,7 +55,7 @@ def held_per_start(parts, rolls) -> float:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("rows", nargs="+", type=Path)
+    p.add_argument("rows", nargs="+", type=Path, help="rows.jsonl files or saved .json results (their 'rows')")
     p.add_argument("--subsets", nargs="*", default=["0,2,4,6"], help="roll subsets to replay, e.g. 0,2,4,6")
     args = p.parse_args(argv)
     data = load(args.rows)

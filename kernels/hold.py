@@ -7,14 +7,16 @@ test and the pregrasp (host code in ``warpgrasp.stages.hold``).
   accelerated projected gradient (FISTA) on
 
       Phi(f) = kappa/2 |G f + w|^2 / F0^2 + 1/2 sum_j (tau_j / tau_max_j)^2
-               + kappa/2 sum_l (1 - N_l / F0)_+^2 + t/2 sum_c |f_c,t|^2 / F0^2
+               + k_p/2 sum_l (1 - N_l / F0)_+^2 + t/2 sum_c |f_c,t|^2 / F0^2
 
   with G f = (sum f_c, sum (p_c - c) x f_c / r) the net wrench on the object (torque over the object radius r),
   tau = J^T f the joint torques of the links' Jacobians (a revolute joint with world axis a through o:
   a . ((p - o) x f), a prismatic one a . f, mimic multipliers included) and N_l the normal force of finger
-  link l and f_c,t the tangential part of f_c (the last two sums in the squeeze only). *Squeeze*: w = 0 and
-  F0 = 1 N: every touching finger link presses with at least F0 while the forces balance (net wrench ~ 0, so
-  closing onto them does not shove the object), by opposing normals before friction (weight t): a squeeze
+  link l and f_c,t the tangential part of f_c (the last two sums in the squeeze only; k_p
+  ``squeeze_press_weight``, kept well below kappa so that balance comes first). *Squeeze*: w = 0 and
+  F0 = 1 N: the forces balance (net wrench ~ 0, so closing onto them does not shove the object) and every
+  touching finger link presses towards F0 as far as the balance allows, by opposing normals before friction
+  (weight t): a squeeze
   held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most
   loaded joint carries ``squeeze_effort`` of its limit.
   *Resistance*: for each disturbance w_d (a force of ``disturbance`` N along -x, +x, -y, +y, -z, +z of the
@@ -63,6 +65,7 @@ class HoldParams:
     squeeze_effort: float  # share of its drive limit the most loaded joint gets in the squeeze
     opposition_cos: float  # two contact normals oppose when their dot product is at most -this
     tangent_weight: float  # squeeze only: weight of the tangential (friction) forces, so normals balance first
+    press_weight: float  # squeeze only: weight of every touching finger link's press of at least F0
     torque_scale: float  # r, the object radius the torque residual is divided by [m]
     center: wp.vec3  # torque origin, the object's centre [m]
 
@@ -266,7 +269,7 @@ def solve_forces(
                 if links.link_finger[l] != 0:
                     short = 1.0 - normal[b, l] / f0
                     if short > 0.0:
-                        g -= (params.kappa * short / f0) * n
+                        g -= (params.press_weight * short / f0) * n
             y = prev[b, c]
             old = forces[b, c]
             new = cone_project(y - step * g, n, params.mu)
@@ -336,7 +339,7 @@ def hold_kernel(
                        normal)
 
     # the squeeze: balanced forces, every touching finger link pressing with at least 1 N
-    press_l = params.kappa * float(M) + params.tangent_weight  # curvature of the normal-force and friction terms
+    press_l = params.press_weight * float(M) + params.tangent_weight  # curvature of the press and friction terms
     step = 1.0 / (params.kappa * lw + lt + press_l)
     rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, zero, zero, 1.0, 1, step,
                           grip, 0.0, forces, prev, tau, normal)

@@ -155,3 +155,6 @@ def test_roll_replay_picks_among_a_subset_as_the_planner_would(tmp_path, capsys)
     assert roll_replay.main([str(path), "--subsets", "0,2"]) == 0
     out = capsys.readouterr().out
     assert "0,2 0.50" in out and "all 4 0.50" in out and "oracle 1.00" in out
+    saved = tmp_path / "saved.json"  # a results file keeps the rows under "rows"
+    saved.write_text(json.dumps({"command": "c", "rows": [row]}))
+    assert roll_replay.held_per_start(roll_replay.load([saved])[("h", "v")], [0, 2]) == 0.5

@@ -147,7 +147,7 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
             r = pts[patch[b, c]] - np.asarray(params.center)
             lw += 1 + r @ r / params.torque_scale**2
             lt += ((Jc / np.asarray(stage.links.effort.numpy())[None]) ** 2).sum()
-        steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.kappa * (C // L) if press else 0.0)))
+        steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.press_weight * (C // L) if press else 0.0)))
     wp.launch(_solve_kernel, B,
               inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
               wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
@@ -183,7 +183,7 @@ def _numpy_fista(hand, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, ef
                 link = c // M
                 short = 1 - normal[link] / f0
                 if hand_finger[link] and short > 0:
-                    g[i] -= kappa * short / f0 * inward[i]
+                    g[i] -= params.press_weight * short / f0 * inward[i]
         return g, tau
 
     def project(f):
@@ -229,6 +229,7 @@ def test_contact_forces_match_a_numpy_reference(barrett):
     stage = Planner(barrett, cfg).stages(B).hold
     params = kh.HoldParams()
     params.mu, params.kappa, params.torque_scale = 0.5, 100.0, 0.1
+    params.press_weight = 30.0  # the squeeze's press term has its own weight
     params.center = wp.vec3(*pts.mean(0).astype(np.float32))
     effort = stage.links.effort.numpy().astype(np.float64)
     for press, f0, w_f in ((1, 1.0, np.zeros((B, 3))), (0, 0.5, rng.normal(size=(B, 3)))):
@@ -240,6 +241,21 @@ def test_contact_forces_match_a_numpy_reference(barrett):
                                               w_t[b], f0, press, params, effort, steps[b], 60)
             np.testing.assert_allclose(forces[b, cs], f_ref, atol=2e-3 * max(1.0, np.abs(f_ref).max()))
             np.testing.assert_allclose(tau[b], tau_ref, atol=2e-3 * max(0.1, np.abs(tau_ref).max()))
+
+
+def test_a_lighter_press_weight_balances_the_squeeze_better(svh):
+    """``squeeze_press_weight`` trades the wish that every touching finger link press with 1 N against the net
+    wrench: on the SVH's grasps of the can a weight of 1 (against the wrench's 100, the default) leaves a smaller
+    net wrench per unit normal force (``squeeze_imbalance``) on the same grasps, and the squeeze still presses."""
+    obj = ObjectCloud.from_file(_asset("can.obj"), num_points=1024, seed=0)
+    plans = {w: Planner(svh, PlannerConfig(device="cpu", squeeze_press_weight=w)).plan(obj, num_starts=8, seed=0)
+             for w in (100.0, 1.0)}
+    heavy, light = plans[100.0], plans[1.0]
+    np.testing.assert_array_equal(heavy.wrist_pose, light.wrist_pose)  # the squeeze does not move the grasp
+    v = heavy.valid & light.valid
+    assert v.sum() >= 3
+    assert np.median(light.extra["squeeze_imbalance"][v]) < 0.8 * np.median(heavy.extra["squeeze_imbalance"][v])
+    assert (np.abs(light.extra["squeeze_torque"][v]).max(1) > 0).all()
 
 
 def _resist_columns(hand, pose, q, patch, pts, nrm, mu, edges, widen):

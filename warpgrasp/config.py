@@ -185,6 +185,12 @@ class PlannerConfig:
     squeeze_friction_weight: float = 10.0
     """Weight of the tangential (friction) forces in the squeeze's force problem, against the net-wrench weight
     ``force_residual_weight``: the squeeze balances by opposing normals first, friction where it must."""
+    squeeze_press_weight: float = 1.0
+    """Weight of the squeeze's wish that every touching finger link press with at least 1 N, against the
+    net-wrench weight ``force_residual_weight``: the squeeze balances first and lets a link that cannot be
+    balanced press less. An unbalanced squeeze is a standing push on the object: in ``dexgraspbench`` grasps
+    fail by creeping past 15 deg, and with 100 (the weight of the wrench) instead of 1 the Shadow hand and the SVH
+    held fewer grasps and shoved more (``bench/NOTES.md``, session 13)."""
     squeeze_stiffness: float = 5.0
     """Drive stiffness the ``squeeze_joints`` column assumes [N m/rad or N/m]: squeeze = grasp + torque /
     stiffness, clipped to the limits (5: DexGraspBench's Allegro; a prismatic joint's is this over the square
@@ -279,7 +285,7 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
         for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm",
-                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight"):
+                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "squeeze_press_weight"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap"):

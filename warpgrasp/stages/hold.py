@@ -64,6 +64,7 @@ class HoldSettings:
     squeeze_effort: float
     opposition_angle: float
     squeeze_friction_weight: float
+    squeeze_press_weight: float
     joint_effort: float
     squeeze_stiffness: float
     pregrasp_gap: float
@@ -76,7 +77,8 @@ class HoldSettings:
     def from_config(cls, cfg) -> HoldSettings:
         return cls(cfg.hold, cfg.mu, cfg.force_residual_weight, cfg.force_iterations,
                    cfg.disturbance_per_mass * cfg.object_mass, cfg.disturbance_arm, cfg.squeeze_effort,
-                   cfg.opposition_angle, cfg.squeeze_friction_weight, cfg.joint_effort, cfg.squeeze_stiffness,
+                   cfg.opposition_angle, cfg.squeeze_friction_weight, cfg.squeeze_press_weight, cfg.joint_effort,
+                   cfg.squeeze_stiffness,
                    cfg.pregrasp_gap, cfg.pregrasp_backoff, cfg.require_opposition, cfg.min_resist_margin,
                    cfg.obstacle_d_hat)
 
@@ -88,6 +90,7 @@ class HoldSettings:
         p.arm, p.squeeze_effort = self.disturbance_arm, self.squeeze_effort
         p.opposition_cos = float(np.cos(np.radians(self.opposition_angle)))
         p.tangent_weight = self.squeeze_friction_weight
+        p.press_weight = self.squeeze_press_weight
         p.torque_scale, p.center = obj.r_max, obj.center
         return p
 
