@@ -16,9 +16,8 @@ test and the pregrasp (host code in ``warpgrasp.stages.hold``).
   ``squeeze_press_weight``, kept well below kappa so that balance comes first). *Squeeze*: w = 0 and
   F0 = 1 N: the forces balance (net wrench ~ 0, so closing onto them does not shove the object) and every
   touching finger link presses towards F0 as far as the balance allows, by opposing normals before friction
-  (weight t): a squeeze
-  held by friction alone creeps out of the hand, the "watermelon seed"; the torques are then scaled so the most
-  loaded joint carries ``squeeze_effort`` of its limit.
+  (weight t): a squeeze held by friction alone creeps out of the hand, the "watermelon seed"; the torques are
+  then scaled so the most loaded joint carries ``squeeze_effort`` of its limit.
   *Resistance*: for each disturbance w_d (a force of ``disturbance`` N along -x, +x, -y, +y, -z, +z of the
   object frame, then, with ``arm`` > 0, a torque of ``disturbance * arm`` N m about each axis both ways), the
   forces that balance it with the least torque, starting from the squeeze's grip scaled to the disturbance; w_d is
@@ -230,7 +229,7 @@ def solve_forces(
     w_f: wp.vec3,
     w_t: wp.vec3,
     f0: float,  # force scale F0 [N]
-    press: int,  # 1: every touching finger link presses with at least f0 (the squeeze)
+    press: int,  # 1: the squeeze's terms (every touching finger link pressing towards f0, friction weighed)
     step: float,  # 1 / Lipschitz constant of the gradient
     start: wp.array2d[wp.vec3],  # (B, C) forces to start from, times ``start_scale``
     start_scale: float,
@@ -338,7 +337,7 @@ def hold_kernel(
     lt = top_curvature(hand, links, params, body_X, patch, obj_points, obj_normals, b, 0.0, 1.0, forces, prev, tau,
                        normal)
 
-    # the squeeze: balanced forces, every touching finger link pressing with at least 1 N
+    # the squeeze: balanced forces, every touching finger link pressing towards 1 N as far as the balance allows
     press_l = params.press_weight * float(M) + params.tangent_weight  # curvature of the press and friction terms
     step = 1.0 / (params.kappa * lw + lt + press_l)
     rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, zero, zero, 1.0, 1, step,

@@ -285,10 +285,11 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
         for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm",
-                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "squeeze_press_weight"):
+                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
-        for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap"):
+        for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap",
+                     "squeeze_press_weight"):  # without the press term the squeeze's forces would be zero
             if not getattr(self, name) > 0:
                 raise ValueError(f"PlannerConfig.{name} must be positive, got {getattr(self, name)!r}")
         if isinstance(self.fit_candidates, bool) or not isinstance(self.fit_candidates, int) or self.fit_candidates < 1:
