@@ -43,13 +43,15 @@ def load(paths) -> dict:
 
 def held_per_start(parts, rolls) -> float:
     """Held per start when only ``rolls`` were planned and the planner picked among them."""
+    from warpgrasp.planner import _best_hypotheses  # the planner's own choice among a start's hypotheses
+
     rolls = np.asarray(rolls)
     held = starts = 0
     for valid, eps, energy, h in parts:
-        v, e, E, hh = valid[:, rolls], eps[:, rolls], energy[:, rolls], h[:, rolls]
-        order = np.lexsort((-E, e, v), axis=-1)[:, -1]  # the last is the best
-        held += int((hh[np.arange(len(v)), order] == 1).sum())
-        starts += len(v)
+        sub = lambda x: x[:, rolls].reshape(-1)  # noqa: E731  (S * k,) start-major, as plan's rows
+        best = _best_hypotheses(sub(valid), sub(eps), sub(energy), len(rolls))  # (S,) rows of sub(...)
+        held += int((sub(h)[best] == 1).sum())
+        starts += len(valid)
     return held / max(starts, 1)
 
 

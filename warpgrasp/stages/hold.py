@@ -78,9 +78,8 @@ class HoldSettings:
         return cls(cfg.hold, cfg.mu, cfg.force_residual_weight, cfg.force_iterations,
                    cfg.disturbance_per_mass * cfg.object_mass, cfg.disturbance_arm, cfg.squeeze_effort,
                    cfg.opposition_angle, cfg.squeeze_friction_weight, cfg.squeeze_press_weight, cfg.joint_effort,
-                   cfg.squeeze_stiffness,
-                   cfg.pregrasp_gap, cfg.pregrasp_backoff, cfg.require_opposition, cfg.min_resist_margin,
-                   cfg.obstacle_d_hat)
+                   cfg.squeeze_stiffness, cfg.pregrasp_gap, cfg.pregrasp_backoff, cfg.require_opposition,
+                   cfg.min_resist_margin, cfg.obstacle_d_hat)
 
     def params(self, obj: ObjectData) -> kh.HoldParams:
         """The ``HoldParams`` struct of ``hold_kernel`` for ``obj`` (its radius and centre)."""
