@@ -9,8 +9,8 @@
 #   bash bench/gpu_ab.sh protocols DATA   # validate_speed at 2,000 and 8,000 worlds for paper, six-direction and
 #                                         # dexgraspbench, then the sim mode on DATA/objects/dev
 #   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
-#                                         # DATA/objects/dev, before/after planner x dexgraspbench/paper/six-direction
-#                                         # (planned and uniform closing); resumes from /tmp/hold across calls
+#                                         # DATA/objects/dev, this planner (or PLANNERS='a={..} b={..}') x dexgraspbench
+#                                         # and paper protocols, STARTS (32) per object; resumes from /tmp/hold across calls
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -74,12 +74,9 @@ hold)
   data=$2
   nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
   hands="$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"
-  before='{"contact_tolerance": 0.003, "fc_contact_tolerance": 0.005, "stage_overlap": 0.001, "patch_points": 1, "aligned_rolls": false}'
-  timeout "${HOLD_TIMEOUT:-500}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
-     --starts "${STARTS:-32}" --planner after='{}' before="$before" \
-     --validate dgb='{"protocol": "dexgraspbench"}' dgb_uniform='{"protocol": "dexgraspbench", "squeeze_mode": "uniform"}' \
-                paper='{"protocol": "paper"}' paper_uniform='{"protocol": "paper", "squeeze_mode": "uniform"}' \
-                six='{"protocol": "six-direction"}' six_uniform='{"protocol": "six-direction", "squeeze_mode": "uniform"}' \
+  timeout "${HOLD_TIMEOUT:-540}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
+     --starts "${STARTS:-32}" --planner ${PLANNERS:-main='{}'} \
+     --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}' \
      --out /tmp/hold > /tmp/hold_log.txt 2>&1
   echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
