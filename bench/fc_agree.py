@@ -7,9 +7,9 @@ contact settings (``fc_contact_tolerance``, ``patch_points``, ``patch_separation
 ``torsional_friction``). Force closure: device ``eps > 1e-3``, host ``eps > 0``; valid grasps (device ``eps >
 min_epsilon``) are also counted in host force closure.
 
-    python bench/fc_agree.py --hands barrett schunk_svh parallel_jaw shared --starts 8 --device cpu
+    python bench/fc_agree.py --hands barrett schunk_svh parallel_jaw shared --starts 8 --device cpu --geometry mesh cloud
 
-Prints per hand: grasps compared, agreement of the verdicts, agreement "at margin" (both verdicts ``eps >
+Prints per geometry and hand: grasps compared, agreement of the verdicts, agreement "at margin" (both verdicts ``eps >
 min_epsilon``, the planner's own force-closure criterion applied to the exact value too), and the share of valid
 grasps the host also finds in force closure; ``--out`` gets the rows as JSON (with every grasp's ``device_eps``
 and ``host_eps``). The bundled box is always among the objects (edges, where the two metrics pick different
@@ -39,9 +39,10 @@ def main(argv=None) -> int:
     p.add_argument("--max-objects", type=int, default=None)
     p.add_argument("--starts", type=int, default=8)
     p.add_argument("--device", default="cpu")
-    p.add_argument("--geometry", choices=["mesh", "cloud"], default="mesh",
-                   help="the host metric's object: the true mesh (an independent check, edges ambiguous) or the "
-                        "planner's own cloud (the same geometry: checks the device computation)")
+    p.add_argument("--geometry", nargs="+", choices=["mesh", "cloud"], default=["mesh"],
+                   help="the host metric's object: the true mesh (an independent check, edges ambiguous) and/or "
+                        "the planner's own cloud (the same geometry: checks the device computation); one table "
+                        "each, from the same plans")
     p.add_argument("--out", type=Path, default=None)
     args = p.parse_args(argv)
     if not args.objects.is_dir():
@@ -67,24 +68,34 @@ def main(argv=None) -> int:
             if not len(pick):
                 continue
             sub = grasps.subset(pick)
-            surface = metrics.ObjectSurface(obj if args.geometry == "mesh" else ObjectCloud(obj.points, obj.normals))
-            host = metrics.epsilon(sub, hand, surface, cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance,
-                                   patch_points=cfg.patch_points, separation=cfg.patch_separation,
-                                   torsional=cfg.torsional_friction)
             dev = sub.extra["eps"]
-            rows.append({"hand": name, "object": path.stem, "grasps": len(pick), "valid": int(sub.valid.sum()),
-                         "agree": int(((dev > _DEVICE_FC) == (host > 0)).sum()),
-                         "valid_host_fc": int((host[sub.valid] > 0).sum()),
-                         "device_only": int(((dev > _DEVICE_FC) & (host <= 0)).sum()),
-                         "host_only": int(((dev <= _DEVICE_FC) & (host > 0)).sum()),
-                         "agree_margin": int(((dev > cfg.min_epsilon) == (host > cfg.min_epsilon)).sum()),
-                         "device_eps": [round(float(e), 5) for e in dev],
-                         "host_eps": [round(float(e), 5) for e in host]})
-            counts = {k: v for k, v in rows[-1].items() if not k.endswith("_eps")}
-            print(f"{Path(name).name} {path.stem}: {counts}", flush=True)
+            for geometry in args.geometry:
+                surface = metrics.ObjectSurface(obj if geometry == "mesh" else ObjectCloud(obj.points, obj.normals))
+                host = metrics.epsilon(sub, hand, surface, cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance,
+                                       patch_points=cfg.patch_points, separation=cfg.patch_separation,
+                                       torsional=cfg.torsional_friction)
+                rows.append({"hand": name, "object": path.stem, "geometry": geometry, "grasps": len(pick),
+                             "valid": int(sub.valid.sum()),
+                             "agree": int(((dev > _DEVICE_FC) == (host > 0)).sum()),
+                             "valid_host_fc": int((host[sub.valid] > 0).sum()),
+                             "device_only": int(((dev > _DEVICE_FC) & (host <= 0)).sum()),
+                             "host_only": int(((dev <= _DEVICE_FC) & (host > 0)).sum()),
+                             "agree_margin": int(((dev > cfg.min_epsilon) == (host > cfg.min_epsilon)).sum()),
+                             "device_eps": [round(float(e), 5) for e in dev],
+                             "host_eps": [round(float(e), 5) for e in host]})
+                counts = {k: v for k, v in rows[-1].items() if not k.endswith("_eps")}
+                print(f"{Path(name).name} {path.stem}: {counts}", flush=True)
     if args.out:
         args.out.write_text(json.dumps(rows, indent=1))
-    print(f"\n{'hand':24s} {'grasps':>7s} {'agree':>7s} {'at margin':>10s} {'valid':>6s} {'valid in host FC':>17s} "
+    for geometry in args.geometry:
+        _table(geometry, [r for r in rows if r["geometry"] == geometry])
+    return 0
+
+
+def _table(geometry: str, rows: list) -> None:
+    """Print one geometry's agreement table."""
+    print(f"\nhost metric on the {geometry}")
+    print(f"{'hand':24s} {'grasps':>7s} {'agree':>7s} {'at margin':>10s} {'valid':>6s} {'valid in host FC':>17s} "
           f"{'box agree':>10s}")
     for name in dict.fromkeys(r["hand"] for r in rows):
         mine = [r for r in rows if r["hand"] == name]
@@ -98,7 +109,6 @@ def main(argv=None) -> int:
     g, a = sum(r["grasps"] for r in rows), sum(r["agree"] for r in rows)
     am = sum(r["agree_margin"] for r in rows)
     print(f"{'all':24s} {g:7d} {a / max(g, 1):7.2f} {am / max(g, 1):10.2f}")
-    return 0
 
 
 if __name__ == "__main__":

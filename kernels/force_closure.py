@@ -10,12 +10,18 @@ function of the hull, epsilon = max(0, min over unit u of h(u)): the hull holds 
 exactly when h is positive in every direction, and a direction with h(u) <= 0 separates the origin from it.
 
 The minimum over the 5-sphere is found by a multi-start local search: h is evaluated on fixed start
-directions (the 12 signed axes and quasi-random ones), and projected subgradient steps (the subgradient of a
-max is its maximising wrench) refine the best few. The result is h at a real direction, so it never lies
-below the exact epsilon; the tests check it against the qhull reference of ``warpgrasp.metrics``.
+directions (the 12 signed axes and quasi-random ones), projected subgradient steps (the subgradient of a max
+is its maximising wrench) refine the best few, and each refined direction is then polished onto a facet of
+the hull by a vertex search on the polar polytope (``_polish``): the subgradient steps alone stop short of
+the thin minima of nearly degenerate grasps (three or four contacts: 10x above the exact value on some
+planned grasps, so grasps with epsilon 0.002 passed a 0.02 threshold). The result is h at a real direction,
+so it never lies below the exact epsilon; the tests check it against the qhull reference of
+``warpgrasp.metrics``.
 """
 
 import warp as wp
+
+vec6i = wp.types.vector(length=6, dtype=int)  # wrench slots of a vertex's six tight constraints
 
 
 @wp.func
@@ -104,6 +110,238 @@ def _support(
     return best, wf, wt, gf, gt
 
 
+@wp.func
+def _wrench(
+    slot: int,
+    b: int,
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    torsion: float,
+):
+    """Wrench ``slot`` = c * W + k of grasp ``b`` (contact slot c of ``patch``, its k-th of W = edges (+ 2 with
+    ``torsion``) wrenches, as ``_support`` spans them) and whether that slot holds a contact."""
+    per = edges
+    if torsion > 0.0:
+        per = edges + 2
+    c = slot // per
+    k = slot - c * per
+    i = patch[b, c]
+    if i < 0:
+        return wp.spatial_vector(), False
+    n = -obj_normals[i]
+    r = (obj_points[i] - center) * inv_rmax
+    if k < edges:
+        t1 = _tangent(n)
+        f = _edge(n, t1, wp.cross(n, t1), k, edges, mu)
+        tw = wp.cross(r, f)
+        return wp.spatial_vector(f[0], f[1], f[2], tw[0], tw[1], tw[2]), True
+    tw = wp.cross(r, n) + wp.where(k == edges, torsion, -torsion) * n
+    return wp.spatial_vector(n[0], n[1], n[2], tw[0], tw[1], tw[2]), True
+
+
+@wp.func
+def _double(w: wp.spatial_vector):
+    """w in float64: the polish's Gram-Schmidt loses orthogonality in float32 on ill-conditioned vertices."""
+    return wp.spatial_vectord(wp.float64(w[0]), wp.float64(w[1]), wp.float64(w[2]), wp.float64(w[3]),
+                              wp.float64(w[4]), wp.float64(w[5]))
+
+
+@wp.func
+def _set_row(m: wp.spatial_matrixd, i: int, v: wp.spatial_vectord):
+    """m with row i set to v."""
+    for j in range(6):
+        m[i, j] = v[j]
+    return m
+
+
+@wp.func
+def _row(m: wp.spatial_matrixd, i: int):
+    """Row i of m."""
+    return wp.spatial_vectord(m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5])
+
+
+@wp.func
+def _residual(rows: wp.spatial_matrixd, count: int, skip: int, x: wp.spatial_vectord):
+    """``x`` minus its projection onto the span of rows 0..count-1 of ``rows`` other than ``skip`` (modified
+    Gram-Schmidt: the rows are orthonormalised into a local copy first)."""
+    q = wp.spatial_matrixd()
+    nq = int(0)
+    for i in range(count):
+        if i == skip:
+            continue
+        v = _row(rows, i)
+        for j in range(nq):
+            qj = _row(q, j)
+            v = v - wp.dot(qj, v) * qj
+        vn = wp.length(v)
+        if vn > wp.float64(1.0e-12):
+            q = _set_row(q, nq, v / vn)
+            nq += 1
+    for j in range(nq):
+        qj = _row(q, j)
+        x = x - wp.dot(qj, x) * qj
+    return x
+
+
+@wp.func
+def _ratio(
+    v: wp.spatial_vectord,
+    d: wp.spatial_vectord,
+    b: int,
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    torsion: float,
+    basis: vec6i,
+    nb: int,
+):
+    """The ratio test of the polar polytope {v : w . v <= 1 for every wrench w}: the largest t >= 0 with
+    v + t d inside it, and the wrench slot that blocks there (-1: nothing does, the polytope is unbounded
+    along d and the origin is not strictly inside the wrench hull). The ``nb`` wrench slots of ``basis`` (tight,
+    d runs along their face) are skipped."""
+    per = edges
+    if torsion > 0.0:
+        per = edges + 2
+    t_best = wp.float64(1.0e30)
+    blocker = int(-1)
+    for c in range(patch.shape[1]):
+        if patch[b, c] < 0:
+            continue
+        for k in range(per):
+            s = c * per + k
+            skip = int(0)
+            for j in range(nb):
+                if basis[j] == s:
+                    skip = 1
+            if skip == 1:
+                continue
+            w32, ok = _wrench(s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+            w = _double(w32)
+            rate = wp.dot(w, d)
+            if rate > wp.float64(1.0e-12):
+                t = wp.max(wp.float64(1.0) - wp.dot(w, v), wp.float64(0.0)) / rate
+                if t < t_best:
+                    t_best = t
+                    blocker = s
+    return t_best, blocker
+
+
+@wp.func
+def _polish(
+    u: wp.spatial_vector,
+    b: int,
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    torsion: float,
+    pivots: int,
+):
+    """Epsilon from a search direction ``u`` (with h(u) > 0) by a local vertex search on the polar polytope
+    P = {v : w . v <= 1 for every wrench w}: a facet of the wrench hull with unit normal n at distance e from
+    the origin is the vertex n / e of P, so epsilon = 1 / (the largest |v| over P's vertices). From v = u / h(u)
+    (on P's boundary) the search moves within the tight constraints' face along the component of v that
+    increases |v| until six are tight (a vertex), then pivots to the adjacent vertex of largest |v| while one
+    is larger (at most ``pivots`` times); float64 inside. Returns h at a real direction (the last vertex's
+    v / |v|, or the edge along which P is unbounded: then h <= 0, no force closure), so never below the exact
+    epsilon."""
+    rows = wp.spatial_matrixd()
+    slots = vec6i()
+    zero = wp.float64(0.0)
+    ud = _double(u)
+    t0, first = _ratio(wp.spatial_vectord(), ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges,
+                       torsion, slots, 0)
+    if first < 0:
+        return _direction_h(ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+    v = t0 * ud
+    w0, ok0 = _wrench(first, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+    rows = _set_row(rows, 0, _double(w0))
+    slots[0] = first
+    nb = int(1)
+    # to a vertex: within the face, along v's component off the tight rows (|v| grows)
+    for _k in range(5):
+        p = _residual(rows, nb, -1, v)
+        if wp.length(p) < wp.float64(1.0e-9) * wp.length(v):  # v in the rows' span: any face direction grows |v|
+            for axis in range(6):
+                e = wp.spatial_vectord()
+                e[axis] = wp.float64(1.0)
+                p = _residual(rows, nb, -1, e)
+                if wp.length(p) > wp.float64(0.1):
+                    break
+        t, s = _ratio(v, p, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, slots, nb)
+        if s < 0:  # P unbounded along p
+            return _direction_h(p, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        v = v + t * p
+        w, ok = _wrench(s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        rows = _set_row(rows, nb, _double(w))
+        slots[nb] = s
+        nb += 1
+    # pivots: leave tight row j along the edge orthogonal to the other five, to the next vertex of largest |v|
+    for _it in range(pivots):
+        best_vv = wp.dot(v, v) * wp.float64(1.0 + 1.0e-9)
+        best_j = int(-1)
+        best_s = int(-1)
+        best_v = v
+        for j in range(6):
+            d = -_residual(rows, 6, j, _row(rows, j))
+            dn = wp.length(d)
+            if dn < wp.float64(1.0e-12):
+                continue
+            d = d / dn
+            t, s = _ratio(v, d, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, slots, 6)
+            if s < 0:  # P unbounded along d
+                return _direction_h(d, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+            cand = v + t * d
+            cv = wp.dot(cand, cand)
+            if cv > best_vv:
+                best_vv = cv
+                best_j = j
+                best_s = s
+                best_v = cand
+        if best_j < 0:
+            break
+        v = best_v
+        w, ok = _wrench(best_s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        rows = _set_row(rows, best_j, _double(w))
+        slots[best_j] = best_s
+    if wp.length(v) <= zero:
+        return _direction_h(ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+    return _direction_h(v, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+
+
+@wp.func
+def _direction_h(
+    x: wp.spatial_vectord,
+    b: int,
+    patch: wp.array2d[int],
+    obj_points: wp.array[wp.vec3],
+    obj_normals: wp.array[wp.vec3],
+    center: wp.vec3,
+    inv_rmax: float,
+    mu: float,
+    edges: int,
+    torsion: float,
+):
+    """h at the direction of ``x`` (float32, as the search evaluates it)."""
+    n = x / wp.length(x)
+    h, wf, wt, gf, gt = _support(wp.vec3(float(n[0]), float(n[1]), float(n[2])),
+                                 wp.vec3(float(n[3]), float(n[4]), float(n[5])), 0.0, 0.0, b, patch, obj_points,
+                                 obj_normals, center, inv_rmax, mu, edges, torsion)
+    return h
+
+
 @wp.struct
 class EpsilonSearch:
     """Settings of the multi-start search of ``epsilon_kernel``."""
@@ -118,6 +356,8 @@ class EpsilonSearch:
     decay: float  # factor the step shrinks by after every step
     beta0: float  # inverse temperature of the smoothed max at the first step [1 / wrench units]
     beta1: float  # ... and at the last
+    polish: int  # how many refined directions (the first, of the lowest start h) and the best one are polished
+    pivots: int  # most vertex pivots per polish (``_polish``)
 
 
 @wp.kernel(enable_backward=False)
@@ -152,12 +392,15 @@ def epsilon_kernel(
     starts = search.starts
     # h at every start direction; the ``refine`` lowest are refined
     best = float(1.0e30)
+    best_u = starts[0]
     for d in range(starts.shape[0]):
         u = starts[d]
         h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, patch,
                                      obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
         scratch[b, d] = h
-        best = wp.min(best, h)
+        if h < best:
+            best = h
+            best_u = u
     for _s in range(search.refine):
         pick = int(0)
         low = float(1.0e30)
@@ -174,7 +417,9 @@ def epsilon_kernel(
         for _it in range(iterations):
             h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
                                          inv_rmax, mu, edges, torsion)
-            best = wp.min(best, h)
+            if h < best:
+                best = h
+                best_u = wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2])
             beta = search.beta0 * wp.pow(search.beta1 / search.beta0, float(_it) / float(iterations))
             h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, patch, obj_points, obj_normals, center,
                                          inv_rmax, mu, edges, torsion)
@@ -195,5 +440,13 @@ def epsilon_kernel(
             eta = eta * search.decay
         h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
                                      inv_rmax, mu, edges, torsion)
-        best = wp.min(best, h)
+        if h < best:
+            best = h
+            best_u = wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2])
+        if h > 0.0 and _s < search.polish:
+            best = wp.min(best, _polish(wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2]), b, patch,
+                                        obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, search.pivots))
+    if best > 0.0 and search.polish > 0:
+        best = wp.min(best, _polish(best_u, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges,
+                                    torsion, search.pivots))
     out_eps[b] = wp.max(best, 0.0)

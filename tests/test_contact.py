@@ -173,7 +173,7 @@ def _contact_sets(rng, B, L, N=2000):
     return pts, gap, idx
 
 
-def _epsilon_search(device, torsion: float = 0.0):
+def _epsilon_search(device, torsion: float = 0.0, pivots: int | None = None, polish: int | None = None):
     c = stage_check
     search = kfc.EpsilonSearch()
     search.mu, search.edges, search.torsion = 0.5, 8, torsion
@@ -181,16 +181,18 @@ def _epsilon_search(device, torsion: float = 0.0):
     search.refine, search.iterations, search.step0, search.decay = (c.EPSILON_REFINE, c.EPSILON_ITERATIONS,
                                                                     c.EPSILON_STEP0, c.EPSILON_DECAY)
     search.beta0, search.beta1 = c.EPSILON_BETA0, c.EPSILON_BETA1
+    search.pivots = c.EPSILON_PIVOTS if pivots is None else pivots
+    search.polish = c.EPSILON_POLISH if polish is None else polish
     return search
 
 
-def _device_epsilon(device, pts, idx, torsion: float = 0.0):
+def _device_epsilon(device, pts, idx, torsion: float = 0.0, polish: int | None = None):
     B = len(idx)
     out, count = wp.zeros(B, dtype=float, device=device), wp.zeros(B, dtype=int, device=device)
     wp.launch(kfc.epsilon_kernel, B, inputs=[
         wp.array(idx, dtype=int, device=device), wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
         wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
-        _epsilon_search(device, torsion / 0.05), wp.ones(B, dtype=int, device=device)],
+        _epsilon_search(device, torsion / 0.05, polish=polish), wp.ones(B, dtype=int, device=device)],
         outputs=[out, count, wp.zeros((B, len(stage_check.EPSILON_STARTS)), dtype=float, device=device)], device=device)
     return out.numpy(), count.numpy()
 
@@ -199,8 +201,8 @@ def _device_epsilon(device, pts, idx, torsion: float = 0.0):
 @pytest.mark.parametrize("torsion", [0.0, 0.005])
 def test_device_epsilon_matches_qhull(device, torsion):
     """The device search agrees with the exact (qhull) Ferrari-Canny epsilon on force closure, never reports
-    less than the exact value, and lands within a few per cent of it for most grasps; hard point contacts and
-    soft fingers (torsional friction) alike."""
+    less than the exact value, and (with its polish onto a hull facet) lands on it for almost every set; hard
+    point contacts and soft fingers (torsional friction) alike."""
     rng = np.random.default_rng(0)
     B, L = 300, 7
     pts, gap, idx = _contact_sets(rng, B, L)
@@ -210,10 +212,13 @@ def test_device_epsilon_matches_qhull(device, torsion):
     np.testing.assert_array_equal(count, (idx >= 0).sum(1))
     fc = ref > 1e-9
     assert 0.15 < fc.mean() < 0.9, "the sets must mix grasps with and without force closure"
-    assert ((eps > 1e-3) == fc).mean() >= 0.98
+    assert ((eps > 1e-3) == fc).mean() >= 0.99
     assert (eps >= ref - 1e-4).all(), "the search must never go below the exact epsilon"
     ratio = eps[fc] / ref[fc]
-    assert np.median(ratio) < 1.1 and np.percentile(ratio, 90) < 1.5, np.percentile(ratio, [50, 90])
+    assert np.percentile(ratio, 98) < 1.01 and ratio.max() < 1.1, np.percentile(ratio, [50, 98, 100])
+    # without the polish the subgradient search alone stops short of the exact minimum on many sets
+    rough, _ = _device_epsilon(device, pts, idx, torsion, polish=0)
+    assert (rough >= eps - 1e-5).all() and np.percentile(rough[fc] / ref[fc], 90) > 1.1
 
 
 def test_two_soft_contacts_hold_where_two_hard_ones_do_not():

@@ -37,6 +37,7 @@ EPSILON_STARTS = _epsilon_starts(count=128, seed=7)  # (128, 6) start directions
 EPSILON_REFINE, EPSILON_ITERATIONS = 12, 30  # refined starts, subgradient steps each (see kernels.force_closure)
 EPSILON_STEP0, EPSILON_DECAY = 0.3, 0.9  # first subgradient step on the 5-sphere [rad] and its decay per step
 EPSILON_BETA0, EPSILON_BETA1 = 30.0, 3000.0  # inverse temperature of the smoothed max, first and last step
+EPSILON_POLISH, EPSILON_PIVOTS = 6, 8  # refined directions polished onto a hull facet (and the best), most pivots each
 
 
 @dataclass(frozen=True)
@@ -144,6 +145,7 @@ class Check:
         search.refine, search.iterations = EPSILON_REFINE, EPSILON_ITERATIONS
         search.step0, search.decay = EPSILON_STEP0, EPSILON_DECAY
         search.beta0, search.beta1 = EPSILON_BETA0, EPSILON_BETA1
+        search.polish, search.pivots = EPSILON_POLISH, EPSILON_PIVOTS
         search.torsion = 0.0  # torsional_friction / r_max, set per object in collisions()
         self.eps_search = search
 
