@@ -235,6 +235,26 @@ def test_plan_on_a_table_keeps_the_hand_above_it(barrett, can):
     assert r.extra["obstacle_collision"].shape == (2,)
 
 
+def test_valid_grasps_keep_their_clearance_from_the_table(barrett, can):
+    """Among obstacles a valid grasp keeps ``obstacle_clearance`` from them at the grasp and at the squeeze
+    (where a finger that touches nothing closes to); without it (0) some valid grasps of the can on a table
+    rest a finger within 2 mm of the table, which the simulator's table then carries the squeeze's torque on."""
+    table, z = _table_under(can)
+    low = {}
+    for clearance in (0.0, 0.002):
+        g = Planner(barrett, PlannerConfig(device="cpu", obstacle_clearance=clearance)).plan(
+            can, num_starts=16, seed=0, obstacles=table)
+        v = g.subset(g.valid)
+        heights = [barrett.surface_points(v.wrist_pose, q)[0][..., 2].min(axis=1) - z
+                   for q in (v.joint_positions, v.extra["squeeze_joints"])]
+        low[clearance] = (np.minimum(*heights) if len(v) else np.zeros(0), int(g.num_valid))
+    near, valid0 = low[0.0]
+    kept, valid = low[0.002]
+    assert valid0 > 0 and (near < 0.002).any(), low
+    assert valid > 0 and (kept >= 0.002 - 5e-4).all(), low  # samples vs the link shapes: half a millimetre
+    assert valid <= valid0
+
+
 def test_graph_capture_with_obstacles_gives_the_same_grasps(barrett, can, monkeypatch):
     """The captured descent window re-matches the obstacles too: the replay equals the eager loop."""
     from warpgrasp.stages import descent

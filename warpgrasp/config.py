@@ -95,6 +95,11 @@ class PlannerConfig:
     obstacle_d_hat: float = 0.01
     """Activation distance of the obstacle barrier on the signed sample-obstacle distance [m]; also the clearance
     the approach's reopened fingers (``reopen``) and the pregrasp's opened ones keep from the obstacles."""
+    obstacle_clearance: float = 0.002
+    """Among obstacles a valid grasp keeps every link at least this far from them [m], at the grasp and at the
+    squeeze (where a finger that touches nothing closes to): the simulator's shapes stand a millimetre or two
+    from the planner's, and a link resting on the table or a neighbour pushes on it with the squeeze's torque
+    (``bench/NOTES.md``, session 14); 0 = only no penetration (column ``obstacle_collision``)."""
     joint_band: float = 0.15
     """Joint barrier width as a fraction of each joint's range."""
     contact_fraction: float = 0.2
@@ -285,7 +290,7 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
         for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm",
-                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight"):
+                     "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "obstacle_clearance"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap",

@@ -94,8 +94,9 @@ class Planner:
                 samples off the obstacle surface; with ``free_approach`` starts are sampled where the approach
                 corridor is free of them and starts whose open hand hits them are dropped (column
                 ``start_free``); the approach and closing stages stop at obstacles as at the object; a grasp
-                whose hand boxes contain obstacle points or whose samples sink behind the obstacle surface is
-                invalid (column ``obstacle_collision``). The contacts and force closure see ``obj`` only. Planned
+                whose hand boxes contain obstacle points or whose samples sink behind the obstacle surface, or
+                whose links come within ``obstacle_clearance`` of it at the grasp or at the squeeze, is invalid
+                (column ``obstacle_collision``). The contacts and force closure see ``obj`` only. Planned
                 with ``obstacle_rolls`` rolls per start (``among_obstacles``).
             hypotheses: ``"best"``: each start's best roll hypothesis (valid first, then the highest epsilon,
                 then the lowest E*); ``"all"``: every hypothesis, ``rolls`` rows per start in start order (column

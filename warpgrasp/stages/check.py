@@ -205,10 +205,14 @@ class Check:
         return CheckResult(wrist, q, energy, valid, converged, start_dropped, res.eps, res.contact_links,
                            res.penetration_estimate, res.box_points, res.self_collisions)
 
-    def obstacle_collision(self, obstacles: ObjectData | None) -> np.ndarray:
-        """(B,) bool: the hands contain points of ``obstacles`` or sink behind their surface (all False when
-        None). Re-matches every hypothesis against the obstacles."""
+    def obstacle_collision(self, obstacles: ObjectData | None, clearance: float = 0.0) -> np.ndarray:
+        """(B,) bool: the hands contain points of ``obstacles``, sink behind their surface or (``clearance`` > 0)
+        bring a link within ``clearance`` [m] of them (all False when None). Re-matches every hypothesis against
+        the obstacles."""
         if obstacles is None:
             return np.zeros(self.state.B, bool)
         res = self.collisions(obstacles, epsilon=False)
-        return (res.box_points > 0) | (res.penetrating_points > 0)
+        hit = (res.box_points > 0) | (res.penetrating_points > 0)
+        if clearance > 0:
+            hit |= res.link_gap.min(axis=1) < clearance
+        return hit

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import numpy as np
+import warp as wp
 
 from .approach import Approach, ApproachSettings
 from .check import Check, CheckSettings
@@ -47,6 +48,7 @@ class Stages:
         self.closing = Closing(hand, arrays, ClosingSettings.from_config(config), state, measure)
         self.check = Check(hand, arrays, CheckSettings.from_config(config), state, measure, energy)
         self.hold = HoldStage(hand, arrays, HoldSettings.from_config(config), state, measure, open_q)
+        self.obstacle_clearance = float(config.obstacle_clearance)
 
     def test(self, obj: ObjectData, converged: np.ndarray, settled_mask: np.ndarray | None, start_dropped: np.ndarray,
              obstacles: ObjectData | None = None) -> dict:
@@ -60,9 +62,25 @@ class Stages:
         """
         checked = self.check.run(obj, converged, settled_mask, start_dropped, obstacles)
         held = self.hold.run(obj, checked.valid, obstacles)
-        blocked = self.check.obstacle_collision(obstacles)  # last: it re-matches against the obstacles
+        clear = self.obstacle_clearance
+        blocked = self.check.obstacle_collision(obstacles, clear)  # last: it re-matches against the obstacles
+        if obstacles is not None and clear > 0:  # and at the squeeze, where fingers that touch nothing close to
+            blocked |= self._at_joints(np.where(checked.valid[:, None], held.squeeze_joints, checked.joint_positions),
+                                       lambda: self.check.obstacle_collision(obstacles, clear))
         valid = checked.valid & self.hold.admitted(held) & ~blocked
         return {**vars(checked), "valid": valid, "obstacle_collision": blocked, **held.columns()}
+
+
+    def _at_joints(self, q: np.ndarray, test):
+        """``test()`` with the state's joints set to ``q`` (B, J), then the joints (and bodies) restored."""
+        d = self.state.device
+        saved = wp.clone(self.state.q)
+        wp.copy(self.state.q, wp.array(np.ascontiguousarray(q, np.float32), dtype=float, device=d))
+        try:
+            return test()
+        finally:
+            wp.copy(self.state.q, saved)
+            self.measure.forward_kinematics(record=False)
 
 
 def settled(touching: np.ndarray | None, closed: np.ndarray | None) -> np.ndarray | None:
