@@ -24,6 +24,20 @@ import warp as wp
 vec6i = wp.types.vector(length=6, dtype=int)  # wrench slots of a vertex's six tight constraints
 
 
+@wp.struct
+class Wrenches:
+    """The contact wrenches of a batch, as ``_support`` spans them: patches, object geometry and cones."""
+
+    patch: wp.array2d[int]  # (B, C) object point of each contact, -1 = none
+    obj_points: wp.array[wp.vec3]  # (N,) [m]
+    obj_normals: wp.array[wp.vec3]  # (N,) outward unit normals
+    center: wp.vec3  # torque origin c [m]
+    inv_rmax: float  # 1 / r_max [1/m]
+    mu: float  # friction coefficient
+    edges: int  # friction-cone edges per contact
+    torsion: float  # soft-finger torsional friction over r_max (0: hard point contacts)
+
+
 @wp.func
 def _tangent(n: wp.vec3):
     """First tangent of the basis ``warpgrasp.metrics._tangent_basis`` uses: helper = the axis of the
@@ -53,14 +67,7 @@ def _support(
     beta: float,
     hmax: float,
     b: int,
-    patch: wp.array2d[int],
-    obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    torsion: float,
+    ws: Wrenches,
 ):
     """h(u) for u = (uf, ut) with its maximising wrench (wf, wt), and the gradient (gf, gt) of h's log-sum-exp
     smoothing at inverse temperature ``beta`` (the softmax-weighted mean of the wrenches; ``hmax``, a value
@@ -72,28 +79,28 @@ def _support(
     gf = wp.vec3(0.0)
     gt = wp.vec3(0.0)
     total = float(0.0)
-    for c in range(patch.shape[1]):
-        i = patch[b, c]
+    for c in range(ws.patch.shape[1]):
+        i = ws.patch[b, c]
         if i < 0:
             continue
-        n = -obj_normals[i]
-        r = (obj_points[i] - center) * inv_rmax
+        n = -ws.obj_normals[i]
+        r = (ws.obj_points[i] - ws.center) * ws.inv_rmax
         t1 = _tangent(n)
         t2 = wp.cross(n, t1)
         a = uf + wp.cross(ut, r)  # u . (f, r x f) = f . (uf + ut x r)
         extra = int(0)
-        if torsion > 0.0:
+        if ws.torsion > 0.0:
             extra = 2
-        for k in range(edges + extra):
+        for k in range(ws.edges + extra):
             f = n
             tw = wp.cross(r, n)
             v = float(0.0)
-            if k < edges:
-                f = _edge(n, t1, t2, k, edges, mu)
+            if k < ws.edges:
+                f = _edge(n, t1, t2, k, ws.edges, ws.mu)
                 tw = wp.cross(r, f)
                 v = wp.dot(f, a)
             else:
-                tw = tw + wp.where(k == edges, torsion, -torsion) * n
+                tw = tw + wp.where(k == ws.edges, ws.torsion, -ws.torsion) * n
                 v = wp.dot(f, uf) + wp.dot(tw, ut)
             if v > best:
                 best = v
@@ -114,33 +121,26 @@ def _support(
 def _wrench(
     slot: int,
     b: int,
-    patch: wp.array2d[int],
-    obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    torsion: float,
+    ws: Wrenches,
 ):
     """Wrench ``slot`` = c * W + k of grasp ``b`` (contact slot c of ``patch``, its k-th of W = edges (+ 2 with
     ``torsion``) wrenches, as ``_support`` spans them) and whether that slot holds a contact."""
-    per = edges
-    if torsion > 0.0:
-        per = edges + 2
+    per = ws.edges
+    if ws.torsion > 0.0:
+        per = ws.edges + 2
     c = slot // per
     k = slot - c * per
-    i = patch[b, c]
+    i = ws.patch[b, c]
     if i < 0:
         return wp.spatial_vector(), False
-    n = -obj_normals[i]
-    r = (obj_points[i] - center) * inv_rmax
-    if k < edges:
+    n = -ws.obj_normals[i]
+    r = (ws.obj_points[i] - ws.center) * ws.inv_rmax
+    if k < ws.edges:
         t1 = _tangent(n)
-        f = _edge(n, t1, wp.cross(n, t1), k, edges, mu)
+        f = _edge(n, t1, wp.cross(n, t1), k, ws.edges, ws.mu)
         tw = wp.cross(r, f)
         return wp.spatial_vector(f[0], f[1], f[2], tw[0], tw[1], tw[2]), True
-    tw = wp.cross(r, n) + wp.where(k == edges, torsion, -torsion) * n
+    tw = wp.cross(r, n) + wp.where(k == ws.edges, ws.torsion, -ws.torsion) * n
     return wp.spatial_vector(n[0], n[1], n[2], tw[0], tw[1], tw[2]), True
 
 
@@ -193,14 +193,7 @@ def _ratio(
     v: wp.spatial_vectord,
     d: wp.spatial_vectord,
     b: int,
-    patch: wp.array2d[int],
-    obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    torsion: float,
+    ws: Wrenches,
     basis: vec6i,
     nb: int,
 ):
@@ -208,13 +201,13 @@ def _ratio(
     v + t d inside it, and the wrench slot that blocks there (-1: nothing does, the polytope is unbounded
     along d and the origin is not strictly inside the wrench hull). The ``nb`` wrench slots of ``basis`` (tight,
     d runs along their face) are skipped."""
-    per = edges
-    if torsion > 0.0:
-        per = edges + 2
+    per = ws.edges
+    if ws.torsion > 0.0:
+        per = ws.edges + 2
     t_best = wp.float64(1.0e30)
     blocker = int(-1)
-    for c in range(patch.shape[1]):
-        if patch[b, c] < 0:
+    for c in range(ws.patch.shape[1]):
+        if ws.patch[b, c] < 0:
             continue
         for k in range(per):
             s = c * per + k
@@ -224,7 +217,7 @@ def _ratio(
                     skip = 1
             if skip == 1:
                 continue
-            w32, ok = _wrench(s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+            w32, ok = _wrench(s, b, ws)
             w = _double(w32)
             rate = wp.dot(w, d)
             if rate > wp.float64(1.0e-12):
@@ -239,14 +232,7 @@ def _ratio(
 def _polish(
     u: wp.spatial_vector,
     b: int,
-    patch: wp.array2d[int],
-    obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    torsion: float,
+    ws: Wrenches,
     pivots: int,
 ):
     """Epsilon from a search direction ``u`` (with h(u) > 0) by a local vertex search on the polar polytope
@@ -261,12 +247,11 @@ def _polish(
     slots = vec6i()
     zero = wp.float64(0.0)
     ud = _double(u)
-    t0, first = _ratio(wp.spatial_vectord(), ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges,
-                       torsion, slots, 0)
+    t0, first = _ratio(wp.spatial_vectord(), ud, b, ws, slots, 0)
     if first < 0:
-        return _direction_h(ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        return _direction_h(ud, b, ws)
     v = t0 * ud
-    w0, ok0 = _wrench(first, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+    w0, ok0 = _wrench(first, b, ws)
     rows = _set_row(rows, 0, _double(w0))
     slots[0] = first
     nb = int(1)
@@ -280,11 +265,11 @@ def _polish(
                 p = _residual(rows, nb, -1, e)
                 if wp.length(p) > wp.float64(0.1):
                     break
-        t, s = _ratio(v, p, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, slots, nb)
+        t, s = _ratio(v, p, b, ws, slots, nb)
         if s < 0:  # P unbounded along p
-            return _direction_h(p, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+            return _direction_h(p, b, ws)
         v = v + t * p
-        w, ok = _wrench(s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        w, ok = _wrench(s, b, ws)
         rows = _set_row(rows, nb, _double(w))
         slots[nb] = s
         nb += 1
@@ -300,9 +285,9 @@ def _polish(
             if dn < wp.float64(1.0e-12):
                 continue
             d = d / dn
-            t, s = _ratio(v, d, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, slots, 6)
+            t, s = _ratio(v, d, b, ws, slots, 6)
             if s < 0:  # P unbounded along d
-                return _direction_h(d, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+                return _direction_h(d, b, ws)
             cand = v + t * d
             cv = wp.dot(cand, cand)
             if cv > best_vv:
@@ -313,32 +298,24 @@ def _polish(
         if best_j < 0:
             break
         v = best_v
-        w, ok = _wrench(best_s, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        w, ok = _wrench(best_s, b, ws)
         rows = _set_row(rows, best_j, _double(w))
         slots[best_j] = best_s
     if wp.length(v) <= zero:
-        return _direction_h(ud, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
-    return _direction_h(v, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        return _direction_h(ud, b, ws)
+    return _direction_h(v, b, ws)
 
 
 @wp.func
 def _direction_h(
     x: wp.spatial_vectord,
     b: int,
-    patch: wp.array2d[int],
-    obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
-    center: wp.vec3,
-    inv_rmax: float,
-    mu: float,
-    edges: int,
-    torsion: float,
+    ws: Wrenches,
 ):
     """h at the direction of ``x`` (float32, as the search evaluates it)."""
     n = x / wp.length(x)
     h, wf, wt, gf, gt = _support(wp.vec3(float(n[0]), float(n[1]), float(n[2])),
-                                 wp.vec3(float(n[3]), float(n[4]), float(n[5])), 0.0, 0.0, b, patch, obj_points,
-                                 obj_normals, center, inv_rmax, mu, edges, torsion)
+                                 wp.vec3(float(n[3]), float(n[4]), float(n[5])), 0.0, 0.0, b, ws)
     return h
 
 
@@ -386,17 +363,22 @@ def epsilon_kernel(
     if count < 2 or (count < 3 and search.torsion <= 0.0):
         out_eps[b] = 0.0
         return
-    mu = search.mu
-    edges = search.edges
-    torsion = search.torsion
+    ws = Wrenches()
+    ws.patch = patch
+    ws.obj_points = obj_points
+    ws.obj_normals = obj_normals
+    ws.center = center
+    ws.inv_rmax = inv_rmax
+    ws.mu = search.mu
+    ws.edges = search.edges
+    ws.torsion = search.torsion
     starts = search.starts
     # h at every start direction; the ``refine`` lowest are refined
     best = float(1.0e30)
     best_u = starts[0]
     for d in range(starts.shape[0]):
         u = starts[d]
-        h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, patch,
-                                     obj_points, obj_normals, center, inv_rmax, mu, edges, torsion)
+        h, wf, wt, gf, gt = _support(wp.vec3(u[0], u[1], u[2]), wp.vec3(u[3], u[4], u[5]), 0.0, 0.0, b, ws)
         scratch[b, d] = h
         if h < best:
             best = h
@@ -415,14 +397,12 @@ def epsilon_kernel(
         eta = search.step0
         iterations = search.iterations
         for _it in range(iterations):
-            h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
-                                         inv_rmax, mu, edges, torsion)
+            h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, ws)
             if h < best:
                 best = h
                 best_u = wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2])
             beta = search.beta0 * wp.pow(search.beta1 / search.beta0, float(_it) / float(iterations))
-            h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, patch, obj_points, obj_normals, center,
-                                         inv_rmax, mu, edges, torsion)
+            h, wf, wt, gf, gt = _support(uf, ut, beta, h, b, ws)
             wf = gf  # the smoothed gradient: exponents are <= 0 about h, the max
             wt = gt
             # step along the smoothed gradient projected onto the sphere's tangent space, then renormalise
@@ -438,15 +418,13 @@ def epsilon_kernel(
             uf = uf / un
             ut = ut / un
             eta = eta * search.decay
-        h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, patch, obj_points, obj_normals, center,
-                                     inv_rmax, mu, edges, torsion)
+        h, wf, wt, gf, gt = _support(uf, ut, 0.0, 0.0, b, ws)
         if h < best:
             best = h
             best_u = wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2])
         if h > 0.0 and _s < search.polish:
-            best = wp.min(best, _polish(wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2]), b, patch,
-                                        obj_points, obj_normals, center, inv_rmax, mu, edges, torsion, search.pivots))
+            best = wp.min(best, _polish(wp.spatial_vector(uf[0], uf[1], uf[2], ut[0], ut[1], ut[2]), b, ws,
+                                        search.pivots))
     if best > 0.0 and search.polish > 0:
-        best = wp.min(best, _polish(best_u, b, patch, obj_points, obj_normals, center, inv_rmax, mu, edges,
-                                    torsion, search.pivots))
+        best = wp.min(best, _polish(best_u, b, ws, search.pivots))
     out_eps[b] = wp.max(best, 0.0)
