@@ -7,7 +7,7 @@ contact settings (``fc_contact_tolerance``, ``patch_points``, ``patch_separation
 ``torsional_friction``). Force closure: device ``eps > 1e-3``, host ``eps > 0``; valid grasps (device ``eps >
 min_epsilon``) are also counted in host force closure.
 
-    python bench/fc_agree.py --hands barrett schunk_svh parallel_jaw shared --starts 8 --device cpu --geometry mesh cloud
+    python bench/fc_agree.py --hands barrett schunk_svh parallel_jaw shared --starts 8 --geometry mesh cloud
 
 Prints per geometry and hand: grasps compared, agreement of the verdicts, agreement "at margin" (both verdicts ``eps >
 min_epsilon``, the planner's own force-closure criterion applied to the exact value too), and the share of valid
