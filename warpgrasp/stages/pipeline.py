@@ -70,7 +70,6 @@ class Stages:
         valid = checked.valid & self.hold.admitted(held) & ~blocked
         return {**vars(checked), "valid": valid, "obstacle_collision": blocked, **held.columns()}
 
-
     def _at_joints(self, q: np.ndarray, test):
         """``test()`` with the state's joints set to ``q`` (B, J), then the joints (and bodies) restored."""
         d = self.state.device
