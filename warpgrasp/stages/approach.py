@@ -34,7 +34,7 @@ class ApproachSettings:
     contact_tolerance: float
     stage_overlap: float
     closing_step: float
-    obstacle_clearance: float
+    obstacle_d_hat: float
 
     @classmethod
     def from_config(cls, cfg) -> ApproachSettings:
@@ -116,7 +116,7 @@ class Approach:
         approach stops where open fingertips meet the table nor the closing sweeps them through it."""
         s = self.state
         q_to = wp.array(np.tile(self.open_q, (s.B, 1)), dtype=float, device=s.device)
-        open_clear(self.arrays.links, s, self.measure, obstacles, q_to, self.settings.obstacle_clearance)
+        open_clear(self.arrays.links, s, self.measure, obstacles, q_to, self.settings.obstacle_d_hat)
 
     def _preshape(self, active):
         """Closing joints whose links touch an obstacle while the hand does not touch the object close by one

@@ -71,7 +71,7 @@ class HoldSettings:
     pregrasp_backoff: float
     require_opposition: bool
     min_resist_margin: float
-    obstacle_clearance: float
+    obstacle_d_hat: float
 
     @classmethod
     def from_config(cls, cfg) -> HoldSettings:
@@ -231,7 +231,7 @@ class HoldStage:
         if obstacles is not None:
             q_to = wp.clone(s.q)
             wp.copy(s.q, self.q_grasp)
-            open_clear(self.arrays.links, s, m, obstacles, q_to, st.obstacle_clearance, active)
+            open_clear(self.arrays.links, s, m, obstacles, q_to, st.obstacle_d_hat, active)
         wrist, q_pre = s.pose()
         wp.copy(s.q, self.q_grasp)
         wp.copy(s.wrist_pos, self.wrist_grasp)

@@ -65,7 +65,7 @@ class Stages:
         clear = self.obstacle_clearance
         blocked = self.check.obstacle_collision(obstacles, clear)  # last: it re-matches against the obstacles
         if obstacles is not None and clear > 0:  # and at the squeeze, where fingers that touch nothing close to
-            blocked |= self._at_joints(np.where(checked.valid[:, None], held.squeeze_joints, checked.joint_positions),
+            blocked |= self._at_joints(held.squeeze_joints,  # the grasp's own joints where the hold stage did not run
                                        lambda: self.check.obstacle_collision(obstacles, clear))
         valid = checked.valid & self.hold.admitted(held) & ~blocked
         return {**vars(checked), "valid": valid, "obstacle_collision": blocked, **held.columns()}
