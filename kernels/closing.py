@@ -91,6 +91,34 @@ def closing_moving_kernel(
 
 
 @wp.kernel(enable_backward=False)
+def closing_moved_kernel(
+    links: HandLinks,
+    q: wp.array2d[float],  # (B, J) joints now [rad or m]
+    active: wp.array[int],  # (B,) hypotheses about to be measured
+    # outputs
+    q_measured: wp.array2d[float],  # (B, J) joints at each hypothesis' last measurement; becomes q where active
+    point_mask: wp.array2d[int],  # (B, P) 1 for the samples of links a joint moved since then
+    shape_mask: wp.array2d[int],  # (B, K) 1 for the shapes of those links
+):
+    """Which samples and shapes of hypothesis b moved since its last measurement: those of the links below a
+    joint whose value changed (the closing stage re-measures only these; the rest keep their gaps exactly)."""
+    b = wp.tid()
+    if active[b] == 0:
+        return
+    for l in range(links.link_point_start.shape[0] - 1):
+        m = int(0)
+        for j in range(q.shape[1]):
+            if links.joint_links[j, l] != 0 and q[b, j] != q_measured[b, j]:
+                m = 1
+        for p in range(links.link_point_start[l], links.link_point_start[l + 1]):
+            point_mask[b, p] = m
+        for k in range(links.link_shape_start[l], links.link_shape_start[l + 1]):
+            shape_mask[b, k] = m
+    for j in range(q.shape[1]):
+        q_measured[b, j] = q[b, j]
+
+
+@wp.kernel(enable_backward=False)
 def center_step_kernel(
     hand: HandData,
     links: HandLinks,

@@ -79,14 +79,14 @@ def shape_gap_kernel(
     reach: float,  # object points farther than this outside a shape are ignored [m]
     inside_tol: float,  # object points deeper than this inside a shape count as a collision [m]
     active: wp.array[int],  # (B,)
-    shape_mask: wp.array[int],  # (K,) 0 = skip this shape (it kept its last values)
+    shape_mask: wp.array2d[int],  # (1 or B, K) 0 = skip this shape (it kept its last values); one row: all b
     # outputs
     out_gap: wp.array2d[float],  # (B, K) smallest signed distance of an object point to the shape
     out_index: wp.array2d[int],  # (B, K) that object point, -1 when none is within ``reach``
     out_inside: wp.array2d[int],  # (B, K) object points deeper than ``inside_tol`` inside the shape
 ):
     b, k = wp.tid()
-    if active[b] == 0 or shape_mask[k] == 0:
+    if active[b] == 0 or shape_mask[wp.min(b, shape_mask.shape[0] - 1), k] == 0:
         return
     X = body_X[b, boxes.box_body[k]] * boxes.box_X[k]
     half = boxes.box_half[k]
@@ -132,14 +132,14 @@ def point_gap_kernel(
     lateral_tol: float,  # largest offset along the surface from the matched object point still trusted [m]
     penetration_tol: float,  # samples deeper than this below the surface make a collision [m]
     active: wp.array[int],  # (B,)
-    point_mask: wp.array[int],  # (P,) 0 = skip this sample (it kept its last gap)
+    point_mask: wp.array2d[int],  # (1 or B, P) 0 = skip this sample (it kept its last gap); one row: all b
     # outputs
     out_gap: wp.array2d[float],  # (B, P) signed distance of the sample to the surface, NO_GAP if untrusted
     out_penetrating: wp.array[int],  # (B,) accumulated number of samples deeper than penetration_tol
     out_depth: wp.array[float],  # (B,) deepest sample below the surface [m] (atomic max)
 ):
     b, p = wp.tid()
-    if active[b] == 0 or point_mask[p] == 0:
+    if active[b] == 0 or point_mask[wp.min(b, point_mask.shape[0] - 1), p] == 0:
         return
     i = nn_index[b, p]
     out_gap[b, p] = NO_GAP

@@ -79,13 +79,13 @@ def nearest_neighbor_kernel(
     obj_points: wp.array[wp.vec3],  # (N,) object cloud [m]
     queries: wp.array2d[wp.vec3],  # (B, P) hand points [m]
     active: wp.array[int],  # (B,) 0 = skip this start
-    point_mask: wp.array[int],  # (P,) 0 = skip this hand point (it kept its last match)
+    point_mask: wp.array2d[int],  # (1 or B, P) 0 = skip this hand point (it kept its last match); one row: all b
     # outputs
     out_index: wp.array2d[int],  # (B, P) nearest object point, -1 if none
     out_dist: wp.array2d[float],  # (B, P) its distance [m] (r_max if none)
 ):
     b, p = wp.tid()
-    if active[b] == 0 or point_mask[p] == 0:
+    if active[b] == 0 or point_mask[wp.min(b, point_mask.shape[0] - 1), p] == 0:
         return
     i, d = nearest_point(grid, field, obj_points, queries[b, p])
     out_index[b, p] = i

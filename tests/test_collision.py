@@ -44,7 +44,7 @@ def _count_inside(device, odata, frames, halves, kinds, tol):
     out = wp.zeros((1, K), dtype=int, device=device)
     wp.launch(kt.shape_gap_kernel, (1, K), inputs=[hb, body_X, odata.grid.id, odata.points, 0.0, tol,
                                                      wp.ones(1, dtype=int, device=device),
-                                                     wp.ones(K, dtype=int, device=device)],
+                                                     wp.ones((1, K), dtype=int, device=device)],
               outputs=[wp.zeros((1, K), dtype=float, device=device), wp.zeros((1, K), dtype=int, device=device), out],
               device=device)
     return out.numpy()[0]

@@ -485,3 +485,59 @@ def test_host_patches_follow_the_device_rule(barrett, sphere_plan):
     eps = metrics.epsilon(valid, barrett, cloud, cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance,
                           patch_points=cfg.patch_points, separation=cfg.patch_separation)
     assert (eps > 0).mean() >= 0.9, eps
+
+
+def test_coupled_fingers_counts_fingertip_bodies(tmp_path):
+    """Closing joints that move several fingertip *bodies* make a hand coupled (the parallel jaw); a fingertip
+    body that carries two links (a pad fixed to the distal link) is still one fingertip."""
+    from warpgrasp import Hand, HandConfig
+    from warpgrasp.stages import coupled_fingers
+
+    assert coupled_fingers(Hand.load("parallel_jaw")) is not None
+    body = ('<link name="palm"><collision><geometry><box size="0.02 0.08 0.08"/></geometry></collision></link>\n')
+    for f, y in enumerate((0.025, -0.025)):
+        for name, size, z in ((f"p{f}", "0.015 0.015 0.05", 0.025), (f"d{f}", "0.015 0.015 0.04", 0.02),
+                              (f"t{f}", "0.012 0.012 0.01", 0.005)):
+            body += (f'<link name="{name}"><collision><origin xyz="0 0 {z}"/><geometry><box size="{size}"/>'
+                     '</geometry></collision></link>\n')
+        sign = 1 if f == 0 else -1
+        for name, parent, child, xyz in ((f"f{f}_1", "palm", f"p{f}", f"0 {y} 0.04"),
+                                         (f"f{f}_2", f"p{f}", f"d{f}", "0 0 0.05")):
+            body += (f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                     f'<origin xyz="{xyz}"/><axis xyz="0 {sign} 0"/>'
+                     '<limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>\n')
+        body += (f'<joint name="pad{f}" type="fixed"><parent link="d{f}"/><child link="t{f}"/>'
+                 '<origin xyz="0 0 0.04"/></joint>\n')
+    path = tmp_path / "pads.urdf"
+    path.write_text('<?xml version="1.0"?>\n<robot name="pads">\n' + body + "</robot>\n")
+    hand = Hand.from_urdf(path, HandConfig(num_points=400))
+    tips = np.asarray(hand.tip_bodies)
+    assert [(hand.tree.link_body == t).sum() for t in tips] == [2, 2]  # the case: two links per fingertip body
+    assert coupled_fingers(hand) is None
+
+
+def test_closing_remeasures_only_what_moved(svh, monkeypatch):
+    """The closing stage re-measures only the links a joint moved since each hypothesis' last measurement
+    (``kernels.closing.closing_moved_kernel``): the plans equal those of re-measuring every closing link."""
+    from warpgrasp.stages import closing as sc
+
+    obj = ObjectCloud.from_file(_asset("sphere.obj"), num_points=2048)
+    cfg = PlannerConfig(device="cpu")
+    fast = Planner(svh, cfg).plan(obj, num_starts=3, seed=1)
+    calls = []
+    run = sc.Closing._gaps
+
+    def full(self, obj, obstacles, active, since_last):
+        calls.append(since_last)
+        if since_last:  # the old rule: every sample and shape a closing joint moves
+            self.measure.stage_gaps(obj, obstacles, active, closing=True)
+            return
+        run(self, obj, obstacles, active, since_last)
+
+    monkeypatch.setattr(sc.Closing, "_gaps", full)
+    slow = Planner(svh, cfg).plan(obj, num_starts=3, seed=1)
+    assert any(calls)
+    np.testing.assert_array_equal(fast.wrist_pose, slow.wrist_pose)
+    np.testing.assert_array_equal(fast.joint_positions, slow.joint_positions)
+    np.testing.assert_array_equal(fast.valid, slow.valid)
+    np.testing.assert_array_equal(fast.extra["eps"], slow.extra["eps"])

@@ -20,7 +20,7 @@ def _query(odata, q, device):
     dist = wp.zeros((B, len(q)), dtype=float, device=device)
     wp.launch(kn.nearest_neighbor_kernel, (B, len(q)), device=device,
               inputs=[odata.nn_grid.id, odata.field, odata.points, queries, wp.ones(B, dtype=int, device=device),
-                      wp.ones(len(q), dtype=int, device=device)],
+                      wp.ones((1, len(q)), dtype=int, device=device)],
               outputs=[idx, dist])
     return idx.numpy()[0], dist.numpy()[0]
 
@@ -58,17 +58,19 @@ def test_nearest_neighbour_matches_brute_force(device):
 
 
 def test_point_mask_skips_points():
+    """A (1, P) mask applies to every hypothesis, a (B, P) one row by row; skipped entries keep their value."""
     obj = ObjectCloud.from_mesh(trimesh.creation.box(extents=(0.05, 0.05, 0.05)), num_points=500)
     odata = ObjectData(obj, "cpu")
-    q = wp.array(obj.points[None, :6] + 0.002, dtype=wp.vec3, device="cpu")
-    idx = wp.full((1, 6), -7, dtype=int, device="cpu")
-    dist = wp.zeros((1, 6), dtype=float, device="cpu")
-    mask = wp.array(np.array([1, 0, 1, 0, 1, 0], np.int32), dtype=int, device="cpu")
-    wp.launch(kn.nearest_neighbor_kernel, (1, 6), device="cpu",
-              inputs=[odata.nn_grid.id, odata.field, odata.points, q, wp.ones(1, dtype=int, device="cpu"), mask],
-              outputs=[idx, dist])
-    got = idx.numpy()[0]
-    assert (got[1::2] == -7).all() and (got[::2] >= 0).all()
+    q = wp.array(np.repeat(obj.points[None, :6] + 0.002, 2, axis=0), dtype=wp.vec3, device="cpu")
+    for m in (np.array([[1, 0, 1, 0, 1, 0]]), np.array([[1, 0, 1, 0, 1, 0], [0, 1, 1, 0, 0, 1]])):
+        idx = wp.full((2, 6), -7, dtype=int, device="cpu")
+        dist = wp.zeros((2, 6), dtype=float, device="cpu")
+        mask = wp.array(m.astype(np.int32), dtype=int, device="cpu")
+        wp.launch(kn.nearest_neighbor_kernel, (2, 6), device="cpu",
+                  inputs=[odata.nn_grid.id, odata.field, odata.points, q, wp.ones(2, dtype=int, device="cpu"), mask],
+                  outputs=[idx, dist])
+        got, want = idx.numpy(), np.broadcast_to(m, (2, 6)).astype(bool)
+        assert (got[~want] == -7).all() and (got[want] >= 0).all()
 
 
 @pytest.mark.parametrize("device", DEVICES)

@@ -441,3 +441,16 @@ def test_prismatic_drives_act_like_a_fingertip_at_the_lever_arm():
     assert np.allclose(q_sq, np.clip(q + hand.closing_sign * c.squeeze * arm, v.lower, v.upper), atol=1e-6)
     barrett = Hand.load("barrett")
     assert not barrett.joint_prismatic.any() and np.all(barrett.drive_arm == 1.0)
+
+
+def test_numpy_color_groups_match_warps():
+    """The NumPy grouping used where Warp has no CPU backend equals ``wp.utils.graph_coloring_get_groups``."""
+    from warpgrasp.sim.worlds import _group_colors
+
+    colors = wp.array(np.random.default_rng(0).integers(0, 5, 200).astype(np.int32), dtype=wp.int32, device="cpu")
+    want = wp.utils.graph_coloring_get_groups(colors, 5)
+    got = _group_colors(colors, 5)
+    assert len(got) == len(want) == 5
+    for a, b in zip(got, want, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert all(isinstance(g, wp.array) for g in _group_colors(colors, 5, return_wp_array=True))

@@ -23,6 +23,22 @@ from .tile import finalized_model
 __all__ = ["WorldBatch", "Timeline", "make_timeline"]
 
 
+def _group_colors(node_colors, color_count: int, return_wp_array: bool = False, device="cpu"):
+    """``wp.utils.graph_coloring_get_groups`` in NumPy: the node ids of each colour, in node order."""
+    colors = node_colors.numpy()
+    groups = tuple(np.flatnonzero(colors == c).astype(np.int32) for c in range(int(color_count)))
+    return tuple(wp.array(g, dtype=wp.int32, device=device) for g in groups) if return_wp_array else groups
+
+
+def _numpy_color_groups_without_cpu():
+    """Warp builds without the CPU backend (GPU-only wheels) cannot launch the two CPU kernels with which
+    ``wp.utils.graph_coloring_get_groups`` groups the colouring Newton's MuJoCo solver makes of the collision
+    shapes of a model with many of them (an object of many convex parts); there that function becomes the same
+    grouping in NumPy. Nothing changes where the CPU backend is available."""
+    if not wp.is_cpu_available() and wp.utils.graph_coloring_get_groups is not _group_colors:
+        wp.utils.graph_coloring_get_groups = _group_colors
+
+
 @dataclass
 class Timeline:
     """Segments shared by all worlds, and the phase checks at segment ends (steps are even)."""
@@ -134,6 +150,7 @@ class WorldBatch:
         self.coords = self.model.joint_coord_count // self.world_count
         self.dofs = self.model.joint_dof_count // self.world_count
         self.bodies = self.model.body_count // self.world_count
+        _numpy_color_groups_without_cpu()
         self.solver = newton.solvers.SolverMuJoCo(
             self.model,
             use_mujoco_cpu=use_cpu,

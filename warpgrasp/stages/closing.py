@@ -29,7 +29,8 @@ def coupled_fingers(hand) -> tuple[np.ndarray, np.ndarray] | None:
     tips = np.asarray(hand.tip_bodies)
     tip_link = np.isin(tree.link_body, tips)
     closes = np.asarray(hand.joint_role) == ROLE_CLOSE
-    if not ((links[closes] & tip_link).sum(1) >= 2).any():
+    # fingertip bodies each closing joint moves (a fingertip body may carry several links)
+    if not any(len(np.unique(tree.link_body[row & tip_link])) >= 2 for row in links[closes]):
         return None
     chains = np.zeros((len(tips), len(hand.link_names)), np.int32)
     for t, tip in enumerate(tips):
@@ -81,6 +82,8 @@ class Closing:
         self.status = wp.zeros((B, J), dtype=int, device=d)
         """(B, J) ``kernels.contact.CLOSE_MOVING``, ``CLOSE_TOUCHING`` or ``CLOSE_LIMIT`` per joint."""
         self.q_before = wp.zeros((B, J), dtype=float, device=d)
+        self.q_measured = wp.zeros((B, J), dtype=float, device=d)
+        """(B, J) joints at each hypothesis' last gap measurement (only the links they moved are re-measured)."""
         self.moving = wp.zeros(B, dtype=int, device=d)
         coupled = coupled_fingers(hand)
         self.coupled = None
@@ -115,11 +118,12 @@ class Closing:
         wp.copy(self.step, wp.array(np.tile(self.step0, (s.B, 1)), dtype=float, device=d))
         self.status.zero_()
         moving = self.moving
+        wp.copy(self.q_measured, s.q)
         for it in range(cfg.iterations):
             # hypotheses none of whose closing joints still moves are not re-measured, nor (after the first
-            # measurement) the bodies no closing joint moves
+            # measurement) the links no joint moved since the last one (centring moves the wrist: all)
             wp.launch(kc.closing_moving_kernel, s.B, inputs=[hl, s.live, self.status], outputs=[moving], device=d)
-            self._gaps(obj, obstacles, moving, closing=it > 0 and self.coupled is None)  # centring moves all
+            self._gaps(obj, obstacles, moving, since_last=it > 0 and self.coupled is None)
             wp.launch(kc.closing_step_kernel, (s.B, s.q.shape[1]),
                       inputs=[hl, m.link_gap, self.arrays.limits.lower, self.arrays.limits.upper, cfg.contact_tolerance,
                               cfg.stage_overlap, moving],
@@ -129,7 +133,7 @@ class Closing:
                           inputs=[self.arrays.data, hl, self.coupled, m.link_gap, s.body_X, cfg.contact_tolerance,
                                   CENTER_MAX_SHIFT, self.step0_d, moving],
                           outputs=[s.wrist_pos, self.status, self.step], device=d)
-        self._gaps(obj, obstacles, s.live, closing=self.coupled is None)
+        self._gaps(obj, obstacles, s.live, since_last=self.coupled is None)
         wp.launch(kc.closing_restore_kernel, (s.B, s.q.shape[1]),
                   inputs=[hl, m.link_gap, cfg.contact_tolerance, self.q_before, s.live],
                   outputs=[s.q], device=d)
@@ -150,7 +154,16 @@ class Closing:
         still = (status == int(CLOSE_MOVING)) & (hand.joint_role == ROLE_CLOSE)[None]
         return ~(still & ~rest).any(axis=1)
 
-    def _gaps(self, obj, obstacles, active, closing: bool):
-        self.measure.stage_gaps(obj, obstacles, active, closing=closing)
+    def _gaps(self, obj, obstacles, active, since_last: bool):
+        """Link gaps of ``active`` (B,) int; with ``since_last`` (and no obstacles) only the links a joint moved
+        since the hypothesis' last measurement are re-measured (``kernels.closing.closing_moved_kernel``)."""
+        masks = None
+        if since_last and obstacles is None:
+            masks = self.measure.moved_masks()
+            wp.launch(kc.closing_moved_kernel, self.state.B, inputs=[self.arrays.links, self.state.q, active],
+                      outputs=[self.q_measured, *masks], device=self.state.device)
+        elif obstacles is None:
+            wp.copy(self.q_measured, self.state.q)  # a full measurement (only ``active`` rows matter next)
+        self.measure.stage_gaps(obj, obstacles, active, masks=masks)
         if obstacles is not None:
             self.measure.nearer_obstacle(active)

@@ -68,12 +68,15 @@ class Measure:
         """(B, 4) samples of the energy's force-closure term."""
         # the samples and shapes a closing joint moves (the closing stage re-measures only those)
         link_closing = hand.joint_links[hand.joint_role == ROLE_CLOSE].any(0)  # (L,)
-        self.point_all = wp.ones(P, dtype=int, device=d)
-        self.point_closing = wp.array(link_closing[hand.point_link].astype(np.int32), dtype=int, device=d)
-        self.shape_all = wp.ones(max(K, 1), dtype=int, device=d)
-        self.shape_closing = wp.array((link_closing[hand.box_link] if K else np.zeros(1, bool)).astype(np.int32),
-                                      dtype=int, device=d)
         K1 = max(K, 1)
+        # (1, P) and (1, K) masks shared by every hypothesis; ``moved_masks`` gives per-hypothesis (B, P), (B, K)
+        self.point_all = wp.ones((1, P), dtype=int, device=d)
+        self.point_closing = wp.array(link_closing[hand.point_link][None].astype(np.int32), dtype=int, device=d)
+        self.shape_all = wp.ones((1, K1), dtype=int, device=d)
+        self.shape_closing = wp.array((link_closing[hand.box_link] if K else np.zeros(1, bool))[None].astype(np.int32),
+                                      dtype=int, device=d)
+        self.point_moved = None  # (B, P) and (B, K) per-hypothesis masks, allocated on first use
+        self.shape_moved = None
         self.shape_gap = wp.zeros((B, K1), dtype=float, device=d)
         self.shape_index = wp.full((B, K1), -1, dtype=int, device=d)
         self.box_count = wp.zeros((B, K1), dtype=int, device=d)
@@ -132,18 +135,31 @@ class Measure:
                           self.state.active if active is None else active, self.point_all],
                   outputs=[self.obstacle_index, self.obstacle_dist], device=self.device, record_tape=False)
 
-    def gaps(self, obj: ObjectData, active=None, contacts: bool = False, closing: bool = False):
+    def moved_masks(self) -> tuple[wp.array, wp.array]:
+        """The (B, P) sample and (B, K) shape masks that :meth:`gaps` takes as ``masks`` (allocated on first
+        use; ``kernels.closing.closing_moved_kernel`` fills them)."""
+        if self.point_moved is None:
+            self.point_moved = wp.zeros((self.B, self.P), dtype=int, device=self.device)
+            self.shape_moved = wp.zeros((self.B, max(self.K, 1)), dtype=int, device=self.device)
+        return self.point_moved, self.shape_moved
+
+    def gaps(self, obj: ObjectData, active=None, contacts: bool = False, closing: bool = False, masks=None):
         """Fresh matches and every link's gap to ``obj`` (``link_gap``, ``link_index``) for ``active`` (B,) int
         (all if None), and with ``contacts`` the energy's 4 contacts. With ``closing`` only the samples and
-        shapes of bodies a closing joint moves are re-measured (the rest keep theirs from the last call, and
-        ``penetrating`` / ``depth`` count the re-measured samples only).
+        shapes of bodies a closing joint moves are re-measured, with ``masks`` ((B, P) samples, (B, K) shapes
+        int, :meth:`moved_masks`) only those of each hypothesis marked there (the rest keep theirs from the
+        last call, and ``penetrating`` / ``depth`` count the re-measured samples only).
 
         Also counts, per shape, the object points deeper than ``box_tolerance`` inside it (``box_count``),
         and per hypothesis the samples deeper than ``penetration_tolerance`` (``penetrating``, ``depth``).
         """
         st, d, a = self.settings, self.device, self.arrays
         active = self.state.all_active if active is None else active
-        pmask = self.point_closing if closing else self.point_all
+        if masks is not None:
+            pmask, smask = masks
+        else:
+            pmask = self.point_closing if closing else self.point_all
+            smask = self.shape_closing if closing else self.shape_all
         self.match(obj, active, contacts, pmask)
         self.penetrating.zero_()
         self.depth.zero_()
@@ -155,23 +171,25 @@ class Measure:
         if self.K:
             wp.launch(kt.shape_gap_kernel, (self.B, self.K),
                       inputs=[a.boxes, self.state.body_X, obj.grid.id, obj.points, st.contact_tolerance,
-                              st.box_tolerance, active, self.shape_closing if closing else self.shape_all],
+                              st.box_tolerance, active, smask],
                       outputs=[self.shape_gap, self.shape_index, self.box_count], device=d)
         wp.launch(kt.link_gap_kernel, (self.B, self.L),
                   inputs=[a.links, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
                   outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
 
-    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, closing: bool = False):
+    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, closing: bool = False, masks=None):
         """``gaps`` for the approach and closing stages. With ``obstacles`` the links' gaps to them go to
         ``obstacle_gap`` first and ``link_gap`` then holds the object's (``nearer_obstacle`` takes the nearer
-        of the two); with ``closing`` (and no obstacles) only the bodies closing joints move are re-measured."""
+        of the two); with ``closing`` or ``masks`` (and no obstacles) only the bodies closing joints move, or
+        those the masks mark, are re-measured."""
         if obstacles is not None:
             if self.obstacle_gap is None:
                 self.obstacle_gap = wp.zeros((self.B, self.L), dtype=float, device=self.device)
             self.gaps(obstacles, active)
             wp.copy(self.obstacle_gap, self.link_gap)
         # the two clouds share the per-sample buffers, so only a lone object keeps its static bodies' values
-        self.gaps(obj, active, closing=closing and obstacles is None)
+        lone = obstacles is None
+        self.gaps(obj, active, closing=closing and lone, masks=masks if lone else None)
 
     def nearer_obstacle(self, active):
         """Per link of ``active`` (B,) int, ``link_gap`` becomes the gap to the nearer of the object and the

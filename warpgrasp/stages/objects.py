@@ -59,9 +59,10 @@ class ObjectData:
         """Cell edge of ``grid``, the hash grid of the shape queries [m]."""
         self.grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.grid.build(self.points, self.grid_cell)
-        # the nearest-neighbour queries are short (most start from a fine seed): a grid of smaller cells than the
-        # shape queries' (four fine voxels was fastest on the dev objects, CPU)
-        self.nn_cell = float(4.0 * fvoxel)
+        # the nearest-neighbour queries are short (most start from a fine seed): a grid of its own; eight fine
+        # voxels a cell beat four by 11-25 % of the CPU planning time on the dev objects (session 15; the
+        # answers are exact either way, so the plans did not change)
+        self.nn_cell = float(8.0 * fvoxel)
         self.nn_grid = wp.HashGrid(128, 128, 128, device=self.device)
         self.nn_grid.build(self.points, self.nn_cell)
         self.num_points = len(pts)
