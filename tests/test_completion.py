@@ -76,7 +76,8 @@ def test_completion_lies_on_the_true_surface_and_covers_the_hidden_side(make, az
     assert acc_part > 0.99 and cover_part < visible_cover
     assert acc > 0.95, (acc, info)
     assert cover > completed_cover and cover > cover_part + 0.1, (cover_part, cover, info)
-    assert len(comp) == info.visible_points + info.mirrored_points and info.visible_points == len(part)
+    assert len(comp) == info.visible_points + info.mirrored_points + info.support_points
+    assert info.visible_points == len(part)
     np.testing.assert_array_equal(comp.points[: len(part)], part.points)  # the visible points first, unchanged
     assert abs(info.plane_normal[2]) < 1e-9 and abs(np.linalg.norm(info.plane_normal) - 1.0) < 1e-9  # vertical plane
     assert info.violation < 0.02 and info.mirrored_points > 0.9 * info.visible_points
@@ -98,7 +99,8 @@ def test_cylinder_plane_through_the_axis_facing_the_camera(cyl_scene):
     assert abs(n @ view) / np.linalg.norm(view) > np.cos(np.radians(25.0))
     assert info.second_normal is None and info.second_violation is None
     # mirrored normals stay outward (radial), and the mirrored side points lie on the hidden half
-    mirrored, normals = comp.points[info.visible_points:], comp.normals[info.visible_points:]
+    mirror = slice(info.visible_points, info.visible_points + info.mirrored_points)
+    mirrored, normals = comp.points[mirror], comp.normals[mirror]
     radial = mirrored[:, :2] - axis[:2]
     side = (np.linalg.norm(radial, axis=1) > 0.03) & (mirrored[:, 2] > 0.01) & (mirrored[:, 2] < 0.11)
     assert side.sum() > 200
@@ -107,7 +109,8 @@ def test_cylinder_plane_through_the_axis_facing_the_camera(cyl_scene):
     both, info2 = complete_view(scene, 0, 0)  # planes=2
     assert info2.plane_offset == d and info2.second_normal is not None and info2.second_violation <= 0.01
     assert abs(info2.second_normal @ n) < 1e-9 and abs(info2.second_normal @ axis - info2.second_offset) < 0.003
-    np.testing.assert_array_equal(both.points[: len(comp)], comp.points)  # the first plane's cloud, extended
+    first = info.visible_points + info.mirrored_points  # the first plane's cloud, extended (walls come last)
+    np.testing.assert_array_equal(both.points[:first], comp.points[:first])
 
 
 def test_free_space_score_rejects_wrong_planes(cyl_scene):
@@ -216,3 +219,32 @@ def test_dev_mustard_plane_from_the_crossing_term():
     default, info = complete_view(table_scene(bottle, 120.0), 0, 0)  # the occlusion term alone: off the plane
     _, dist, _ = trimesh.proximity.closest_point(bottle, default.points[info.visible_points :: 3])
     assert np.median(dist) > 0.003, 1e3 * np.median(dist)
+
+
+def test_support_walls_complete_the_sides_a_view_from_above_misses():
+    """A box lying flat seen from nearly above shows its top and little of its sides, which mirroring about a
+    vertical plane cannot add; the support walls (the object fills the column down to the table) do: they lie
+    on the true sides, with horizontal outward normals, and cover them."""
+    box = trimesh.creation.box(extents=(0.16, 0.09, 0.04))
+    R = trimesh.transformations.rotation_matrix(np.radians(30.0), [0, 0, 1])
+    R[:3, 3] = (0.0, 0.01, 0.02)
+    box.apply_transform(R)
+    scene = table_scene(box, 20.0, elevation_deg=80.0)
+    surf, face = trimesh.sample.sample_surface_even(box, 3000, seed=0)
+    sides = (surf[:, 2] > 0.004) & (surf[:, 2] < 0.036)
+
+    def side_cover(cloud):
+        return float(np.mean(cKDTree(cloud.points).query(surf[sides])[0] < 0.006))
+
+    bare, info0 = complete_view(scene, 0, 0)  # support=False, the default
+    comp, info = complete_view(scene, 0, 0, support=True)
+    assert info0.support_points == 0 and len(bare) == info0.visible_points + info0.mirrored_points
+    np.testing.assert_array_equal(comp.points[: len(bare)], bare.points)  # the walls come last
+    assert side_cover(bare) < 0.6 and side_cover(comp) > 0.9, (side_cover(bare), side_cover(comp))
+    walls, normals = comp.points[len(bare):], comp.normals[len(bare):]
+    assert len(walls) == info.support_points > 100
+    _, dist, tri = trimesh.proximity.closest_point(box, walls)
+    assert np.mean(dist < 0.003) > 0.9, np.percentile(dist, [50, 90])
+    np.testing.assert_allclose(normals[:, 2], 0.0, atol=1e-9)
+    assert np.mean(np.einsum("ij,ij->i", normals, box.face_normals[tri]) > 0.9) > 0.85
+    assert (walls[:, 2] > 0).all() and (walls[:, 2] < 0.04).all()

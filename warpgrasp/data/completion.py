@@ -37,8 +37,19 @@ with the depth image, with no per-object knowledge:
   mirrored, would show in empty space and is refused).
 
 Mirrored normals are reflected with the points (``m' = m - 2 (m.n) n``), which keeps outward normals outward
-for a symmetric object; mirrored points that violate free space are dropped (``drop_violating``); the completed
-cloud is the visible points, unchanged and first, then the mirrored ones.
+for a symmetric object; mirrored points that violate free space are dropped (``drop_violating``).
+
+A view from above sees an object's top and little of its sides, and mirroring about a vertical plane adds no
+side that was not seen (a box lying flat came out as its top face alone, a plate the planner cannot grasp
+around). With ``support=True`` (off by default: on the dev scenes it added valid grasps but not grasps that
+hold, bench/RESULTS.md, session 15) the object is also taken to fill the column between its lowest points and
+the table it rests on: the visible and mirrored points are projected onto the table on a grid of
+``support_cell`` (holes closed), and under every cell at the footprint's boundary whose outermost point still
+faces up (an edge: normal up component >= ``support_min_up``; a horizontal normal there is a silhouette
+tangent, a side that turns under, and gets no wall) a vertical wall of points runs from the table up to that
+cell's lowest point, under the outermost point, with a horizontal outward normal (the gradient of the smoothed
+footprint); wall points in observed free space are dropped. The completed
+cloud is the visible points, unchanged and first, then the mirrored ones, then the wall.
 
     cloud, info = complete_view(scene, camera=0, object_index=2)      # or complete_mirror(partial, depth, K, T)
     info.plane_normal, info.plane_offset, info.violation, info.occluded, info.second_normal
@@ -49,6 +60,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from ..object import MIN_POINTS, ObjectCloud
 
@@ -87,6 +100,8 @@ class MirrorCompletion:
     second_normal: np.ndarray | None = None
     second_offset: float | None = None
     second_violation: float | None = None
+    support_points: int = 0
+    """Wall points added under the footprint's boundary (``support``)."""
 
 
 class _DepthTest:
@@ -165,6 +180,56 @@ def _best_plane(test: _DepthTest, sub: np.ndarray, subn: np.ndarray, normals, ds
     return best, count
 
 
+def _support_walls(p: np.ndarray, m: np.ndarray, up: np.ndarray, e1: np.ndarray, e2: np.ndarray,
+                   table_height: float, cell: float, spacing: float, min_up: float,
+                   test: _DepthTest | None) -> tuple[np.ndarray, np.ndarray]:
+    """Wall points (W, 3) and outward normals (W, 3) under the footprint boundary of the points ``p`` (N, 3)
+    (normals ``m``) on the table ``{x : up . x = table_height}`` (module docstring): horizontal axes ``e1``,
+    ``e2``; footprint grid ``cell`` [m]; wall points every ``spacing`` [m] upwards; only under boundary points
+    whose normal's up component is at least ``min_up`` (an edge); those ``test`` finds in free space dropped."""
+    u, v, h = p @ e1, p @ e2, p @ up - table_height
+    lo = np.array([u.min(), v.min()]) - 2 * cell
+    ij = np.floor((np.stack([u, v], 1) - lo) / cell).astype(np.int64)
+    shape = tuple(ij.max(0) + 3)
+    flat = np.ravel_multi_index(ij.T, shape)
+    occ = np.zeros(shape, bool)
+    occ.flat[flat] = True
+    occ = ndimage.binary_fill_holes(ndimage.binary_closing(occ, iterations=1, border_value=0))
+    edge = occ & ~ndimage.binary_erosion(occ, border_value=0)
+    smooth = ndimage.gaussian_filter(occ.astype(np.float64), 1.0)
+    gu, gv = np.gradient(smooth)
+    lowest = np.full(occ.size, np.inf)  # lowest point of each cell above the table [m]
+    np.minimum.at(lowest, flat, h)
+    walls, normals = [], []
+    for a, b in zip(*np.nonzero(edge), strict=True):
+        g = -np.array([gu[a, b], gv[a, b]])
+        if np.linalg.norm(g) < 1e-9:
+            continue
+        g /= np.linalg.norm(g)
+        k = np.ravel_multi_index((a, b), shape)
+        top = lowest[k]
+        if not np.isfinite(top) or top < 1.5 * spacing:
+            continue  # the visible or mirrored points reach the table here
+        mine = np.flatnonzero(flat == k)
+        if not len(mine):  # a cell the closing added
+            continue
+        o = mine[np.argmax(u[mine] * g[0] + v[mine] * g[1])]  # under the cell's outermost point
+        if m[o] @ up < min_up:
+            continue  # a silhouette tangent (the side turns under), not an edge
+        base = np.array([u[o], v[o]])
+        heights = np.arange(0.5 * spacing, top - 0.5 * spacing, spacing)
+        xy = base[0] * e1 + base[1] * e2
+        walls.append(xy[None] + (table_height + heights)[:, None] * up[None])
+        normals.append(np.tile(g[0] * e1 + g[1] * e2, (len(heights), 1)))
+    if not walls:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    wp_, wn = np.concatenate(walls), np.concatenate(normals)
+    if test is not None:
+        keep = ~test.classify(wp_)[0]
+        wp_, wn = wp_[keep], wn[keep]
+    return wp_, wn
+
+
 def _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal):
     if not isinstance(cloud, ObjectCloud):
         raise ValueError(f"cloud must be an ObjectCloud, got {type(cloud).__name__}")
@@ -215,7 +280,8 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
                     offset_margin: float = 0.01, depth_tol: float = 0.004, window: int = 1,
                     occlusion_weight: float = 0.2, crossing_weight: float = 0.0, crossing_band: float = 0.006,
                     violation_slack: float = 0.005, second_max_violation: float = 0.01,
-                    drop_violating: bool = True, score_points: int = 1024, seed: int = 0):
+                    drop_violating: bool = True, score_points: int = 1024, support: bool = False,
+                    support_cell: float = 0.004, support_min_up: float = 0.5, seed: int = 0):
     """Complete a single-view partial cloud by its free-space-consistent mirror plane(s) (module docstring).
 
     Args:
@@ -244,11 +310,18 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         second_max_violation: most violation fraction of a kept second plane, >= 0.
         drop_violating: drop mirrored points that violate free space.
         score_points: points scored per candidate (seeded subsample; all when fewer), >= ``MIN_POINTS``.
+        support: add walls from the table up to the lowest points at the footprint's boundary (module
+            docstring): the object is taken to rest on the table and to fill the column under its points.
+            Off by default (bench/RESULTS.md, session 15: more valid grasps, not more that hold).
+        support_cell: footprint grid of the walls [m], > 0 (wall points every visible-point spacing upwards).
+        support_min_up: a wall stands only under a boundary point whose normal has at least this up component
+            (a surface that ends while facing up ends at an edge; one whose normal is horizontal there is a
+            silhouette tangent, a side that turns under, as a lying bottle's or a bowl's), in [-1, 1].
         seed: subsample seed.
 
     Returns:
-        (``ObjectCloud``: the visible points, then the mirrored ones; world frame, outward normals, no mesh;
-        :class:`MirrorCompletion` diagnostics).
+        (``ObjectCloud``: the visible points, then the mirrored ones, then the walls; world frame, outward
+        normals, no mesh; :class:`MirrorCompletion` diagnostics).
 
     Raises:
         ValueError: a cloud of fewer than ``MIN_POINTS`` points or without horizontal extent, a bad image, mask
@@ -263,6 +336,10 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         raise ValueError(f"offset_step must be > 0, got {offset_step!r}")
     if not float(crossing_band) > 0.0:
         raise ValueError(f"crossing_band must be > 0, got {crossing_band!r}")
+    if not float(support_cell) > 0.0:
+        raise ValueError(f"support_cell must be > 0, got {support_cell!r}")
+    if not -1.0 <= float(support_min_up) <= 1.0:
+        raise ValueError(f"support_min_up must be in [-1, 1], got {support_min_up!r}")
     nonneg = dict(offset_margin=offset_margin, depth_tol=depth_tol, occlusion_weight=occlusion_weight,
                   crossing_weight=crossing_weight,
                   violation_slack=violation_slack, second_max_violation=second_max_violation, window=window)
@@ -321,11 +398,19 @@ def complete_mirror(cloud, depth, intrinsics, extrinsics, mask=None, *, table_no
         if kept2:
             mp2, mn2 = mirrored_kept(all_p, all_n, second["normal"], second["offset"])
             all_p, all_n = np.concatenate([all_p, mp2]), np.concatenate([all_n, mn2])
+    walls = 0
+    if support:
+        sp = subsample(pts, nrm)[0]
+        spacing = float(np.median(cKDTree(sp).query(sp, k=2)[0][:, 1])) * np.sqrt(len(sp) / len(pts))
+        wp_, wn = _support_walls(all_p, all_n, up, e1, e2, float(table_height), float(support_cell),
+                                 float(np.clip(spacing, 1e-3, float(support_cell))), float(support_min_up), test)
+        walls = len(wp_)
+        all_p, all_n = np.concatenate([all_p, wp_]), np.concatenate([all_n, wn])
     out = ObjectCloud(all_p, all_n, source=f"{cloud.source}, mirror completed")
     info = MirrorCompletion(plane_normal=best["normal"], plane_offset=best["offset"], violation=best["violation"],
                             occluded=best["occluded"], crossing=best["crossing"], score=best["score"], candidates=count,
                             visible_points=len(pts),
-                            mirrored_points=len(all_p) - len(pts),
+                            mirrored_points=len(all_p) - len(pts) - walls, support_points=walls,
                             second_normal=second["normal"] if kept2 else None,
                             second_offset=second["offset"] if kept2 else None,
                             second_violation=None if second is None else second["violation"])
