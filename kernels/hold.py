@@ -34,7 +34,12 @@ against a linear program (scipy) on random contact sets.
 
 import warp as wp
 
-from .fk import MAX_DEPTH, HandData, joint_lever
+from .fk import HandData, joint_lever
+
+# Fixed loops of more than 4 iterations (the power iterations) stay loops, and the joint chains are walked in a
+# loop: unrolled, each of the solver's inlined copies of ``evaluate`` and ``wrench_gradient`` multiplied the
+# kernel's code, and the module took 72 s to compile for an H200 (92 s here for sm_90 PTX; 2.4 s now).
+wp.set_module_options({"max_unroll": 4})
 
 RESIDUAL_TOL = wp.constant(0.1)  # a disturbance is balanced when the residual wrench is under this share of it
 MAX_MARGIN = wp.constant(1000.0)  # resistance margins are capped here (a disturbance the palm alone takes)
@@ -128,7 +133,7 @@ def evaluate(
         l = c // M
         normal[b, l] = normal[b, l] + wp.dot(f, n)
         k = links.link_body[l]
-        for d in range(wp.static(MAX_DEPTH)):
+        for d in range(hand.body_chain.shape[1]):
             jb = hand.body_chain[k, d]
             if jb > 0:
                 dof = hand.body_dof[jb]
@@ -160,7 +165,7 @@ def wrench_gradient(
     g = scale * (rf + wp.cross(rt, p - params.center) / params.torque_scale)
     if torques > 0.0:
         k = links.link_body[c // (patch.shape[1] // (links.link_point_start.shape[0] - 1))]
-        for d in range(wp.static(MAX_DEPTH)):
+        for d in range(hand.body_chain.shape[1]):
             jb = hand.body_chain[k, d]
             if jb > 0:
                 dof = hand.body_dof[jb]

@@ -158,3 +158,20 @@ def test_roll_replay_picks_among_a_subset_as_the_planner_would(tmp_path, capsys)
     saved = tmp_path / "saved.json"  # a results file keeps the rows under "rows"
     saved.write_text(json.dumps({"command": "c", "rows": [row]}))
     assert roll_replay.held_per_start(roll_replay.load([saved])[("h", "v")], [0, 2]) == 0.5
+
+
+def test_cuda_compile_table(tmp_path, capsys):
+    """bench/cuda_compile.py compiles kernel modules for a CUDA architecture with NVRTC (no GPU needed) and
+    prints one row per module and the total; modules without kernels are skipped."""
+    import cuda_compile
+    import pytest
+
+    out = tmp_path / "cc.json"
+    try:
+        assert cuda_compile.main(["--modules", "neighbors", "math", "--json", str(out)]) == 0
+    except RuntimeError as exc:  # a Warp without CUDA support
+        pytest.skip(f"no CUDA compilation here: {exc}")
+    table = capsys.readouterr().out.strip().splitlines()
+    assert table[0].split()[0] == "module" and table[1].split()[0] == "neighbors" and table[-1].split()[0] == "total"
+    data = json.loads(out.read_text())
+    assert data["arch"] == 90 and set(data["seconds"]) == {"neighbors"} and data["seconds"]["neighbors"] > 0
