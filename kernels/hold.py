@@ -38,7 +38,8 @@ from .fk import HandData, joint_lever
 
 # Fixed loops of more than 4 iterations (the power iterations) stay loops, and the joint chains are walked in a
 # loop: unrolled, each of the solver's inlined copies of ``evaluate`` and ``wrench_gradient`` multiplied the
-# kernel's code, and the module took 72 s to compile for an H200 (92 s here for sm_90 PTX; 2.4 s now).
+# kernel's code, and the module took 72 s to compile for an H200 (85 s for sm_90 PTX in
+# bench/cuda_compile.py; about 2 s now).
 wp.set_module_options({"max_unroll": 4})
 
 RESIDUAL_TOL = wp.constant(0.1)  # a disturbance is balanced when the residual wrench is under this share of it
