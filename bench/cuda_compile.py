@@ -4,10 +4,10 @@
     python bench/cuda_compile.py --arch 80 --modules hold force_closure
 
 A fresh GPU machine (and a user's first GPU run) compiles every kernel module before the first plan; the
-GPU sessions' logs showed ``warpgrasp.kernels.hold`` alone taking 72 s on an H200. Warp compiles CUDA code with
-NVRTC, which runs on the CPU, so ``wp.compile_aot_module`` measures the same compilation here, into a
-temporary folder (the kernel cache is not touched). Prints one row per module (seconds), the slowest first,
-and the total; ``--json`` writes them.
+GPU sessions' logs showed ``warpgrasp.kernels.hold`` alone taking 73 s on an H100 and 65 s on an H200. Warp
+compiles CUDA code with NVRTC, which runs on the CPU, so ``wp.compile_aot_module`` measures the same compilation
+here, into a temporary folder (the kernel cache is not touched). Prints one row per module (seconds), the
+slowest first, and the total; ``--json`` writes them.
 """
 
 from __future__ import annotations

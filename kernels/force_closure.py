@@ -39,6 +39,14 @@ class Wrenches:
 
 
 @wp.func
+def _per_contact(ws: Wrenches):
+    """Wrenches spanned per contact: the cone's edges, and the two torsional ones with soft contacts."""
+    if ws.torsion > 0.0:
+        return ws.edges + 2
+    return ws.edges
+
+
+@wp.func
 def _tangent(n: wp.vec3):
     """First tangent of the basis ``warpgrasp.metrics._tangent_basis`` uses: helper = the axis of the
     smallest |component| of n, t1 = normalize(helper x n)."""
@@ -88,10 +96,7 @@ def _support(
         t1 = _tangent(n)
         t2 = wp.cross(n, t1)
         a = uf + wp.cross(ut, r)  # u . (f, r x f) = f . (uf + ut x r)
-        extra = int(0)
-        if ws.torsion > 0.0:
-            extra = 2
-        for k in range(ws.edges + extra):
+        for k in range(_per_contact(ws)):
             f = n
             tw = wp.cross(r, n)
             v = float(0.0)
@@ -125,9 +130,7 @@ def _wrench(
 ):
     """Wrench ``slot`` = c * W + k of grasp ``b`` (contact slot c of ``patch``, its k-th of W = edges (+ 2 with
     ``torsion``) wrenches, as ``_support`` spans them) and whether that slot holds a contact."""
-    per = ws.edges
-    if ws.torsion > 0.0:
-        per = ws.edges + 2
+    per = _per_contact(ws)
     c = slot // per
     k = slot - c * per
     i = ws.patch[b, c]
@@ -201,9 +204,7 @@ def _ratio(
     v + t d inside it, and the wrench slot that blocks there (-1: nothing does, the polytope is unbounded
     along d and the origin is not strictly inside the wrench hull). The ``nb`` wrench slots of ``basis`` (tight,
     d runs along their face) are skipped."""
-    per = ws.edges
-    if ws.torsion > 0.0:
-        per = ws.edges + 2
+    per = _per_contact(ws)
     t_best = wp.float64(1.0e30)
     blocker = int(-1)
     for c in range(ws.patch.shape[1]):

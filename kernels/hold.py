@@ -38,7 +38,7 @@ from .fk import HandData, joint_lever
 
 # Fixed loops of more than 4 iterations (the power iterations) stay loops, and the joint chains are walked in a
 # loop: unrolled, each of the solver's inlined copies of ``evaluate`` and ``wrench_gradient`` multiplied the
-# kernel's code, and the module took 72 s to compile for an H200 (85 s for sm_90 PTX in
+# kernel's code, and the module took 65-73 s to compile on an H100 / H200 (85 s for sm_90 PTX in
 # bench/cuda_compile.py; about 2 s now).
 wp.set_module_options({"max_unroll": 4})
 

@@ -180,6 +180,10 @@ def test_bad_input_is_named(cyl_scene):
         complete_mirror(part, depth, K, T, crossing_band=0.0)
     with pytest.raises(ValueError, match="crossing_weight must be >= 0"):
         complete_mirror(part, depth, K, T, crossing_weight=-0.5)
+    with pytest.raises(ValueError, match="support_cell must be > 0"):
+        complete_mirror(part, depth, K, T, support=True, support_cell=0.0)
+    with pytest.raises(ValueError, match=r"support_min_up must be in \[-1, 1\]"):
+        complete_mirror(part, depth, K, T, support=True, support_min_up=1.5)
     pole = np.c_[np.tile([0.0, 5e-5], 10), np.zeros(20), np.linspace(0.0, 0.1, 20)]  # a vertical pole, 50 um thick
     with pytest.raises(ValueError, match="no horizontal extent"):
         complete_mirror(ObjectCloud(pole, np.tile([1.0, 0.0, 0.0], (20, 1))), depth, K, T)

@@ -529,8 +529,8 @@ def test_closing_remeasures_only_what_moved(svh, monkeypatch):
 
     def full(self, obj, obstacles, active, since_last):
         calls.append(since_last)
-        if since_last:  # the old rule: every sample and shape a closing joint moves
-            self.measure.stage_gaps(obj, obstacles, active, closing=True)
+        if since_last:  # the old rule: every sample and shape a closing joint moves (no obstacles here)
+            self.measure.gaps(obj, active, closing=True)
             return
         run(self, obj, obstacles, active, since_last)
 

@@ -182,7 +182,7 @@ def _best_plane(test: _DepthTest, sub: np.ndarray, subn: np.ndarray, normals, ds
 
 def _support_walls(p: np.ndarray, m: np.ndarray, up: np.ndarray, e1: np.ndarray, e2: np.ndarray,
                    table_height: float, cell: float, spacing: float, min_up: float,
-                   test: _DepthTest | None) -> tuple[np.ndarray, np.ndarray]:
+                   test: _DepthTest) -> tuple[np.ndarray, np.ndarray]:
     """Wall points (W, 3) and outward normals (W, 3) under the footprint boundary of the points ``p`` (N, 3)
     (normals ``m``) on the table ``{x : up . x = table_height}`` (module docstring): horizontal axes ``e1``,
     ``e2``; footprint grid ``cell`` [m]; wall points every ``spacing`` [m] upwards; only under boundary points
@@ -224,10 +224,8 @@ def _support_walls(p: np.ndarray, m: np.ndarray, up: np.ndarray, e1: np.ndarray,
     if not walls:
         return np.zeros((0, 3)), np.zeros((0, 3))
     wp_, wn = np.concatenate(walls), np.concatenate(normals)
-    if test is not None:
-        keep = ~test.classify(wp_)[0]
-        wp_, wn = wp_[keep], wn[keep]
-    return wp_, wn
+    keep = ~test.classify(wp_)[0]
+    return wp_[keep], wn[keep]
 
 
 def _check_inputs(cloud, depth, intrinsics, extrinsics, mask, table_normal):

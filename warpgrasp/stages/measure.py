@@ -177,19 +177,17 @@ class Measure:
                   inputs=[a.links, self.point_gap, self.nn_index, self.shape_gap, self.shape_index, active],
                   outputs=[self.link_gap, self.link_index, self.sample_gap, self.sample_index], device=d)
 
-    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, closing: bool = False, masks=None):
+    def stage_gaps(self, obj: ObjectData, obstacles: ObjectData | None, active, masks=None):
         """``gaps`` for the approach and closing stages. With ``obstacles`` the links' gaps to them go to
         ``obstacle_gap`` first and ``link_gap`` then holds the object's (``nearer_obstacle`` takes the nearer
-        of the two); with ``closing`` or ``masks`` (and no obstacles) only the bodies closing joints move, or
-        those the masks mark, are re-measured."""
+        of the two); with ``masks`` (and no obstacles) only the samples and shapes they mark are re-measured."""
         if obstacles is not None:
             if self.obstacle_gap is None:
                 self.obstacle_gap = wp.zeros((self.B, self.L), dtype=float, device=self.device)
             self.gaps(obstacles, active)
             wp.copy(self.obstacle_gap, self.link_gap)
-        # the two clouds share the per-sample buffers, so only a lone object keeps its static bodies' values
-        lone = obstacles is None
-        self.gaps(obj, active, closing=closing and lone, masks=masks if lone else None)
+        # the two clouds share the per-sample buffers, so only a lone object keeps its unmasked values
+        self.gaps(obj, active, masks=masks if obstacles is None else None)
 
     def nearer_obstacle(self, active):
         """Per link of ``active`` (B,) int, ``link_gap`` becomes the gap to the nearer of the object and the
