@@ -541,3 +541,27 @@ def test_closing_remeasures_only_what_moved(svh, monkeypatch):
     np.testing.assert_array_equal(fast.joint_positions, slow.joint_positions)
     np.testing.assert_array_equal(fast.valid, slow.valid)
     np.testing.assert_array_equal(fast.extra["eps"], slow.extra["eps"])
+
+
+def test_two_fingertip_hands_default_to_soft_contacts():
+    """``torsional_friction`` None resolves by the hand's fingertips: the parallel jaw (two) gets
+    ``GRIPPER_TORSION``, the Barrett (three) hard contacts, and an explicit value is kept. On a 4 cm cylinder the
+    default keeps more of the jaw's grasps than hard contacts (a pad's patch on the curved side spans only the
+    few mm within the contact band), each in force closure."""
+    import trimesh
+
+    from warpgrasp import Hand
+    from warpgrasp.config import GRIPPER_TORSION
+
+    jaw, barrett = Hand.load("parallel_jaw"), Hand.load("barrett")
+    assert Planner(jaw, PlannerConfig(device="cpu")).config.torsional_friction == GRIPPER_TORSION
+    assert Planner(barrett, PlannerConfig(device="cpu")).config.torsional_friction == 0.0
+    assert Planner(jaw, PlannerConfig(device="cpu", torsional_friction=0.0)).config.torsional_friction == 0.0
+    assert PlannerConfig().for_fingertips(2).torsional_friction == GRIPPER_TORSION
+    with pytest.raises(ValueError, match="torsional_friction"):
+        PlannerConfig(torsional_friction=-0.01)
+    obj = ObjectCloud.from_mesh(trimesh.creation.cylinder(radius=0.02, height=0.1), num_points=2048, seed=0)
+    soft = Planner(jaw, PlannerConfig(device="cpu")).plan(obj, num_starts=8, seed=0)
+    hard = Planner(jaw, PlannerConfig(device="cpu", torsional_friction=0.0)).plan(obj, num_starts=8, seed=0)
+    assert soft.num_valid > hard.num_valid, (soft.num_valid, hard.num_valid)
+    assert (soft.extra["eps"][soft.valid] > PlannerConfig().min_epsilon).all()

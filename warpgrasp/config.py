@@ -35,6 +35,9 @@ HAND_PRESETS = {
 """Per-hand defaults of the reference implementation, keyed by ``Hand.name``."""
 
 W_OBSTACLE = 1e3  # default weight of the obstacle barrier (measured in bench/NOTES.md, issue 21 item 2)
+GRIPPER_TORSION = 0.02  # soft-finger torsional friction of two-fingertip hands [m]: the simulator's dexgraspbench value
+# (condim 4, torsional 0.02 on every shape); 0.005 / 0.01 / 0.02 gave 0.19 / 0.22 / 0.25 of the parallel jaw's starts
+# valid, hard contacts 0.14 (bench/NOTES.md, session 16)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -175,9 +178,13 @@ class PlannerConfig:
     area), for force closure, the squeeze and the resistance test; 1 = the single nearest point per link."""
     patch_separation: float = 0.004
     """Least distance between two contact points of one link [m]."""
-    torsional_friction: float = 0.0
+    torsional_friction: float | None = None
     """Soft-finger torsional friction of the force-closure test [m]: each contact also resists a torque about
-    its normal of up to this times its normal force; 0 = hard point contacts (GraspIt!'s convention)."""
+    its normal of up to this times its normal force; 0 = hard point contacts (GraspIt!'s convention). None =
+    by the hand's fingertips (:meth:`for_fingertips`): ``GRIPPER_TORSION`` on a hand with at most two (a
+    parallel or two-finger gripper, whose two pads can only be in force closure on a curved object by their
+    torsional friction), hard contacts on hands with more (their soft-contact grasps held less,
+    ``bench/NOTES.md`` session 10)."""
     hold: bool = True
     """Run the hold stage on the valid grasps: squeeze torques from balanced contact forces, the resistance
     test and the pregrasp (columns ``pregrasp_joints``, ``squeeze_joints``, ``squeeze_torque``,
@@ -291,6 +298,8 @@ class PlannerConfig:
                              f"{self.cone_edges}, {self.min_epsilon}")
         for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm",
                      "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "obstacle_clearance"):
+            if name == "torsional_friction" and self.torsional_friction is None:
+                continue
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap",
@@ -314,6 +323,13 @@ class PlannerConfig:
         except ValueError:
             raise ValueError(f"PlannerConfig.optimizer must be one of {[o.value for o in Optimizer]}, "
                              f"got {self.optimizer!r}") from None
+
+    def for_fingertips(self, fingertips: int) -> PlannerConfig:
+        """This config with ``torsional_friction`` filled for a hand of ``fingertips`` fingertip bodies when it
+        is None: ``GRIPPER_TORSION`` for at most two, 0 otherwise."""
+        if self.torsional_friction is not None:
+            return self
+        return replace(self, torsional_friction=GRIPPER_TORSION if fingertips <= 2 else 0.0)
 
     def for_hand(self, hand_name: str) -> PlannerConfig:
         """This config with the ``None`` fields filled from the hand's preset (Barrett's when it has none)."""

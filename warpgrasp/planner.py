@@ -61,7 +61,7 @@ class Planner:
 
     def __init__(self, hand, config: PlannerConfig | None = None, progress=None):
         self.hand = hand
-        self.config = (config or PlannerConfig()).for_hand(hand.name)
+        self.config = (config or PlannerConfig()).for_hand(hand.name).for_fingertips(len(hand.tip_bodies))
         self.device = wp.get_device(self.config.device)
         self.progress = progress
         self.sampling = Sampling(hand, SamplingSettings.from_config(self.config))
