@@ -10,7 +10,8 @@
 #                                         # dexgraspbench, then the sim mode on DATA/objects/dev
 #   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
 #                                         # DATA/objects/dev, this planner (or PLANNERS='a={..} b={..}') x dexgraspbench
-#                                         # and paper protocols, STARTS (32) per object; resumes from /tmp/hold across calls
+#                                         # and paper protocols, STARTS (32) per object, HANDS (names or paths) to
+#                                         # override the hands; resumes from /tmp/hold across calls
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -73,7 +74,7 @@ protocols)
 hold)
   data=$2
   nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
-  hands="$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"
+  hands=${HANDS:-"$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"}
   timeout "${HOLD_TIMEOUT:-540}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
      --starts "${STARTS:-32}" --planner ${PLANNERS:-main='{}'} \
      --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}' \
