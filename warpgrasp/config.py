@@ -296,10 +296,9 @@ class PlannerConfig:
         if not (self.mu >= 0 and self.cone_edges >= 3 and self.min_epsilon >= 0):
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
-        for name in ("patch_separation", "torsional_friction", "squeeze_friction_weight", "disturbance_arm",
+        optional = () if self.torsional_friction is None else ("torsional_friction",)  # None: by the fingertips
+        for name in ("patch_separation", *optional, "squeeze_friction_weight", "disturbance_arm",
                      "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "obstacle_clearance"):
-            if name == "torsional_friction" and self.torsional_friction is None:
-                continue
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         for name in ("joint_effort", "squeeze_stiffness", "object_mass", "disturbance_per_mass", "pregrasp_gap",
