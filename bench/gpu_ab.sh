@@ -12,6 +12,9 @@
 #                                         # DATA/objects/dev, this planner (or PLANNERS='a={..} b={..}') x dexgraspbench
 #                                         # and paper protocols, STARTS (32) per object, HANDS (names or paths) to
 #                                         # override the hands; resumes from /tmp/hold across calls
+#   bash bench/gpu_ab.sh mask DATA        # issue 21: bench/mask_table.py (HANDS, default barrett schunk_svh; 4 x 4
+#                                         # scenes, STARTS (64); full, completed, isolated; validated in the scene);
+#                                         # scenes from /tmp/mask/scenes if there (the CPU's), resumes from /tmp/mask
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -81,6 +84,17 @@ hold)
      --out /tmp/hold > /tmp/hold_log.txt 2>&1
   echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
+  ;;
+mask)
+  data=$2
+  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
+  timeout "${MASK_TIMEOUT:-540}" python bench/mask_table.py --device cuda:0 --hands ${HANDS:-barrett schunk_svh} \
+     --objects "$data/objects/dev" --scenes 4 --objects-per-scene 4 --starts "${STARTS:-64}" --validate \
+     --conditions full completed isolated --out /tmp/mask > /tmp/mask_log.txt 2>&1
+  echo "exit $?"
+  for d in /tmp/mask/*/; do [ -f "$d/rows.json" ] && cp "$d/rows.json" "$OUT/$(basename "$d")_rows.json"; done
+  cp /tmp/mask/summary.json /tmp/mask_log.txt "$OUT/" 2>/dev/null
+  grep -v "^Module\|^Warp\|^CUDA" /tmp/mask_log.txt | tail -40
   ;;
 oracle)
   data=$2

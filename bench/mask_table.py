@@ -129,7 +129,8 @@ def simulate(local, hand, validators: dict) -> dict:
     phases, n = np.unique(rs.failed_phase[~rs.success], return_counts=True)
     out.update(held_scene=int(rs.success.sum()), held_alone=int(ra.success.sum()),
                held_both=int((rs.success & ra.success).sum()), collision=int((rs.failed_phase == "collision").sum()),
-               scene_failed={str(p): int(c) for p, c in zip(phases, n, strict=False)})
+               scene_failed={str(p): int(c) for p, c in zip(phases, n, strict=False)},
+               capacities=rs.meta.get("capacities"))
     if rs.obstacle_force is not None:
         out.update(obstacle_force_max=float(np.nanmax(rs.obstacle_force)),
                    obstacle_depth_max=float(np.nanmax(rs.obstacle_depth)))

@@ -186,3 +186,12 @@ def advance_step_kernel(
     step: wp.array[wp.int32],  # (1,)
 ):
     step[0] = step[0] + 1
+
+
+@wp.kernel
+def accumulate_overflow_kernel(
+    step_overflow: wp.array[wp.int32],  # (W,) the solver's capacity-overflow bits of the latest step
+    overflow: wp.array[wp.int32],  # (W,) their union since the worlds were loaded
+):
+    w = wp.tid()
+    overflow[w] = overflow[w] | step_overflow[w]

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+import warp as wp
 
 from warpgrasp.sim import ValidationConfig
 from warpgrasp.sim.scene import build_template, collision_urdf
@@ -140,3 +141,20 @@ def test_an_unexpected_error_switches_tiling_off_with_a_warning(monkeypatch):
     with pytest.warns(RuntimeWarning, match="finalized world by world.*unexpected structure"):
         tiler = v._model_tiler(8)
     assert tiler is not None and not tiler.ok
+
+
+def test_bvh_index_lists_compare_as_sets():
+    """On CUDA Newton lists the BVH's enabled shapes in the order its atomic adds hand out slots, so the tiled and
+    the finalized model's lists may be permutations of each other (the tiler then fell back to finalizing world by
+    world); a permutation passes, another set does not."""
+    from warpgrasp.sim import tile
+
+    a = wp.array(np.array([0, 1, 2, 5, 7], np.uint32), dtype=wp.uint32, device="cpu")
+    b = wp.array(np.array([5, 0, 7, 2, 1], np.uint32), dtype=wp.uint32, device="cpu")
+    c = wp.array(np.array([5, 0, 7, 2, 3], np.uint32), dtype=wp.uint32, device="cpu")
+    tile._compare_bvh_value(a, b, "model.bvh_shape_enabled")
+    tile._compare_bvh_value(3, 3, "model.bvh_shape_count_enabled")
+    with pytest.raises(tile._Mismatch, match="index list differs"):
+        tile._compare_bvh_value(a, c, "model.bvh_shape_enabled")
+    with pytest.raises(tile._Mismatch, match="differs"):
+        tile._compare_bvh_value(3, 4, "model.bvh_shape_count_enabled")

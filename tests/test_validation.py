@@ -454,3 +454,24 @@ def test_numpy_color_groups_match_warps():
     for a, b in zip(got, want, strict=True):
         np.testing.assert_array_equal(a, b)
     assert all(isinstance(g, wp.array) for g in _group_colors(colors, 5, return_wp_array=True))
+
+
+def test_overflowed_capacities_grow_and_rerun(designed, paper, monkeypatch):
+    """MuJoCo Warp's per-world contact and constraint-row capacities are fixed, and what overflows them is dropped
+    (on CUDA the table scenes overflowed 1,489 rows). A batch that overflowed is simulated again with both
+    doubled until it fits, and gives the verdicts of C MuJoCo (which grows its own); where the doublings run out
+    the validator says so."""
+    import warpgrasp.sim.validator as vmod
+
+    hand, box, grasps = designed
+    _, ref = paper
+    cfg = ValidationConfig(backend="mujoco-warp", nconmax=1, njmax=3, **FAST)
+    monkeypatch.setattr(vmod, "OVERFLOW_GROWTHS", 0)
+    with pytest.warns(RuntimeWarning, match="overflowed MuJoCo Warp's capacities"):
+        Validator(hand, box, cfg, device="cpu").run(grasps.subset([0, 1]))
+    monkeypatch.setattr(vmod, "OVERFLOW_GROWTHS", 8)
+    grown = Validator(hand, box, cfg, device="cpu")
+    r = grown.run(grasps.subset([0, 1]))
+    assert grown._caps is not None and grown._sim.capacities()[1] >= 2 * 3
+    assert not grown._sim.overflowed().any()
+    np.testing.assert_array_equal(r.success, ref.success[:2])

@@ -316,6 +316,9 @@ class ModelTiler:
             for k in set(vars(x)) | set(vars(y)):
                 if k in _SHARED or k in _DROPPED or k in ("_one_world_model", "id"):
                     continue
+                if any(k.startswith(p) for p in _SKIP):  # Newton's shape BVH, built alike on both models
+                    _compare_bvh_value(getattr(x, k, None), getattr(y, k, None), f"{path}.{k}")
+                    continue
                 self._compare(getattr(x, k, None), getattr(y, k, None), f"{path}.{k}")
             return
         slots = getattr(type(x), "__slots__", None)
@@ -324,6 +327,20 @@ class ModelTiler:
                 return
         if not _plain_equal(x, y):
             raise _Mismatch(f"{path}: tiled value {x!r} differs from {y!r}")
+
+
+def _compare_bvh_value(x, y, path) -> None:
+    """The shape BVH's values (``bvh_*``) of the tiled and the finalized model: both are built by Newton's
+    ``bvh_build_shapes`` from the shape arrays compared elsewhere, but on CUDA the enabled shapes are listed in
+    the order atomic adds hand out their slots, so index lists compare as sets and the tree itself not at all."""
+    if isinstance(x, wp.array) and isinstance(y, wp.array):
+        if x.dtype != y.dtype or x.shape != y.shape:
+            raise _Mismatch(f"{path}: tiled array differs in type or shape")
+        if x.ndim == 1 and x.dtype in (wp.int32, wp.uint32) and not np.array_equal(np.sort(x.numpy()),
+                                                                                  np.sort(y.numpy())):
+            raise _Mismatch(f"{path}: tiled index list differs from the finalized one")
+    elif isinstance(x, (int, np.integer)) and x != y:
+        raise _Mismatch(f"{path}: tiled value {x!r} differs from {y!r}")
 
 
 def _plain_equal(a, b) -> bool:

@@ -43,6 +43,7 @@ it simulates one world per model, so the worlds run one after another. ``bench/N
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import time
 import warnings
@@ -147,6 +148,12 @@ class ValidationResult:
         out.meta["validation"] = dict(self.meta, phase_names=list(self.phase_names),
                                       success_rate=self.success_rate)
         return out
+
+
+OVERFLOW_GROWTHS = 3
+"""Times a batch of validation worlds that overflowed MuJoCo Warp's contact or constraint capacity is simulated
+again with both doubled (on CUDA the capacities are fixed per world, and what does not fit is dropped: a
+finger passes through the object, or the table)."""
 
 
 def _last_reached(values: np.ndarray) -> np.ndarray:
@@ -256,7 +263,7 @@ class Validator:
         rotational units carry over to prismatic joints at it."""
         self.timeline = make_timeline(self.config, on_table=self._on_table)
         self._sim = None
-        self._layout = self._builder = self._world_cap = self._tiler = None
+        self._layout = self._builder = self._world_cap = self._tiler = self._caps = None
         self.progress = None
         """Optional ``progress(done, total)`` called after every batch of worlds (worlds simulated so far, of all)."""
 
@@ -451,11 +458,7 @@ class Validator:
         t0 = time.perf_counter()
         worlds = self._worlds_for(n, batch_cls)
         if self._sim is None or self._sim.world_count < worlds:  # reused by later runs that fit in it
-            self._sim = None
-            self._sim = batch_cls(self._builder, self._layout, self.config, self.timeline, worlds, self.device,
-                                  self.backend, tiler=self._model_tiler(worlds))
-            if scene:
-                self._sim.monitor = SceneContacts(self._sim, self._layout.surroundings, self.scene)
+            self._new_batch(batch_cls, worlds)
         self._build_s = time.perf_counter() - t0
         w = self._sim.world_count
         skip = np.zeros(n, bool)  # worlds of a grasp that already failed in another world (C MuJoCo only)
@@ -465,10 +468,23 @@ class Validator:
                 trans[idx], rots[idx] = np.nan, np.nan
                 continue
             pad = np.concatenate([idx, np.full(w - len(idx), idx[0])])
-            if scene:
-                self._sim.monitor.place(obj_q[pad])
-            t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_grasp[pad], hand_sq[pad], lift[pad],
-                                         forces[pad], approach[pad])
+            for growth in range(OVERFLOW_GROWTHS + 1):
+                if scene:
+                    self._sim.monitor.place(obj_q[pad])
+                t, r, q = self._sim.simulate(obj_q[pad], hand_pre[pad], hand_grasp[pad], hand_sq[pad], lift[pad],
+                                             forces[pad], approach[pad])
+                over = int(self._sim.overflowed()[: len(idx)].sum())
+                if not over:
+                    break
+                if growth == OVERFLOW_GROWTHS:
+                    warnings.warn(f"{over} validation worlds overflowed MuJoCo Warp's capacities (nconmax, njmax) "
+                                  f"= {self._sim.capacities()} even after {OVERFLOW_GROWTHS} doublings: their "
+                                  "contacts were partly dropped; pass larger ValidationConfig.nconmax / njmax",
+                                  RuntimeWarning, stacklevel=3)
+                    break
+                nconmax, njmax = self._sim.capacities()  # grow both and simulate this batch again
+                self._caps, self._world_cap = (2 * nconmax, 2 * njmax), None  # later batches: a new memory estimate
+                self._new_batch(batch_cls, w)
             trans[idx], rots[idx], final_q[idx] = t[: len(idx)], r[: len(idx)], q[: len(idx)]
             if scene:
                 for column, values in zip(contacts, self._sim.monitor.read(), strict=False):
@@ -480,6 +496,20 @@ class Validator:
                 self.progress(int(idx[-1]) + 1, n)
         self._sim_s = time.perf_counter() - t0 - self._build_s
         return trans, rots, final_q, contacts
+
+    def _new_batch(self, batch_cls, worlds: int) -> None:
+        """Build the reused :class:`WorldBatch` of ``worlds`` worlds (MuJoCo Warp's capacities grown to
+        ``_caps`` once a batch overflowed them)."""
+        self._sim = None  # free the old model first
+        self._sim = batch_cls(self._builder, self._layout, self._batch_config(), self.timeline, worlds,
+                              self.device, self.backend, tiler=self._model_tiler(worlds))
+        if self._layout.surroundings is not None:
+            self._sim.monitor = SceneContacts(self._sim, self._layout.surroundings, self.scene)
+
+    def _batch_config(self) -> ValidationConfig:
+        if self._caps is None:
+            return self.config
+        return dataclasses.replace(self.config, nconmax=self._caps[0], njmax=self._caps[1])
 
     def _model_tiler(self, worlds: int):
         """The template's :class:`~warpgrasp.sim.tile.ModelTiler` (made once) when a model of more than 3
@@ -510,7 +540,7 @@ class Validator:
         if n <= 1024:
             return n
         if self._world_cap is None:
-            self._world_cap = batch_cls.max_worlds_for_memory(self._builder, self._layout, self.config,
+            self._world_cap = batch_cls.max_worlds_for_memory(self._builder, self._layout, self._batch_config(),
                                                               self.timeline, self.device, self.backend,
                                                               tiler=self._model_tiler(32))
         return min(n, self._world_cap)
@@ -566,6 +596,7 @@ class Validator:
             "backend": self.backend.value,
             "device": str(self.device),
             "worlds_per_model": int(self._sim.world_count) if self._sim is not None else 0,
+            "capacities": self._sim.capacities() if self._sim is not None else None,  # MuJoCo Warp's, grown
             "simulated_seconds_per_world": float(sim_seconds),
             "wall_s": float(wall),
             "grasps_per_second": float(len(sel) / wall) if wall > 0 else 0.0,

@@ -117,6 +117,17 @@ def _relative(root_q: np.ndarray, obj_q: np.ndarray):
     return r_root.inv().apply(obj_q[:, :3] - root_q[:, :3]), r_root.inv() * r_obj
 
 
+def _capacity_bits(solver) -> int:
+    """The overflow bits of capacities that ``nconmax`` and ``njmax`` size: constraint rows (and the sparse
+    Jacobian's non-zeros sized from them), contacts of the broad and narrow phase and of Newton's conversion.
+    The others (solver or line-search iteration limits, CCD and EPA buffers) say nothing a larger capacity
+    changes."""
+    import mujoco_warp as mjw
+
+    t, b = mjw.OverflowType, type(solver).OverflowBits
+    return int(t.NEFC | t.NJMAX_NNZ | t.BROADPHASE | t.NARROWPHASE) | int(b.SOLVER_NCONMAX) | int(b.CONTACT_PIPELINE)
+
+
 class WorldBatch:
     """``world_count`` validation worlds in one Newton model on one device.
 
@@ -164,6 +175,13 @@ class WorldBatch:
             enable_multiccd=cfg.multiccd,
             **({} if use_cpu else dict(nconmax=cfg.nconmax, njmax=cfg.njmax)),
         )
+        # MuJoCo Warp's fixed per-world capacities (contacts, constraint rows) drop what does not fit: their
+        # overflow bits are collected over every step so the validator can grow them and rerun the batch
+        self.observables = self.overflow = None
+        if not use_cpu:
+            self.observables = self.solver.observables({self.solver.ObservableKind.OVERFLOW})
+            self.overflow = wp.zeros(self.world_count, dtype=wp.int32, device=device)
+            self._capacity_bits = _capacity_bits(self.solver)
         if cfg.noslip_iterations:  # Newton's constructor has no argument for it: set MuJoCo's option on both models
             self.solver.mj_model.opt.noslip_iterations = int(cfg.noslip_iterations)
             if getattr(self.solver, "mjw_model", None) is not None:
@@ -217,6 +235,21 @@ class WorldBatch:
         # from the free memory before the probe: Warp's memory pool may keep the probe's blocks reserved
         return max(1, int(fraction * free0 / per_world))
 
+    def capacities(self) -> tuple[int, int] | None:
+        """MuJoCo Warp's contact and constraint-row capacities per world (``nconmax``, ``njmax``) as the solver
+        sized them; None for C MuJoCo (it grows its own)."""
+        data = getattr(self.solver, "mjw_data", None)
+        if self.overflow is None or data is None:
+            return None
+        return int(data.naconmax) // self.world_count, int(data.njmax)
+
+    def overflowed(self) -> np.ndarray:
+        """(W,) bool: worlds of the last :meth:`simulate` in which MuJoCo Warp dropped contacts or constraint
+        rows (a capacity overflowed at some step); all False for C MuJoCo."""
+        if self.overflow is None:
+            return np.zeros(self.world_count, bool)
+        return (self.overflow.numpy() & self._capacity_bits) != 0
+
     def set_timeline(self, timeline: Timeline):
         """Replace the timeline's values on the device (a captured graph keeps its arrays). The segments and
         checks must be those of the current one, only the finger blends and stairs may differ (the planned and
@@ -238,7 +271,10 @@ class WorldBatch:
                      state_in.body_f],
             device=self.device,
         )
-        self.solver.step(state_in, state_out, self.control, None, self.cfg.dt)
+        self.solver.step(state_in, state_out, self.control, None, self.cfg.dt, observables=self.observables)
+        if self.overflow is not None:
+            wp.launch(kv.accumulate_overflow_kernel, dim=self.world_count, inputs=[self.observables.overflow],
+                      outputs=[self.overflow], device=self.device)
         if self.monitor is not None:
             self.monitor.after_step()
         wp.launch(kv.advance_step_kernel, dim=1, outputs=[self.step], device=self.device)
@@ -309,6 +345,8 @@ class WorldBatch:
         tb.obj_start.assign(np.asarray(obj_q, np.float32))
         self.step.zero_()
         self.solver.reset(state, flags=0)  # clear MuJoCo's warm start and applied forces only
+        if self.overflow is not None:
+            self.overflow.zero_()
         if self.monitor is not None:
             self.monitor.reset()
 
