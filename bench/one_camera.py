@@ -2,7 +2,8 @@
 completion -> planning among what the camera sees -> validation in the scene -> a picture.
 
 1. The object's pixels in camera ``--camera`` are back-projected (``view_clouds``), everything else the camera
-   sees (the table, the neighbours) becomes the obstacle cloud of the planner.
+   sees (the table, the neighbours) becomes the obstacle cloud of the planner, with the table plane near the
+   object also where the camera does not see it (behind and under the objects).
 2. The single view is completed by its free-space-consistent mirror plane(s) (``complete_view``).
 3. ``Planner.plan(completed, obstacles=rest_of_view)`` plans ``--starts`` starts in the scene frame.
 4. The valid grasps, moved into the object's frame, are measured on the true mesh (epsilon) and simulated in

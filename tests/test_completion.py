@@ -252,3 +252,29 @@ def test_support_walls_complete_the_sides_a_view_from_above_misses():
     np.testing.assert_allclose(normals[:, 2], 0.0, atol=1e-9)
     assert np.mean(np.einsum("ij,ij->i", normals, box.face_normals[tri]) > 0.9) > 0.85
     assert (walls[:, 2] > 0).all() and (walls[:, 2] < 0.04).all()
+
+
+def test_view_obstacles_cover_the_table_behind_the_object(cyl_scene):
+    """One camera sees no table behind the cylinder (its shadow) nor under it. ``view_clouds`` adds the table plane
+    about the object to the obstacles (``table_plane``, default on): there the obstacles then lie within a grid step
+    of every table point of the shadow, on z = 0, and no further than ``SUPPORT_RADIUS`` from the object; without
+    it the shadow stays a hole."""
+    from warpgrasp.data.partial import SUPPORT_RADIUS, SUPPORT_SPACING
+
+    mesh, scene = cyl_scene
+    eye = scene["extrinsics"][0][:3, 3]
+    # table points in the cylinder's shadow: behind it along the camera's rays, within 6 cm of its axis
+    axis = np.array([0.01, -0.02])
+    away = axis - eye[:2]
+    away /= np.linalg.norm(away)
+    shadow = np.array([[*(axis + away * t + np.array([-away[1], away[0]]) * s), 0.0]
+                       for t in np.linspace(0.045, 0.06, 4) for s in np.linspace(-0.01, 0.01, 3)])
+    obj, seen = view_clouds(scene, 0, 0, table_plane=False)
+    _, filled = view_clouds(scene, 0, 0)
+    assert cKDTree(seen.points).query(shadow)[0].min() > 0.01  # a hole in what the camera sees
+    d, idx = cKDTree(filled.points).query(shadow)
+    assert d.max() <= SUPPORT_SPACING and np.abs(filled.points[idx, 2]).max() < 1e-9
+    added = filled.points[len(seen.points):]
+    assert len(filled.points) > len(seen.points) and np.allclose(added[:, 2], 0.0)
+    assert (np.abs(added[:, :2] - obj.points.mean(0)[:2]).max(axis=1) <= SUPPORT_RADIUS + 1e-9).all()
+    np.testing.assert_allclose(filled.normals[len(seen.points):], np.tile([0.0, 0.0, 1.0], (len(added), 1)))

@@ -19,11 +19,48 @@ from ..sim import validate as physics
 from .completion import complete_view
 from .scenes import merge_clouds, scene_clouds
 
-__all__ = ["full_clouds", "measure", "to_object_frame", "view_clouds"]
+__all__ = ["full_clouds", "measure", "support_plane", "to_object_frame", "view_clouds"]
+
+
+SUPPORT_SPACING = 0.005
+"""Grid spacing of the table plane's points that :func:`view_clouds` adds to the obstacles [m] (the full
+scene cloud's ``SceneConfig.table_spacing``)."""
+SUPPORT_RADIUS = 0.25
+"""Half side of the square of the table plane, about the object's visible centre, that :func:`view_clouds`
+adds to the obstacles [m] (further than a hand reaches from its grasp)."""
+
+
+def support_plane(scene: dict, cams, centre: np.ndarray, radius: float = SUPPORT_RADIUS,
+                  spacing: float = SUPPORT_SPACING):
+    """The table top the objects rest on, where the cameras do not see it too: points every ``spacing`` [m]
+    on the plane z = ``scene["table_height"]`` (or 0; normal +z, the plane :func:`complete_view` assumes) over
+    the square of half side ``radius`` [m] about ``centre`` (3,), clipped to the rectangle the table pixels
+    (instance 0) of cameras ``cams`` span. A camera sees no table behind and under the objects; a hand planned
+    against the seen table alone reached through those holes (``bench/NOTES.md``, session 17).
+
+    Returns:
+        an ``ObjectCloud`` (normals +z), scene frame, or None when no camera sees the table.
+    """
+    height = float(scene.get("table_height", 0.0))
+    lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
+    for c in cams:
+        table = scene["instance"][c] == 0
+        if table.sum() < 3:
+            continue
+        seen = ObjectCloud.from_depth(scene["depth"][c], scene["intrinsics"][c], scene["extrinsics"][c], mask=table,
+                                      k=3, max_points=4096, seed=0).points
+        lo, hi = np.minimum(lo, seen[:, :2].min(0)), np.maximum(hi, seen[:, :2].max(0))
+    lo = np.maximum(lo, np.asarray(centre, np.float64)[:2] - radius)
+    hi = np.minimum(hi, np.asarray(centre, np.float64)[:2] + radius)
+    if not (hi > lo).all():
+        return None
+    x, y = np.meshgrid(np.arange(lo[0], hi[0] + 1e-9, spacing), np.arange(lo[1], hi[1] + 1e-9, spacing), indexing="ij")
+    pts = np.stack([x.ravel(), y.ravel(), np.full(x.size, height)], 1)
+    return ObjectCloud(pts, np.tile([0.0, 0.0, 1.0], (len(pts), 1)), source="table plane")
 
 
 def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, k: int = 16, seed: int = 0,
-                complete: bool = False, completion: dict | None = None):
+                complete: bool = False, completion: dict | None = None, table_plane: bool = True):
     """Partial clouds seen by one camera (or fused from several): the object (instance ``object_index + 1``)
     and everything else the cameras see.
 
@@ -39,6 +76,8 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
         complete: complete the object's single-view cloud by its free-space-consistent mirror plane
             (:func:`warpgrasp.data.completion.complete_view`; one camera only).
         completion: keyword settings of :func:`warpgrasp.data.completion.complete_mirror` (with ``complete``).
+        table_plane: add the table plane near the object to the obstacles (:func:`support_plane`), also where
+            the cameras do not see it; False: only what they see.
 
     Returns:
         (object ``ObjectCloud``, obstacles ``ObjectCloud`` or None when the cameras see nothing else), scene frame.
@@ -66,6 +105,9 @@ def view_clouds(scene: dict, camera, object_index: int, max_points: int = 8192, 
     obj.source = f"scene views {cams}, object {object_index}"
     if complete:
         obj, _ = complete_view(scene, cams[0], object_index, partial=obj, seed=seed, **(completion or {}))
+    if table_plane:
+        rests.append(support_plane(scene, cams, obj.points.mean(0)))
+    rests = [r for r in rests if r is not None]
     obstacles = None if not rests else (rests[0] if len(rests) == 1 else merge_clouds(rests))
     return obj, obstacles
 
