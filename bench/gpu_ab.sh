@@ -15,6 +15,10 @@
 #   bash bench/gpu_ab.sh mask DATA        # issue 21: bench/mask_table.py (HANDS, default barrett schunk_svh; 4 x 4
 #                                         # scenes, STARTS (64); full, completed, isolated; validated in the scene);
 #                                         # scenes from /tmp/mask/scenes if there (the CPU's), resumes from /tmp/mask
+#   bash bench/gpu_ab.sh cache DATA       # compile what the hold and mask modes compile (a short hold table, then the
+#                                         # mask mode for MASK_TIMEOUT), then pack Warp's kernel cache into $OUT as
+#                                         # warpcache.tar.xz.* parts (< 15 MiB each) for the next fresh machine
+#   bash bench/gpu_ab.sh restore DIR      # unpack warpcache.tar.xz.* parts from DIR into Warp's kernel cache
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
@@ -95,6 +99,27 @@ mask)
   for d in /tmp/mask/*/; do [ -f "$d/rows.json" ] && cp "$d/rows.json" "$OUT/$(basename "$d")_rows.json"; done
   cp /tmp/mask/summary.json /tmp/mask_log.txt "$OUT/" 2>/dev/null
   grep -v "^Module\|^Warp\|^CUDA" /tmp/mask_log.txt | tail -40
+  ;;
+cache)
+  data=$2
+  cache=$(python -c "import warp as wp; wp.init(); print(wp.config.kernel_cache_dir)" 2>/dev/null | tail -1)
+  pack() {  # Warp's kernel cache as it is now, in < 15 MiB parts (each step packs: a later timeout keeps them)
+    rm -f "$OUT"/warpcache.tar.xz.*
+    tar -cf - -C "$(dirname "$cache")" "$(basename "$cache")" | xz -T0 -3 | split -b 15M - "$OUT/warpcache.tar.xz."
+    echo "packed $(du -sh "$cache" | cut -f1) of $cache: $(cat "$OUT"/warpcache.tar.xz.* | wc -c) bytes"
+  }
+  timeout "${HOLD_TIMEOUT:-240}" python bench/hold_table.py --device cuda:0 --hands schunk_svh --objects "$data/objects/dev" \
+     --max-objects 1 --starts 2 --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}' \
+     --out /tmp/hold_cache > /tmp/hold_cache_log.txt 2>&1
+  echo "hold exit $?"; pack
+  OUT=/tmp/mask_out MASK_TIMEOUT=${MASK_TIMEOUT:-240} bash "$0" mask "$data" | tail -3
+  pack; ls -la "$OUT"
+  ;;
+restore)
+  ls "$2"/warpcache.tar.xz.* >/dev/null || exit 1
+  cache=$(python -c "import warp as wp; wp.init(); print(wp.config.kernel_cache_dir)" 2>/dev/null | tail -1)
+  mkdir -p "$(dirname "$cache")" && cat "$2"/warpcache.tar.xz.* | xz -d | tar -xf - -C "$(dirname "$cache")"
+  echo "restored $(du -sh "$cache" | cut -f1) into $cache"
   ;;
 oracle)
   data=$2

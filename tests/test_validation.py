@@ -456,6 +456,7 @@ def test_numpy_color_groups_match_warps():
     assert all(isinstance(g, wp.array) for g in _group_colors(colors, 5, return_wp_array=True))
 
 
+@pytest.mark.slow
 def test_overflowed_capacities_grow_and_rerun(designed, paper, monkeypatch):
     """MuJoCo Warp's per-world contact and constraint-row capacities are fixed, and what overflows them is dropped
     (on CUDA the table scenes overflowed 1,489 rows). A batch that overflowed is simulated again with both

@@ -163,7 +163,9 @@ class ValidationConfig:
     """Contact capacity per world of MuJoCo Warp (None: Newton's estimate). Default 96."""
     njmax: int | None = 384
     """Constraint-row capacity per world of MuJoCo Warp (None: Newton's estimate, which overflowed at 64
-    rows for the bundled hands on CUDA). Default 384."""
+    rows for the bundled hands on CUDA). Default 384. A batch of worlds that overflows either capacity is
+    simulated again with both doubled (``warpgrasp.sim.validator.OVERFLOW_GROWTHS`` times at most, then a
+    warning): what does not fit would be dropped."""
     multiccd: bool = True
     """Up to 4 contact points per convex pair instead of 1 (MuJoCo multi-CCD), so flat faces do not pivot on
     a single point. Default True."""
