@@ -122,9 +122,7 @@ def _capacity_bits(solver) -> int:
     Jacobian's non-zeros sized from them), contacts of the broad and narrow phase and of Newton's conversion.
     The others (solver or line-search iteration limits, CCD and EPA buffers) say nothing a larger capacity
     changes."""
-    import mujoco_warp as mjw
-
-    t, b = mjw.OverflowType, type(solver).OverflowBits
+    t, b = solver._mujoco_warp.OverflowType, type(solver).OverflowBits  # the solver's MuJoCo Warp module
     return int(t.NEFC | t.NJMAX_NNZ | t.BROADPHASE | t.NARROWPHASE) | int(b.SOLVER_NCONMAX) | int(b.CONTACT_PIPELINE)
 
 
