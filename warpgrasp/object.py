@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from .grasps import atomic_save_npz
 
-__all__ = ["MIN_POINTS", "ObjectCloud", "estimate_normals", "farthest_point_indices"]
+__all__ = ["MIN_POINTS", "ObjectCloud", "backproject_depth", "estimate_normals", "farthest_point_indices"]
 
 MIN_POINTS = 16
 """Fewest points an :class:`ObjectCloud` may hold."""
@@ -253,6 +253,42 @@ def _read_mesh(path: Path) -> trimesh.Trimesh:
     return mesh
 
 
+def backproject_depth(depth, intrinsics, extrinsics=None, mask=None, *, max_points: int | None = 8192,
+                      seed: int = 0) -> np.ndarray:
+    """The points of a depth image (and an instance mask), without normals: :meth:`ObjectCloud.from_depth`'s
+    back-projection (arguments and errors as there).
+
+    Returns:
+        (N, 3) float64 points in the world frame [m], N <= ``max_points`` (a seeded uniform subsample).
+    """
+    z = np.asarray(depth, dtype=np.float64)
+    if z.ndim != 2 or z.size == 0:
+        raise ValueError(f"depth must be an (H, W) image, got shape {z.shape}")
+    K = np.asarray(intrinsics, dtype=np.float64)
+    if K.shape != (3, 3) or not np.isfinite(K).all() or K[0, 0] <= 0 or K[1, 1] <= 0:
+        raise ValueError(f"intrinsics must be a finite (3, 3) pinhole matrix with fx, fy > 0, got {K.tolist()!r}")
+    T = np.eye(4) if extrinsics is None else np.asarray(extrinsics, dtype=np.float64)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise ValueError(f"extrinsics must be a finite (4, 4) camera-to-world transform, got shape {T.shape}")
+    if not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-4):
+        raise ValueError("extrinsics rotation is not orthonormal")
+    keep = np.isfinite(z) & (z > 0)
+    if mask is not None:
+        m = np.asarray(mask)
+        if m.shape != z.shape:
+            raise ValueError(f"mask must have the depth image's shape {z.shape}, got {m.shape}")
+        keep &= m.astype(bool)
+    rows, cols = np.nonzero(keep)
+    if len(rows) < 3:
+        raise ValueError(f"depth image has {len(rows)} valid pixels in the mask; need at least 3")
+    if max_points is not None and len(rows) > int(max_points):
+        pick = np.sort(np.random.default_rng(seed).choice(len(rows), int(max_points), replace=False))
+        rows, cols = rows[pick], cols[pick]
+    d = z[rows, cols]
+    cam = np.stack([(cols + 0.5 - K[0, 2]) / K[0, 0] * d, (rows + 0.5 - K[1, 2]) / K[1, 1] * d, d], 1)
+    return cam @ T[:3, :3].T + T[:3, 3]
+
+
 @dataclass(eq=False, repr=False)
 class ObjectCloud:
     """Surface points and outward unit normals of one object, in the object frame.
@@ -362,33 +398,9 @@ class ObjectCloud:
         Raises:
             ValueError: bad shapes, a singular or non-finite camera, or fewer than 3 valid pixels in the mask.
         """
-        z = np.asarray(depth, dtype=np.float64)
-        if z.ndim != 2 or z.size == 0:
-            raise ValueError(f"depth must be an (H, W) image, got shape {z.shape}")
-        K = np.asarray(intrinsics, dtype=np.float64)
-        if K.shape != (3, 3) or not np.isfinite(K).all() or K[0, 0] <= 0 or K[1, 1] <= 0:
-            raise ValueError(f"intrinsics must be a finite (3, 3) pinhole matrix with fx, fy > 0, got {K.tolist()!r}")
-        T = np.eye(4) if extrinsics is None else np.asarray(extrinsics, dtype=np.float64)
-        if T.shape != (4, 4) or not np.isfinite(T).all():
-            raise ValueError(f"extrinsics must be a finite (4, 4) camera-to-world transform, got shape {T.shape}")
-        if not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-4):
-            raise ValueError("extrinsics rotation is not orthonormal")
-        keep = np.isfinite(z) & (z > 0)
-        if mask is not None:
-            m = np.asarray(mask)
-            if m.shape != z.shape:
-                raise ValueError(f"mask must have the depth image's shape {z.shape}, got {m.shape}")
-            keep &= m.astype(bool)
-        rows, cols = np.nonzero(keep)
-        if len(rows) < 3:
-            raise ValueError(f"depth image has {len(rows)} valid pixels in the mask; need at least 3")
-        if max_points is not None and len(rows) > int(max_points):
-            pick = np.sort(np.random.default_rng(seed).choice(len(rows), int(max_points), replace=False))
-            rows, cols = rows[pick], cols[pick]
-        d = z[rows, cols]
-        cam = np.stack([(cols + 0.5 - K[0, 2]) / K[0, 0] * d, (rows + 0.5 - K[1, 2]) / K[1, 1] * d, d], 1)
-        pts = cam @ T[:3, :3].T + T[:3, 3]
-        normals = estimate_normals(pts, k=k, viewpoint=T[:3, 3])
+        pts = backproject_depth(depth, intrinsics, extrinsics, mask, max_points=max_points, seed=seed)
+        viewpoint = np.zeros(3) if extrinsics is None else np.asarray(extrinsics, dtype=np.float64)[:3, 3]
+        normals = estimate_normals(pts, k=k, viewpoint=viewpoint)
         return cls(points=pts, normals=normals, source=source)
 
     @classmethod

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import metrics
 from .. import transforms as tf
-from ..object import ObjectCloud
+from ..object import ObjectCloud, backproject_depth
 from ..sim import validate as physics
 from .completion import complete_view
 from .scenes import merge_clouds, scene_clouds
@@ -47,8 +47,8 @@ def support_plane(scene: dict, cams, centre: np.ndarray, radius: float = SUPPORT
         table = scene["instance"][c] == 0
         if table.sum() < 3:
             continue
-        seen = ObjectCloud.from_depth(scene["depth"][c], scene["intrinsics"][c], scene["extrinsics"][c], mask=table,
-                                      k=3, max_points=4096, seed=0).points
+        seen = backproject_depth(scene["depth"][c], scene["intrinsics"][c], scene["extrinsics"][c], table,
+                                 max_points=4096, seed=0).astype(np.float32)  # as clouds store points
         lo, hi = np.minimum(lo, seen[:, :2].min(0)), np.maximum(hi, seen[:, :2].max(0))
     lo = np.maximum(lo, np.asarray(centre, np.float64)[:2] - radius)
     hi = np.minimum(hi, np.asarray(centre, np.float64)[:2] + radius)
