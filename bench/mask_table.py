@@ -208,16 +208,25 @@ def run_hand(hand_name: str, scenes, cfg, args, device) -> list[dict]:
     return [rows[key] for key in keys if key in rows and "skipped" not in rows[key]]
 
 
-def main(argv=None) -> int:
-    args = parse_args(argv)
+def load_scenes(args):
+    """(scenes, SceneConfig, Warp device) of ``args`` (``--objects``, ``--device``, the scene settings and ``--out``,
+    see :func:`make_scenes`), or None after printing why the bench skips (no objects folder)."""
     files = dev_object_files(args.objects, args.max_objects)
     if files is None:
-        return 0
+        return None
     import warp as wp
 
     wp.config.quiet = True
     device = wp.get_device(args.device)
-    scenes, cfg = make_scenes(files, args, device)
+    return (*make_scenes(files, args, device), device)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    loaded = load_scenes(args)
+    if loaded is None:
+        return 0
+    scenes, cfg, device = loaded
     results = {h: run_hand(h, scenes, cfg, args, device) for h in args.hands}
     summary = summarize(results, reps=args.bootstrap, seed=args.seed)
     out = {"settings": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},

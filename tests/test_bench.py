@@ -175,3 +175,67 @@ def test_cuda_compile_table(tmp_path, capsys):
     assert table[0].split()[0] == "module" and table[1].split()[0] == "neighbors" and table[-1].split()[0] == "total"
     data = json.loads(out.read_text())
     assert data["arch"] == 90 and set(data["seconds"]) == {"neighbors"} and data["seconds"]["neighbors"] > 0
+
+
+def test_scene_why_stages_heights_and_a_bundled_scene(tmp_path, capsys):
+    """bench/scene_why.py: a hypothesis stops at its earliest failed criterion (valid ones at "valid"), a start at
+    the latest stage of its hypotheses; contact heights are shares of the object's height; on a scene of two
+    bundled objects every start gets a stage and, validated, every valid grasp an outcome."""
+    import numpy as np
+    import scene_why
+    import trimesh
+
+    extra = {"start_free": np.array([0, 1, 1, 1, 1, 1, 1], bool),
+             "start_dropped": np.array([1, 1, 0, 0, 0, 0, 0], bool),
+             "converged": np.array([1, 1, 0, 1, 1, 1, 1], bool), "box_points": np.array([0, 0, 0, 3, 0, 0, 0]),
+             "self_collisions": np.zeros(7, int), "contact_links": np.array([4, 4, 4, 4, 1, 4, 4]),
+             "eps": np.array([0.1, 0.1, 0.1, 0.1, 0.1, 0.0, 0.1]),
+             "obstacle_collision": np.zeros(7, bool)}
+    valid = np.array([0, 0, 0, 0, 0, 0, 1], bool)
+    got = scene_why.hypothesis_stages(extra, valid, min_contact_links=2, min_epsilon=0.02)
+    assert got.tolist() == ["not_free", "dropped", "not_converged", "box", "few_links", "no_closure", "valid"]
+    del extra["obstacle_collision"]  # a missing column fails nothing
+    assert scene_why.hypothesis_stages(extra, np.zeros(7, bool), 2, 0.02)[-1] == "other"
+    starts = scene_why.start_stages(np.array(["dropped", "no_closure", "box", "not_free"], dtype=object), 2)
+    assert starts.tolist() == ["no_closure", "box"]
+
+    box = trimesh.creation.box((0.1, 0.1, 0.1))
+    box.apply_translation([0, 0, 0.05])  # z from 0 to 0.1
+    pts = np.array([[0.05, 0.0, 0.02], [-0.05, 0.0, 0.08], [0.2, 0.0, 0.05]])  # two on the sides, one far
+    lo, md = scene_why.contact_heights(pts, box, 0.002)
+    assert np.isclose(lo, 0.2) and np.isclose(md, 0.5)
+    assert np.isnan(scene_why.contact_heights(pts[2:], box, 0.002)[0])
+
+    objects = Path(__file__).resolve().parents[1] / "assets" / "objects"
+    assert scene_why.main(["--hands", "barrett", "--objects", str(objects), "--scenes", "1", "--objects-per-scene",
+                           "2", "--cameras", "1", "--starts", "3", "--validate", "--device", "cpu",
+                           "--out", str(tmp_path)]) == 0
+    rows = json.loads((tmp_path / "why_barrett.json").read_text())
+    assert len(rows) == 4 and {r["condition"] for r in rows} == {"full", "isolated"}
+    assert all(len(r["start_stage"]) == 3 and set(r["start_stage"]) <= set(scene_why.STAGES) for r in rows)
+    for r in rows:
+        assert len(r["valid"]) == r["start_stage"].count("valid")
+        assert all("held" in v and -0.05 <= v["lowest"] <= v["median"] <= 1.05 for v in r["valid"])
+    assert "barrett      full" in capsys.readouterr().out
+
+
+def test_mask_table_ci_size_on_bundled_objects(tmp_path, capsys):
+    """bench/mask_table.py at its CI size on a scene of two bundled objects: a row per object with each asked
+    condition at the asked starts, the summary file, and a rerun that resumes (plans nothing again)."""
+    import mask_table
+
+    objects = Path(__file__).resolve().parents[1] / "assets" / "objects"
+    argv = ["--hands", "barrett", "--objects", str(objects), "--scenes", "1", "--objects-per-scene", "2", "--cameras",
+            "1", "--starts", "2", "--conditions", "full", "isolated", "--device", "cpu", "--out", str(tmp_path)]
+    assert mask_table.main(argv) == 0
+    rows_path = tmp_path / "barrett" / "rows.json"
+    rows = json.loads(rows_path.read_text())
+    assert len(rows) == 2 and all(r["full"]["starts"] == 2 and r["isolated"]["starts"] == 2 for r in rows.values())
+    assert all(r["isolated"]["obstacle_hits"] == 0 for r in rows.values())  # no obstacles, nothing to hit
+    summary = json.loads((tmp_path / "summary.json").read_text())["summary"]["barrett"]
+    assert set(summary) == {"full", "isolated"} and summary["full"]["starts"] == 4
+    first = capsys.readouterr().out
+    assert "barrett scene 0" in first
+    assert mask_table.main(argv) == 0
+    assert "barrett scene 0" not in capsys.readouterr().out  # every row done: nothing planned again
+    assert json.loads(rows_path.read_text()) == rows
