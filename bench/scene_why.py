@@ -167,7 +167,7 @@ def summary_table(rows_by_hand: dict) -> str:
             grasps = [v for r in mine for v in r["valid"]]
             for label, sel in (("all valid", grasps), ("held", [v for v in grasps if v.get("held") is True]),
                                ("not held", [v for v in grasps if v.get("held") is False])):
-                if not sel or (label != "all valid" and "held" not in sel[0]):
+                if not sel:  # held / not held stay empty without --validate
                     continue
                 lo = np.nanmedian([v["lowest"] for v in sel])
                 md = np.nanmedian([v["median"] for v in sel])

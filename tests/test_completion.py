@@ -278,3 +278,17 @@ def test_view_obstacles_cover_the_table_behind_the_object(cyl_scene):
     assert len(filled.points) > len(seen.points) and np.allclose(added[:, 2], 0.0)
     assert (np.abs(added[:, :2] - obj.points.mean(0)[:2]).max(axis=1) <= SUPPORT_RADIUS + 1e-9).all()
     np.testing.assert_allclose(filled.normals[len(seen.points):], np.tile([0.0, 0.0, 1.0], (len(added), 1)))
+
+
+def test_support_plane_needs_the_table_in_view_and_near_the_object(cyl_scene):
+    """``support_plane`` spans the seen table's extent about the object: None when no camera pixel is table, or
+    when the object's centre lies farther than ``radius`` outside that extent; ``view_clouds`` then adds nothing."""
+    from warpgrasp.data.partial import support_plane
+
+    _, scene = cyl_scene
+    centre = np.array([0.01, -0.02, 0.03])
+    plane = support_plane(scene, [0], centre)
+    assert plane is not None and np.allclose(plane.points[:, 2], scene.get("table_height", 0.0))
+    no_table = dict(scene, instance=np.where(scene["instance"] == 0, -1, scene["instance"]))
+    assert support_plane(no_table, [0], centre) is None
+    assert support_plane(scene, [0], centre + np.array([10.0, 0.0, 0.0]), radius=0.1) is None

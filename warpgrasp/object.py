@@ -256,7 +256,15 @@ def _read_mesh(path: Path) -> trimesh.Trimesh:
 def backproject_depth(depth, intrinsics, extrinsics=None, mask=None, *, max_points: int | None = 8192,
                       seed: int = 0) -> np.ndarray:
     """The points of a depth image (and an instance mask), without normals: :meth:`ObjectCloud.from_depth`'s
-    back-projection (arguments and errors as there).
+    back-projection (errors as there).
+
+    Args:
+        depth: (H, W) depth along the camera's optical axis [m]; non-finite or <= 0 pixels are skipped.
+        intrinsics: (3, 3) pinhole matrix [px].
+        extrinsics: (4, 4) camera-to-world transform (OpenCV camera axes) [m]; None = the camera frame.
+        mask: (H, W) bool pixels to keep (e.g. one instance); None = all.
+        max_points: at most this many points; None = every kept pixel.
+        seed: seed of the subsample.
 
     Returns:
         (N, 3) float64 points in the world frame [m], N <= ``max_points`` (a seeded uniform subsample).
