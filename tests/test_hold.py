@@ -375,7 +375,7 @@ def test_pregrasp_clears_the_object(barrett, sphere_plan):
     back = Rotation.from_quat(grasps.wrist_pose[v, 3:]).apply(barrett.approach)
     np.testing.assert_allclose(pre_pose[:, :3], grasps.wrist_pose[v, :3] - cfg.pregrasp_backoff * back, atol=1e-5)
     np.testing.assert_allclose(pre_pose[:, 3:], grasps.wrist_pose[v, 3:], atol=1e-6)
-    open_q = planner.open_q()
+    open_q = barrett.open_q if cfg.reopen_full else planner.open_q()
     q = grasps.joint_positions[v]
     lo, hi = np.minimum(q, open_q), np.maximum(q, open_q)
     assert ((pre_q >= lo - 1e-6) & (pre_q <= hi + 1e-6)).all(), "a pregrasp joint lies between grasp and open hand"
@@ -421,6 +421,33 @@ def test_parallel_jaw_centres_on_a_box():
     q = grasps.joint_positions[grasps.valid]
     want = np.clip(q + tau * arm**2 / cfg.squeeze_stiffness, hand.joint_lower, hand.joint_upper)
     assert np.allclose(grasps.extra["squeeze_joints"][grasps.valid], want, atol=1e-6)
+
+
+def test_parallel_jaw_reopens_its_full_stroke_for_a_wide_sphere():
+    """``reopen_full``: the approach reopens the jaw to its own open pose (80 mm between the fingers), not to the
+    starts' open hand inside the joint band (68 mm), so a 74 mm sphere gets valid grasps whose fingers stand
+    wider than the band allows, and pregrasps that open wider still; reopened only to the band (False) no grasp
+    is valid."""
+    import trimesh
+
+    from warpgrasp import Hand
+
+    hand = Hand.load("parallel_jaw")
+    obj = ObjectCloud.from_mesh(trimesh.creation.icosphere(4, 0.037), num_points=4096)
+    band_edge = hand.joint_upper - PlannerConfig().joint_band * (hand.joint_upper - hand.joint_lower)
+    planner = Planner(hand, PlannerConfig(device="cpu"))
+    stages = planner.stages(1)
+    np.testing.assert_allclose(stages.approach.open_q, hand.open_q)
+    np.testing.assert_allclose(stages.hold.open_q, hand.open_q)
+    full = planner.plan(obj, num_starts=8, seed=0)
+    assert full.num_valid >= 2, full.num_valid
+    assert (full.joint_positions[full.valid] > band_edge).all(), full.joint_positions[full.valid]
+    pre = full.extra["pregrasp_joints"][full.valid]  # opened towards the full stroke too, never narrower
+    assert (pre >= full.joint_positions[full.valid] - 1e-6).all() and (pre > band_edge).all(), pre
+    banded = Planner(hand, PlannerConfig(device="cpu", reopen_full=False))
+    for stage in (banded.stages(1).approach, banded.stages(1).hold):
+        np.testing.assert_allclose(stage.open_q, np.minimum(hand.open_q, band_edge), rtol=1e-6)
+    assert banded.plan(obj, num_starts=8, seed=0).num_valid == 0
 
 
 def test_closing_at_rest_within_the_validity_tests_resolution():
@@ -546,8 +573,10 @@ def test_closing_remeasures_only_what_moved(svh, monkeypatch):
 def test_two_fingertip_hands_default_to_soft_contacts():
     """``torsional_friction`` None resolves by the hand's fingertips: the parallel jaw (two) gets
     ``GRIPPER_TORSION``, the Barrett (three) hard contacts, and an explicit value is kept. On a 4 cm cylinder the
-    default keeps more of the jaw's grasps than hard contacts (a pad's patch on the curved side spans only the
-    few mm within the contact band), each in force closure."""
+    default keeps more of the jaw's grasps than hard contacts where a pad's patch on the curved side spans only
+    a few mm (a 1 mm contact band; at the default 2 mm the patches resist the torsion about the pads' axis on
+    this cylinder either way since session 19's full reopening, but not on the dev objects: ``bench/NOTES.md``),
+    each in force closure."""
     import trimesh
 
     from warpgrasp import Hand
@@ -561,7 +590,8 @@ def test_two_fingertip_hands_default_to_soft_contacts():
     with pytest.raises(ValueError, match="torsional_friction"):
         PlannerConfig(torsional_friction=-0.01)
     obj = ObjectCloud.from_mesh(trimesh.creation.cylinder(radius=0.02, height=0.1), num_points=2048, seed=0)
-    soft = Planner(jaw, PlannerConfig(device="cpu")).plan(obj, num_starts=8, seed=0)
-    hard = Planner(jaw, PlannerConfig(device="cpu", torsional_friction=0.0)).plan(obj, num_starts=8, seed=0)
+    band = {"device": "cpu", "fc_contact_tolerance": 0.001}  # a 1 mm band: a pad's patch a few mm wide
+    soft = Planner(jaw, PlannerConfig(**band)).plan(obj, num_starts=8, seed=0)
+    hard = Planner(jaw, PlannerConfig(torsional_friction=0.0, **band)).plan(obj, num_starts=8, seed=0)
     assert soft.num_valid > hard.num_valid, (soft.num_valid, hard.num_valid)
     assert (soft.extra["eps"][soft.valid] > PlannerConfig().min_epsilon).all()

@@ -155,6 +155,12 @@ class PlannerConfig:
     """Open the closing joints to the open hand before the approach stage; among obstacles each only as far as
     every link it moves keeps ``obstacle_d_hat`` from them (or the descent's gap, if smaller), tested in 8
     shares of the way, so the closing never sweeps a finger through the table."""
+    reopen_full: bool = True
+    """The approach reopens the closing joints, and the pregrasp opens them towards, the hand's own open pose
+    (``Hand.open_q``, at its joint limits), not the starts' open hand inside the descent's joint barrier
+    (``joint_band`` of each range): the approach, closing and pregrasp are geometric stages, and the band took
+    15 % of every closing range from them (12 mm of a parallel jaw's 80 mm stroke, too little for a 75 mm apple;
+    ``bench/NOTES.md``, session 19). False: the starts' joints, as before session 19."""
     closing_iterations: int = 14
     """Steps of the closing stage after the descent (auto-grasp: every closing joint advances until a link
     it moves touches the object, backing off and halving its step when one overshoots); 0 skips it."""

@@ -245,8 +245,8 @@ class Planner:
         return self.sampling.grasp_axis()
 
     def open_q(self) -> np.ndarray:
-        """(J,) float32 the open hand inside the joint-barrier band, where starts and the approach begin
-        [rad or m]; see ``Sampling.open_q``."""
+        """(J,) float32 the open hand inside the joint-barrier band, where starts begin [rad or m]; see
+        ``Sampling.open_q`` (the approach and the pregrasp open to ``Hand.open_q`` unless ``reopen_full`` is off)."""
         return self.sampling.open_q()
 
     # ------------------------------------------------------------------ batches and objects

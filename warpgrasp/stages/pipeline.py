@@ -30,7 +30,9 @@ class Stages:
         config: a ``PlannerConfig`` with the hand's presets filled (``PlannerConfig.for_hand``).
         num: hypotheses B.
         device: Warp device.
-        open_q: (J,) the open hand of the approach and the pregrasp (``Sampling.open_q``) [rad or m].
+        open_q: (J,) the starts' open hand (``Sampling.open_q``, inside the joint band) [rad or m]: the approach
+            reopens to it and the pregrasp opens towards it when ``config.reopen_full`` is off, else both use the
+            hand's own open pose (``Hand.open_q``).
 
     Attributes:
         state, measure, energy, descent, approach, closing, check, hold: the ``PlanState``, its ``Measure``
@@ -39,6 +41,8 @@ class Stages:
 
     def __init__(self, hand, config, num: int, device, open_q: np.ndarray):
         arrays = HandArrays.build(hand, config.joint_band, device)
+        if config.reopen_full:  # the geometric stages are not bound to the descent's joint band
+            open_q = np.asarray(hand.open_q, np.float32)
         self.B = int(num)
         self.state = state = PlanState.allocate(hand, num, device)
         self.measure = measure = Measure(hand, arrays, MeasureSettings.from_config(config), state)

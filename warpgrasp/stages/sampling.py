@@ -102,7 +102,7 @@ class Sampling:
 
     def open_q(self) -> np.ndarray:
         """(J,) float32 the open hand (``Hand.open_q``) moved inside the joint-barrier band (locked joints
-        excepted), where starts and the approach stage begin [rad or m]."""
+        excepted), where starts begin [rad or m] (and the approach and pregrasp with ``reopen_full`` off)."""
         hand = self.hand
         lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
         band = np.where(hand.locked_joint, 0.0, self.settings.joint_band * (hi - lo))
