@@ -135,13 +135,14 @@ def table(summary: dict) -> str:
     """The summary as a text table: per start valid / held in the scene / held alone [%, 95 % interval], their
     ratio, held in the scene over the full cloud's and over the isolated object's held alone, and valid grasps
     that hit the table or a neighbour."""
-    head = (f"{'hand':<12}{'cloud':<10}{'obj':>4}{'starts':>7}{'valid %':>20}{'held scene %':>20}{'held alone %':>20}"
-            f"{'scene/alone':>20}{'scene / full':>20}{'scene / isolated':>20}{'hits':>6}")
+    w = 22  # widest interval, "100.0 [100.0, 100.0]", plus a gap
+    head = (f"{'hand':<12}{'cloud':<10}{'obj':>4}{'starts':>7}{'valid %':>{w}}{'held scene %':>{w}}"
+            f"{'held alone %':>{w}}{'scene/alone':>{w}}{'scene / full':>{w}}{'scene / isolated':>{w}}{'hits':>6}")
     lines = [head, "-" * len(head)]
     for hand, res in summary.items():
         for lab, d in res.items():
-            lines.append(f"{hand:<12}{lab:<10}{d['objects']:>4}{d['starts']:>7}{_ci(d['valid_rate'], True):>20}"
-                         f"{_ci(d['held_scene_rate'], True):>20}{_ci(d['held_alone_rate'], True):>20}"
-                         f"{_ci(d['scene_over_alone']):>20}{_ci(d.get('over_full')):>20}"
-                         f"{_ci(d.get('over_isolated')):>20}{d['collision']:>6}")
+            lines.append(f"{hand:<12}{lab:<10}{d['objects']:>4}{d['starts']:>7}{_ci(d['valid_rate'], True):>{w}}"
+                         f"{_ci(d['held_scene_rate'], True):>{w}}{_ci(d['held_alone_rate'], True):>{w}}"
+                         f"{_ci(d['scene_over_alone']):>{w}}{_ci(d.get('over_full')):>{w}}"
+                         f"{_ci(d.get('over_isolated')):>{w}}{d['collision']:>6}")
     return "\n".join(lines)

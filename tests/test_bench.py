@@ -63,6 +63,9 @@ def test_mask_stats_bootstrap_and_table():
     assert "over_isolated" not in s["barrett"]["isolated"] and "over_full" not in s["barrett"]["isolated"]
     text = mask_stats.table(s)
     assert text.count("\n") == 1 + 9 and "completed" in text and "0.67 [" in text and "isolated" in text
+    every = mask_stats.summarize({"jaw": [row((4, 4, 4, 4, 0), (4, 4, 4, 4, 0), (4, 4, 4, 4, 0))]}, reps=50)
+    line = mask_stats.table(every).splitlines()[2]  # every rate 100 %: the widest cells stay apart
+    assert " 100.0 [100.0, 100.0] " in line and "4100" not in line, line
 
 
 def test_one_camera_picks_the_object_and_names_bad_input(tmp_path, barrett):
