@@ -88,10 +88,13 @@ def test_analytic_gradient_matches_tape(which, squared, cloud, barrett, svh, tmp
 
 
 def test_plans_agree_with_taped_descent(barrett, cloud):
+    """Whole plans with the analytic and the taped descent agree hypothesis by hypothesis (every roll kept, so
+    the choice among near-tied rolls, which a rounding difference can tip, does not amplify them)."""
     cfg = PlannerConfig(device="cpu", max_batch=8)
-    a = Planner(barrett, cfg).plan(cloud, num_starts=6, seed=0)
-    b = Planner(barrett, replace(cfg, taped_descent=True)).plan(cloud, num_starts=6, seed=0)
-    assert (a.valid == b.valid).mean() >= 4 / 6
-    # rounding differences can tip a discrete choice (a re-match, the kept roll) and move a grasp; most agree
+    a = Planner(barrett, cfg).plan(cloud, num_starts=6, seed=0, hypotheses="all")
+    b = Planner(barrett, replace(cfg, taped_descent=True)).plan(cloud, num_starts=6, seed=0, hypotheses="all")
+    assert len(a) == len(b) == 6 * cfg.rolls
+    assert (a.valid == b.valid).mean() >= 0.9
+    # rounding differences can tip a discrete step (a re-match, a closing joint's stop) and move a grasp; most agree
     close = np.linalg.norm(a.wrist_pose[:, :3] - b.wrist_pose[:, :3], axis=1) < 1e-3
-    assert close.mean() >= 4 / 6, close
+    assert close.mean() >= 0.8, close

@@ -103,8 +103,10 @@ def test_energy_gradient_reaches_the_parameters(barrett, planner, samples):
 
 def test_supervised_training_reduces_the_loss(barrett, samples):
     net = _net(barrett)
-    hist = train(net, samples, TrainConfig(epochs=25, lr=3e-3, batch_size=8, num_points=256, seed=0))
-    assert [h["mode"] for h in hist] == ["supervised"] * 25
+    # 40 epochs: at 25 the fall ran within a few per cent of the bar on some planners' grasps (0.52-0.66 of the
+    # first epoch's loss), at 40 it is 0.26-0.41
+    hist = train(net, samples, TrainConfig(epochs=40, lr=3e-3, batch_size=8, num_points=256, seed=0))
+    assert [h["mode"] for h in hist] == ["supervised"] * 40
     first, last = hist[0]["supervised"], np.mean([h["supervised"] for h in hist[-3:]])
     assert last < 0.6 * first, (first, last)
     # seeded: the same run again gives the same losses
