@@ -10,8 +10,8 @@
 #                                         # dexgraspbench, then the sim mode on DATA/objects/dev
 #   bash bench/gpu_ab.sh hold DATA        # bench/hold_table.py: every hand of DATA/hands and the bundled ones on
 #                                         # DATA/objects/dev, this planner (or PLANNERS='a={..} b={..}') x dexgraspbench
-#                                         # and paper protocols, STARTS (32) per object, HANDS (names or paths) to
-#                                         # override the hands; resumes from /tmp/hold across calls
+#                                         # and paper protocols (or VALIDATES='name={..} ..'), STARTS (32) per object,
+#                                         # HANDS (names or paths) to override the hands; resumes from /tmp/hold
 #   bash bench/gpu_ab.sh mask DATA        # issue 21: bench/mask_table.py (HANDS, default barrett schunk_svh; 4 x 4
 #                                         # scenes, STARTS (64); full, completed, isolated; validated in the scene);
 #                                         # scenes from /tmp/mask/scenes if there (the CPU's), resumes from /tmp/mask
@@ -84,7 +84,7 @@ hold)
   hands=${HANDS:-"$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"}
   timeout "${HOLD_TIMEOUT:-540}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
      --starts "${STARTS:-32}" --planner ${PLANNERS:-main='{}'} \
-     --validate dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}' \
+     --validate ${VALIDATES:-dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'} \
      --out /tmp/hold > /tmp/hold_log.txt 2>&1
   echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
