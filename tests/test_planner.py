@@ -12,6 +12,7 @@ from conftest import SHARED_URDFS
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
+from warpgrasp.stages.sampling import Sampling, Starts
 
 
 def independent_check(hand, mesh: trimesh.Trimesh, grasps, tol=0.005):
@@ -211,6 +212,59 @@ def test_starts_are_chosen_where_the_open_hand_fits(barrett):
     sa = a._sample_starts(small, a.object_data(small), 8, 0, None, None, None)
     sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)
     assert np.array_equal(sa.start_point, sb.start_point) and np.array_equal(sa.wrist_pose, sb.wrist_pose)
+
+
+def test_rolls_that_cannot_straddle_are_turned_beside_those_that_can(barrett):
+    """``Sampling.refill_rolls`` on a 5 x 16 x 21 cm box and the parallel jaw (68 mm open aperture): from the 5 cm-wide
+    top face, of the 4 rolls only the two closing across the 5 cm fit; the other two are turned to +-20 deg beside
+    them about the normal (palm centre and approach kept) and then fit too (at 6 cm they would not: across the
+    fingertips' width a 20 deg slant adds about 7 mm). A start where no roll fits (a wide face's centre),
+    every roll fits (the Barrett on a 5 cm box) or the angle is 0 stays as it was."""
+    from warpgrasp import Hand
+    from warpgrasp import transforms as tf
+
+    hand = Hand.load("parallel_jaw")
+    half = np.array([0.025, 0.08, 0.105])
+    obj = ObjectCloud.from_mesh(trimesh.creation.box(2 * half), num_points=4096, seed=0)
+    planner = Planner(hand, PlannerConfig(device="cpu"))
+    sampling, odata, K = planner.sampling, planner.object_data(obj), PlannerConfig().rolls
+    points = np.array([[0, 0, half[2]], [half[0], 0, 0]])  # the 5 x 16 cm top face's centre, a wide face's
+    normals = np.sign(points) * (np.abs(points) == np.abs(points).max(axis=1, keepdims=True))
+    wrist, q = sampling.start_poses(points, normals, seed=0)
+    n, p = np.repeat(normals, K, axis=0), np.repeat(points, K, axis=0)
+    u = tf.quat_to_matrix(wrist[::K, 3:].astype(np.float64)) @ sampling.grasp_axis()  # each start's first roll
+    first = np.arctan2(np.cross(u, [1.0, 0, 0]) @ (-normals).T, u[:, 0]).diagonal()  # its turn onto x
+    wrist = Sampling.turned(wrist, n, p, np.repeat(first, K))  # rolls 0, 90, 180, 270 deg from x
+    starts = Starts(points, wrist, q, n, np.ones(2, bool))
+
+    def fit(w):
+        sec = sampling.cross_sections(odata, w, normals, points)
+        return (sec[..., 1] - sec[..., 0]) <= sampling.reach()[1]
+
+    before = fit(wrist)
+    assert before.sum(axis=1).tolist() == [2, 0]
+    new, turned = sampling.refill_rolls(odata, starts, np.deg2rad(20.0))
+    assert turned == 2 and fit(new.wrist_pose)[0].all()
+    assert np.array_equal(new.wrist_pose[K:], wrist[K:])  # no roll fits there: unchanged
+    assert np.array_equal(new.wrist_pose[before.reshape(-1)], wrist[before.reshape(-1)])  # fitting rolls kept
+    R_old, R_new = (tf.quat_to_matrix(w[:, 3:].astype(np.float64)) for w in (wrist, new.wrist_pose))
+    assert np.allclose(R_new @ hand.approach, -n, atol=1e-5)  # still aimed along -normal
+    centre = lambda w, R: w[:, :3] + R @ hand.palm_center  # noqa: E731
+    assert np.allclose(centre(new.wrist_pose, R_new), centre(wrist, R_old), atol=1e-5)
+    axis = sampling.grasp_axis()
+    moved = np.flatnonzero(~before[0])  # both turned rolls lie 20 deg (mod 180) from the 5 cm direction, x
+    ang = np.degrees(np.arccos(np.clip(np.abs((R_new[moved] @ axis)[:, 0]), 0, 1)))
+    assert np.allclose(ang, 20.0, atol=0.5), ang
+    back = Sampling.turned(Sampling.turned(wrist, n, p, np.full(2 * K, 0.3)), n, p, np.full(2 * K, -0.3))
+    assert np.allclose(back[:, :3], wrist[:, :3], atol=1e-6)
+    assert np.allclose(np.abs((back[:, 3:] * wrist[:, 3:]).sum(1)), 1)  # the same rotation (q or -q)
+    assert sampling.refill_rolls(odata, starts, 0.0) == (starts, 0)
+    small = ObjectCloud.from_mesh(trimesh.creation.box((0.05, 0.05, 0.05)), num_points=1024, seed=0)
+    b = Planner(barrett, PlannerConfig(device="cpu"))
+    sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)
+    assert b.sampling.refill_rolls(b.object_data(small), sb, np.deg2rad(20.0))[1] == 0
+    with pytest.raises(ValueError, match=r"PlannerConfig.roll_refill must be in \[0, 180\) deg"):
+        PlannerConfig(roll_refill=-1.0)
 
 
 def test_cross_section_kernel_matches_the_host_reference(barrett):

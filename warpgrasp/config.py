@@ -137,8 +137,9 @@ class PlannerConfig:
     min_contact_links: int = 2
     """A valid grasp touches the object with at least this many links."""
     rolls: int = 4
-    """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced; all
-    are optimised and the best is returned (valid first, then the highest epsilon, then the lowest E*)."""
+    """Hypotheses per start: the start pose at this many rolls about the approach axis, evenly spaced (those
+    the open hand cannot close across turned beside those it can, ``roll_refill``); all are optimised and the
+    best is returned (valid first, then the highest epsilon, then the lowest E*)."""
     obstacle_rolls: int | None = 8
     """Hypotheses per start among obstacles (``Planner.plan(..., obstacles=)``); None = ``rolls``. Obstacles
     block or drop many hypotheses, and more rolls find free ones: on the Barrett in table scenes 8 rolls made
@@ -146,6 +147,10 @@ class PlannerConfig:
     aligned_rolls: bool = True
     """The first roll hypothesis of each start closes the hand's fingertips across the object's thinnest
     direction around the start point (``Planner.start_poses``); False: a uniform random first roll."""
+    roll_refill: float = 20.0
+    """Each start's roll hypotheses across which the open hand cannot close (``Sampling.fits``, per roll) are
+    turned to this angle beside its rolls that can, alternately each way (``Sampling.refill_rolls``) [deg]; 0
+    keeps the evenly spaced rolls."""
     approach_iterations: int = 10
     """Steps of the approach stage after the descent: the wrist moves along its approach axis until the hand
     touches the object (bracketing search); 0 skips it."""
@@ -319,6 +324,8 @@ class PlannerConfig:
         if not (0 < self.squeeze_effort <= 1 and 0 < self.opposition_angle < 90):
             raise ValueError(f"PlannerConfig needs squeeze_effort in (0, 1] and opposition_angle in (0, 90) deg, "
                              f"got {self.squeeze_effort}, {self.opposition_angle}")
+        if not 0 <= self.roll_refill < 180:
+            raise ValueError(f"PlannerConfig.roll_refill must be in [0, 180) deg, got {self.roll_refill!r}")
         if self.check_every < 1:
             raise ValueError(f"PlannerConfig.check_every must be >= 1, got {self.check_every}")
         if self.max_batch is not None and self.max_batch < 1:

@@ -116,6 +116,8 @@ class Planner:
         odata = self.object_data(obj)
         among = self._obstacle_data(obstacles)
         starts = self._sample_starts(obj, odata, num_starts, seed, mask, obstacles, among)
+        if cfg.roll_refill:
+            starts, _ = self.sampling.refill_rolls(odata, starts, np.deg2rad(cfg.roll_refill))
         S, timings = len(starts.start_point), {"sampling_s": time.perf_counter() - t0}
         chunk, stages = self.allocate(K * self.batch_size(S), multiple=K)
         rows = []

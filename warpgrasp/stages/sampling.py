@@ -1,6 +1,7 @@
 """The sampling stage (DiPGrasp Sec. IV-C): start points by farthest-point sampling of the object surface, and
-per point ``rolls`` start poses aiming the open hand's palm at it from ``d_gripper`` away; starts that collide
-are pushed back along the surface normal, and dropped if they still collide.
+per point ``rolls`` start poses aiming the open hand's palm at it from ``d_gripper`` away (rolls across which the
+open hand cannot close turned beside those it can, :meth:`Sampling.refill_rolls`); starts that collide are pushed
+back along the surface normal, and dropped if they still collide.
 """
 
 from __future__ import annotations
@@ -183,6 +184,59 @@ class Sampling:
         t = np.asarray(points, np.float64) + d * n - R @ hand.palm_center
         pose = np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
         return pose, np.tile(self.open_q(), (len(n), 1))
+
+    def refill_rolls(self, odata: ObjectData, starts: Starts, angle: float) -> tuple[Starts, int]:
+        """``starts`` with each roll hypothesis that the open hand cannot close across (:meth:`cross_sections`
+        wider than the fingertips' aperture) turned onto a roll that it can: the start's j-th such hypothesis
+        becomes its (j mod F)-th fitting one (of F) turned by ``angle`` [rad] about the start point's normal,
+        alternately one way and the other, where that turned pose fits too (else it stays as it was). Starts
+        where every roll fits, or none does, are unchanged; so is everything without a grasp axis.
+
+        A roll that cannot straddle the object closes on one side of it: on the dev objects 9 of 624 such
+        hypotheses came back valid against 263 of 912 fitting ones (parallel jaw and shared SVH, ``bench/NOTES.md``,
+        session 20); a start keeps its ``rolls`` hypotheses, now all where a grasp can be.
+
+        Returns:
+            (the new ``Starts``, the number of hypotheses turned).
+        """
+        reach, S, K = self.reach(), len(starts.start_point), self.settings.rolls
+        if reach is None or S == 0 or K < 2 or angle == 0:
+            return starts, 0
+        normals, points = starts.normal[::K], starts.start_point
+        sec = self.cross_sections(odata, starts.wrist_pose, normals, points)
+        fit = (sec[..., 1] - sec[..., 0]) <= reach[1]  # (S, K)
+        rows, src, turn = [], [], []
+        for i in np.flatnonzero(fit.any(axis=1) & ~fit.all(axis=1)):
+            good, bad = np.flatnonzero(fit[i]), np.flatnonzero(~fit[i])
+            for j, k in enumerate(bad):
+                rows.append(i * K + k)
+                src.append(i * K + good[j % len(good)])
+                turn.append(angle if j % 2 == 0 else -angle)
+        if not rows:
+            return starts, 0
+        rows, src = np.asarray(rows), np.asarray(src)
+        cand = self.turned(starts.wrist_pose[src], starts.normal[src], np.repeat(points, K, axis=0)[src],
+                           np.asarray(turn))
+        # test the turned poses in their own slots (the cross-section kernel works per (start, roll) pose)
+        trial = starts.wrist_pose.copy()
+        trial[rows] = cand
+        sec2 = self.cross_sections(odata, trial, normals, points).reshape(-1, 2)[rows]
+        ok = (sec2[:, 1] - sec2[:, 0]) <= reach[1]
+        wrist = starts.wrist_pose.copy()
+        wrist[rows[ok]] = cand[ok]
+        return Starts(starts.start_point, wrist, starts.joint_positions, starts.normal, starts.free), int(ok.sum())
+
+    @staticmethod
+    def turned(wrist: np.ndarray, normals: np.ndarray, points: np.ndarray, angle: np.ndarray) -> np.ndarray:
+        """(H, 7) float32 wrist poses ``wrist`` (H, 7) turned by ``angle`` (H,) [rad] about the lines through
+        ``points`` (H, 3) along ``-normals`` (H, 3): the start pose's roll changed by ``angle``."""
+        wrist, n = np.asarray(wrist, np.float64), np.asarray(normals, np.float64)
+        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+        Rt = tf.quat_to_matrix(tf.quat_from_axis_angle(-n, np.asarray(angle, np.float64)))
+        R = Rt @ tf.quat_to_matrix(wrist[:, 3:])
+        p = np.asarray(points, np.float64)
+        t = p + (Rt @ (wrist[:, :3] - p)[..., None])[..., 0]
+        return np.concatenate([t, tf.matrix_to_quat(R)], 1).astype(np.float32)
 
     def grasp_axis(self) -> np.ndarray | None:
         """(3,) unit axis in the root frame, across the approach, along which the hand's fingertips oppose one
