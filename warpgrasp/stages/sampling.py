@@ -203,8 +203,7 @@ class Sampling:
         if reach is None or S == 0 or K < 2 or angle == 0:
             return starts, 0
         normals, points = starts.normal[::K], starts.start_point
-        sec = self.cross_sections(odata, starts.wrist_pose, normals, points)
-        fit = (sec[..., 1] - sec[..., 0]) <= reach[1]  # (S, K)
+        fit = self.roll_fits(odata, starts.wrist_pose, normals, points)  # (S, K)
         rows, src, turn = [], [], []
         for i in np.flatnonzero(fit.any(axis=1) & ~fit.all(axis=1)):
             good, bad = np.flatnonzero(fit[i]), np.flatnonzero(~fit[i])
@@ -220,8 +219,7 @@ class Sampling:
         # test the turned poses in their own slots (the cross-section kernel works per (start, roll) pose)
         trial = starts.wrist_pose.copy()
         trial[rows] = cand
-        sec2 = self.cross_sections(odata, trial, normals, points).reshape(-1, 2)[rows]
-        ok = (sec2[:, 1] - sec2[:, 0]) <= reach[1]
+        ok = self.roll_fits(odata, trial, normals, points).reshape(-1)[rows]
         wrist = starts.wrist_pose.copy()
         wrist[rows[ok]] = cand[ok]
         return Starts(starts.start_point, wrist, starts.joint_positions, starts.normal, starts.free), int(ok.sum())
@@ -350,11 +348,17 @@ class Sampling:
         all True without a grasp axis. A hand whose fingertips cannot straddle the object there can only close on
         one side of it (a parallel gripper on a 16 cm box face: an edge pinch without force closure). Arguments as
         :meth:`cross_sections`."""
+        return self.roll_fits(odata, wrist, normals, points).any(axis=1)
+
+    def roll_fits(self, odata: ObjectData, wrist: np.ndarray, normals: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """(S, K) bool: at which roll hypotheses the object's cross-section (:meth:`cross_sections`) is no wider
+        than the fingertips' aperture (:meth:`reach`); all True without a grasp axis. Arguments as
+        :meth:`cross_sections`."""
         reach = self.reach()
         if reach is None:
-            return np.ones(len(points), bool)
+            return np.ones((len(points), self.settings.rolls), bool)
         sections = self.cross_sections(odata, wrist, normals, points)
-        return np.any(sections[..., 1] - sections[..., 0] <= reach[1], axis=1)
+        return sections[..., 1] - sections[..., 0] <= reach[1]
 
     def _tree(self, obj) -> cKDTree:
         """A k-d tree of ``obj.points`` (the last object's is kept)."""
