@@ -4,7 +4,7 @@ against a naive reference on random fingertips, what decides it on a hand with a
 import numpy as np
 import pytest
 
-from warpgrasp.stages.sampling import opposition_axis, tip_motion_axis
+from warpgrasp.stages.sampling import ISOTROPIC_OPPOSITION, opposition_anisotropy, opposition_axis, tip_motion_axis
 
 
 def naive_opposition_axis(open_tips, closed_tips, approach):
@@ -90,3 +90,57 @@ def test_bundled_hands_close_their_fingertips_along_the_axis(name):
         assert abs(np.dot(axis, motion)) < np.cos(np.radians(20))
     else:
         assert _same_axis(axis, motion, 1e-3)
+
+
+def test_anisotropy_tells_a_claw_from_hands_with_an_opposition():
+    """Three fingertips 120 deg apart closing to the centre converge equally from every side (ratio 1); the
+    same claw with one finger shorter converges more along that finger's line (ratio above 1, from the
+    naive scatter matrix); a thumb hand's ratio is large, a two-jaw gripper's infinite."""
+    approach = np.array([0.0, 0, 1])
+    ang = np.radians([90.0, 210.0, 330.0])
+    ring = np.stack([np.cos(ang), np.sin(ang), np.zeros(3)], 1)
+    po, pc = 0.06 * ring + [0, 0, 0.1], 0.02 * ring + [0, 0, 0.1]
+    assert abs(opposition_anisotropy(po, pc, approach) - 1.0) < 1e-6
+    assert opposition_anisotropy(po, pc, approach) < ISOTROPIC_OPPOSITION
+    # reference: the scatter matrix of naive_opposition_axis, eigenvalue ratio
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        qo = po + rng.normal(scale=0.01, size=po.shape)
+        qc = pc + rng.normal(scale=0.01, size=pc.shape)
+        C = np.zeros((3, 3))
+        for i in range(3):
+            for j in range(i + 1, 3):
+                go, gc = (qo[i] - qo[j]) * [1, 1, 0], (qc[i] - qc[j]) * [1, 1, 0]
+                shrink = np.linalg.norm(go) - np.linalg.norm(gc)
+                if shrink > 1e-4:
+                    C += shrink * np.outer(go, go) / np.linalg.norm(go) ** 2
+        w = np.linalg.eigvalsh(C)
+        assert np.isclose(opposition_anisotropy(qo, qc, approach), w[-1] / w[-2], rtol=1e-6)
+    jaw_o, jaw_c = np.array([[0.0, 0.04, 0.1], [0.0, -0.04, 0.1]]), np.array([[0.0, 0.01, 0.1], [0.0, -0.01, 0.1]])
+    assert opposition_anisotropy(jaw_o, jaw_c, approach) == float("inf")
+    # the thumb hand of test_thumb_pairs_decide_not_the_curl_of_side_by_side_fingers
+    ys = np.array([-0.03, -0.01, 0.01, 0.03])
+    ho = np.vstack([np.stack([np.zeros(4), ys, np.full(4, 0.10)], 1), [[0.0, 0.08, 0.07]]])
+    hc = np.vstack([np.stack([np.full(4, 0.05), ys, np.full(4, 0.04)], 1), [[0.05, 0.035, 0.05]]])
+    assert opposition_anisotropy(ho, hc, [1.0, 0, 0]) > 5 * ISOTROPIC_OPPOSITION
+
+
+@pytest.mark.parametrize("name", ["barrett", "parallel_jaw", "schunk_svh"])
+def test_bundled_hands_have_a_dominant_opposition(name):
+    from warpgrasp import Hand, Planner, PlannerConfig
+
+    sampling = Planner(Hand.load(name), PlannerConfig(device="cpu")).sampling
+    assert sampling.opposition_anisotropy() > 5 * ISOTROPIC_OPPOSITION
+
+
+def test_shared_claw_has_no_dominant_opposition():
+    """The shared D'Claw (three fingers 120 deg apart) is below ``ISOTROPIC_OPPOSITION``; skips without it."""
+    from conftest import SHARED_HANDS
+
+    from warpgrasp import Hand, Planner, PlannerConfig
+
+    path = SHARED_HANDS / "dclaw"
+    if not path.is_dir():
+        pytest.skip("shared hands not available")
+    sampling = Planner(Hand.load(str(path)), PlannerConfig(device="cpu")).sampling
+    assert sampling.opposition_anisotropy() < ISOTROPIC_OPPOSITION

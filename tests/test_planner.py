@@ -12,7 +12,7 @@ from conftest import SHARED_URDFS
 from warpgrasp.assets import ASSETS_DIR
 from warpgrasp.object import ObjectCloud
 from warpgrasp.planner import Planner, PlannerConfig
-from warpgrasp.stages.sampling import Sampling, Starts
+from warpgrasp.stages.sampling import ISOTROPIC_OPPOSITION, Sampling, Starts
 
 
 def independent_check(hand, mesh: trimesh.Trimesh, grasps, tol=0.005):
@@ -219,7 +219,8 @@ def test_rolls_that_cannot_straddle_are_turned_beside_those_that_can(barrett):
     top face, of the 4 rolls only the two closing across the 5 cm fit; the other two are turned to +-20 deg beside
     them about the normal (palm centre and approach kept) and then fit too (at 6 cm they would not: across the
     fingertips' width a 20 deg slant adds about 7 mm). A start where no roll fits (a wide face's centre),
-    every roll fits (the Barrett on a 5 cm box) or the angle is 0 stays as it was."""
+    every roll fits (the Barrett on a 5 cm box), the angle is 0 or the hand has no dominant opposition stays as
+    it was."""
     from warpgrasp import Hand
     from warpgrasp import transforms as tf
 
@@ -259,6 +260,10 @@ def test_rolls_that_cannot_straddle_are_turned_beside_those_that_can(barrett):
     assert np.allclose(back[:, :3], wrist[:, :3], atol=1e-6)
     assert np.allclose(np.abs((back[:, 3:] * wrist[:, 3:]).sum(1)), 1)  # the same rotation (q or -q)
     assert sampling.refill_rolls(odata, starts, 0.0) == (starts, 0)
+    # fingertips that converge about equally from every side (a claw) leave the rolls as they are
+    sampling.opposition_anisotropy = lambda: 0.5 * ISOTROPIC_OPPOSITION
+    assert sampling.refill_rolls(odata, starts, np.deg2rad(20.0)) == (starts, 0)
+    del sampling.opposition_anisotropy
     small = ObjectCloud.from_mesh(trimesh.creation.box((0.05, 0.05, 0.05)), num_points=1024, seed=0)
     b = Planner(barrett, PlannerConfig(device="cpu"))
     sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)

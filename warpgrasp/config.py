@@ -150,7 +150,8 @@ class PlannerConfig:
     roll_refill: float = 20.0
     """Each start's roll hypotheses across which the open hand cannot close (``Sampling.fits``, per roll) are
     turned to this angle beside its rolls that can, alternately each way (``Sampling.refill_rolls``) [deg]; 0
-    keeps the evenly spaced rolls."""
+    keeps the evenly spaced rolls, and so does a hand whose fingertips converge about equally from every side
+    (a three-finger claw: ``stages.sampling.ISOTROPIC_OPPOSITION``)."""
     approach_iterations: int = 10
     """Steps of the approach stage after the descent: the wrist moves along its approach axis until the hand
     touches the object (bracketing search); 0 skips it."""

@@ -19,9 +19,13 @@ from .check import Check
 from .objects import ObjectData
 from .state import PlanState
 
-__all__ = ["Sampling", "SamplingSettings", "Starts", "farthest_point_sample_device", "opposition_axis",
-           "tip_motion_axis"]
+__all__ = ["Sampling", "SamplingSettings", "Starts", "farthest_point_sample_device", "opposition_anisotropy",
+           "opposition_axis", "tip_motion_axis"]
 
+ISOTROPIC_OPPOSITION = 2.0
+"""Below this :func:`opposition_anisotropy` a hand's fingertips converge about equally from every side and its
+grasp axis marks no preferred roll: ``Sampling.refill_rolls`` leaves its rolls as they are (the D'Claw, 1.04,
+lost valid and held grasps to the refill: ``bench/NOTES.md``, session 21; every other hand measured is above 10)."""
 FPS_BLOCK_DIM = 256  # threads of the one block that runs the device farthest-point sampling
 
 
@@ -190,7 +194,9 @@ class Sampling:
         wider than the fingertips' aperture) turned onto a roll that it can: the start's j-th such hypothesis
         becomes its (j mod F)-th fitting one (of F) turned by ``angle`` [rad] about the start point's normal,
         alternately one way and the other, where that turned pose fits too (else it stays as it was). Starts
-        where every roll fits, or none does, are unchanged; so is everything without a grasp axis.
+        where every roll fits, or none does, are unchanged; so is everything without a grasp axis, and a hand
+        whose fingertips converge about equally from every side (:meth:`opposition_anisotropy` below
+        ``ISOTROPIC_OPPOSITION``, a three-finger claw), whose axis is one direction among equals.
 
         A roll that cannot straddle the object closes on one side of it: on the dev objects 9 of 624 such
         hypotheses came back valid against 263 of 912 fitting ones (parallel jaw and shared SVH, ``bench/NOTES.md``,
@@ -200,7 +206,7 @@ class Sampling:
             (the new ``Starts``, the number of hypotheses turned).
         """
         reach, S, K = self.reach(), len(starts.start_point), self.settings.rolls
-        if reach is None or S == 0 or K < 2 or angle == 0:
+        if reach is None or S == 0 or K < 2 or angle == 0 or self.opposition_anisotropy() < ISOTROPIC_OPPOSITION:
             return starts, 0
         normals, points = starts.normal[::K], starts.start_point
         fit = self.roll_fits(odata, starts.wrist_pose, normals, points)  # (S, K)
@@ -251,6 +257,14 @@ class Sampling:
         pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
         X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
         return opposition_axis(X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3], hand.approach)
+
+    def opposition_anisotropy(self) -> float:
+        """:func:`opposition_anisotropy` of the hand's open and closed fingertips: how clearly one direction
+        (:meth:`grasp_axis`) dominates their convergence."""
+        hand = self.hand
+        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
+        X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
+        return opposition_anisotropy(X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3], hand.approach)
 
     def reach(self) -> tuple[np.ndarray, float, float, float] | None:
         """How far the open hand (``open_q``) reaches around an object, in the root frame: (grasp axis (3,)
@@ -442,6 +456,31 @@ def opposition_axis(open_tips: np.ndarray, closed_tips: np.ndarray, approach) ->
     motion = tip_motion_axis(open_tips, closed_tips, approach)
     if motion is None:
         return None
+    votes = _opposition_votes(open_tips, closed_tips, approach)
+    if votes is None:
+        return motion
+    axis = np.linalg.eigh(votes)[1][:, -1]
+    if abs(axis @ motion) > 1.0 - 1e-6:  # they agree (grippers, the Barrett): the motion axis, bit for bit
+        return motion
+    return axis if axis @ motion >= 0 else -axis
+
+
+def opposition_anisotropy(open_tips: np.ndarray, closed_tips: np.ndarray, approach) -> float:
+    """How much one direction dominates the fingertips' convergence (:func:`opposition_axis`): the ratio of
+    the largest to the second eigenvalue of the pairs' weighted gap directions across ``approach``; ``inf``
+    where the pairs converge along one line (grippers, a single pair) or none converges. About 1 on a hand
+    whose fingertips close toward a common centre from every side (a three-finger claw: 1.04), 10 or more
+    on hands with a thumb (10-15) and the Barrett (92) (``bench/NOTES.md``, session 21)."""
+    votes = _opposition_votes(open_tips, closed_tips, approach)
+    if votes is None:
+        return float("inf")
+    w = np.linalg.eigvalsh(votes)
+    return float(w[-1] / w[-2]) if w[-2] > 1e-9 * max(w[-1], 1e-30) else float("inf")
+
+
+def _opposition_votes(open_tips: np.ndarray, closed_tips: np.ndarray, approach) -> np.ndarray | None:
+    """(3, 3) sum over fingertip pairs that converge of shrink x u u^T (u: the pair's open gap direction across
+    ``approach``, shrink: how much that gap closes [m]), or None where no pair converges."""
     po = _across(np.asarray(open_tips, np.float64), approach)
     pc = _across(np.asarray(closed_tips, np.float64), approach)
     i, j = np.triu_indices(len(po), 1)
@@ -450,9 +489,6 @@ def opposition_axis(open_tips: np.ndarray, closed_tips: np.ndarray, approach) ->
     shrink = np.clip(length - np.linalg.norm(pc[i] - pc[j], axis=1), 0.0, None)
     keep = (shrink > 1e-4) & (length > 1e-6)
     if not keep.any():
-        return motion
+        return None
     u = gap[keep] / length[keep, None]
-    axis = np.linalg.eigh((u * shrink[keep, None]).T @ u)[1][:, -1]
-    if abs(axis @ motion) > 1.0 - 1e-6:  # they agree (grippers, the Barrett): the motion axis, bit for bit
-        return motion
-    return axis if axis @ motion >= 0 else -axis
+    return (u * shrink[keep, None]).T @ u
