@@ -43,6 +43,9 @@ def main(argv=None) -> int:
                    help="the host metric's object: the true mesh (an independent check, edges ambiguous) and/or "
                         "the planner's own cloud (the same geometry: checks the device computation); one table "
                         "each, from the same plans")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=JSON",
+                   help="PlannerConfig field for the planner and the host metric (repeatable), e.g. "
+                        "edge_normal_radius=0.003")
     p.add_argument("--out", type=Path, default=None)
     args = p.parse_args(argv)
     if not args.objects.is_dir():
@@ -54,12 +57,13 @@ def main(argv=None) -> int:
     from warpgrasp.assets import ASSETS_DIR
 
     wp.config.quiet = True
+    overrides = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.set)}
     objects = sorted(q for q in args.objects.iterdir() if q.suffix.lower() == ".obj")[: args.max_objects]
     objects.append(ASSETS_DIR / "objects" / "box.obj")
     rows = []
     for name in hand_names(args.hands):
         hand = Hand.load(name)
-        planner = Planner(hand, PlannerConfig(device=args.device))
+        planner = Planner(hand, PlannerConfig(device=args.device, **overrides))
         cfg = planner.config
         for path in objects:
             obj = ObjectCloud.from_file(path)
@@ -73,7 +77,7 @@ def main(argv=None) -> int:
                 surface = metrics.ObjectSurface(obj if geometry == "mesh" else ObjectCloud(obj.points, obj.normals))
                 host = metrics.epsilon(sub, hand, surface, cfg.mu, cfg.cone_edges, cfg.fc_contact_tolerance,
                                        patch_points=cfg.patch_points, separation=cfg.patch_separation,
-                                       torsional=cfg.torsional_friction)
+                                       torsional=cfg.torsional_friction, edge_radius=cfg.edge_normal_radius)
                 rows.append({"hand": name, "object": path.stem, "geometry": geometry, "grasps": len(pick),
                              "valid": int(sub.valid.sum()),
                              "agree": int(((dev > _DEVICE_FC) == (host > 0)).sum()),

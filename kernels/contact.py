@@ -238,6 +238,71 @@ def patch_kernel(
         out_patch[b, l * M + m] = nn_index[b, pick]
 
 
+@wp.kernel(enable_backward=False)
+def contact_normal_kernel(
+    links: HandLinks,
+    patch: wp.array2d[int],  # (B, L * M) object point of each contact (patch_kernel), -1 = none
+    hand_points: wp.array2d[wp.vec3],  # (B, P) [m]
+    hand_normals: wp.array2d[wp.vec3],  # (B, P) outward unit normals
+    grid: wp.uint64,  # hash grid over obj_points
+    obj_points: wp.array[wp.vec3],  # (N,) [m]
+    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
+    radius: float,  # neighbourhood of a contact that decides whether it is at an edge [m]; 0 = never
+    edge_cos: float,  # an edge: some neighbour's normal is farther than this (cosine) from the contact's
+    active: wp.array[int],  # (B,)
+    # outputs
+    out_normal: wp.array2d[wp.vec3],  # (B, L * M) inward unit normal of each contact, 0 where none
+):
+    """The inward normal of each contact: its object point's, except at an edge or a corner (the object's normals
+    within ``radius`` spread by more than ``edge_cos``), where a link face pressed on the edge sets it: the
+    touching link's outward normal (that of its sample nearest the contact) where it lies inside the spread
+    (no neighbour farther from it than the contact's own normal is from the farthest), else the neighbour's
+    normal that opposes the link's best. ``warpgrasp.metrics.find_patches`` is the host rule."""
+    b, slot = wp.tid()
+    out_normal[b, slot] = wp.vec3(0.0)
+    if active[b] == 0:
+        return
+    i = patch[b, slot]
+    if i < 0:
+        return
+    x = obj_points[i]
+    ni = obj_normals[i]
+    inward = -ni
+    if radius > 0.0:
+        M = patch.shape[1] // (links.link_point_start.shape[0] - 1)
+        l = slot // M
+        nl = wp.vec3(0.0)
+        near = float(1.0e30)
+        for p in range(links.link_point_start[l], links.link_point_start[l + 1]):
+            d = wp.length(hand_points[b, p] - x)
+            if d < near:
+                near = d
+                nl = hand_normals[b, p]
+        if near < 1.0e29:
+            nl = wp.normalize(nl)
+            spread = float(1.0)
+            cmin = float(1.0)
+            best = float(1.0e30)
+            best_n = ni
+            query = wp.hash_grid_query(grid, x, radius)
+            j = int(0)
+            while wp.hash_grid_query_next(query, j):
+                if wp.length(obj_points[j] - x) > radius:
+                    continue
+                nj = obj_normals[j]
+                spread = wp.min(spread, wp.dot(nj, ni))
+                cmin = wp.min(cmin, -wp.dot(nj, nl))
+                if wp.dot(nj, nl) < best:
+                    best = wp.dot(nj, nl)
+                    best_n = nj
+            if spread < edge_cos:
+                if cmin >= spread and -wp.dot(nl, ni) > 0.0:
+                    inward = nl
+                else:
+                    inward = -best_n
+    out_normal[b, slot] = wp.normalize(inward)
+
+
 @wp.func
 def joint_gap(links: HandLinks, link_gap: wp.array2d[float], b: int, j: int):
     """Smallest gap of the links joint ``j`` moves."""

@@ -30,7 +30,7 @@ class Wrenches:
 
     patch: wp.array2d[int]  # (B, C) object point of each contact, -1 = none
     obj_points: wp.array[wp.vec3]  # (N,) [m]
-    obj_normals: wp.array[wp.vec3]  # (N,) outward unit normals
+    normals: wp.array2d[wp.vec3]  # (B, C) inward unit normal of each contact (contact.contact_normal_kernel)
     center: wp.vec3  # torque origin c [m]
     inv_rmax: float  # 1 / r_max [1/m]
     mu: float  # friction coefficient
@@ -91,7 +91,7 @@ def _support(
         i = ws.patch[b, c]
         if i < 0:
             continue
-        n = -ws.obj_normals[i]
+        n = ws.normals[b, c]
         r = (ws.obj_points[i] - ws.center) * ws.inv_rmax
         t1 = _tangent(n)
         t2 = wp.cross(n, t1)
@@ -136,7 +136,7 @@ def _wrench(
     i = ws.patch[b, c]
     if i < 0:
         return wp.spatial_vector(), False
-    n = -ws.obj_normals[i]
+    n = ws.normals[b, c]
     r = (ws.obj_points[i] - ws.center) * ws.inv_rmax
     if k < ws.edges:
         t1 = _tangent(n)
@@ -342,7 +342,7 @@ class EpsilonSearch:
 def epsilon_kernel(
     patch: wp.array2d[int],  # (B, C) object point of each contact (kernels.hold.patch_kernel), -1 = none
     obj_points: wp.array[wp.vec3],  # (N,) [m]
-    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
+    normals: wp.array2d[wp.vec3],  # (B, C) inward unit normal of each contact (contact_normal_kernel)
     center: wp.vec3,  # torque origin c, the object's centre [m]
     inv_rmax: float,  # 1 / r_max, the largest distance from c to the object [1/m]
     search: EpsilonSearch,
@@ -367,7 +367,7 @@ def epsilon_kernel(
     ws = Wrenches()
     ws.patch = patch
     ws.obj_points = obj_points
-    ws.obj_normals = obj_normals
+    ws.normals = normals
     ws.center = center
     ws.inv_rmax = inv_rmax
     ws.mu = search.mu

@@ -91,12 +91,12 @@ def cone_project(f: wp.vec3, n: wp.vec3, mu: float):
 
 @wp.func
 def contact_data(patch: wp.array2d[int], obj_points: wp.array[wp.vec3],
-                 obj_normals: wp.array[wp.vec3], b: int, c: int):
+                 normals: wp.array2d[wp.vec3], b: int, c: int):
     """Object point (-1 if unused), its position and inward unit normal of contact slot ``c`` of grasp ``b``."""
     i = patch[b, c]
     if i < 0:
         return i, wp.vec3(0.0), wp.vec3(0.0)
-    return i, obj_points[i], -wp.normalize(obj_normals[i])
+    return i, obj_points[i], wp.normalize(normals[b, c])
 
 
 @wp.func
@@ -107,7 +107,7 @@ def evaluate(
     body_X: wp.array2d[wp.transform],
     patch: wp.array2d[int],
     obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
+    normals: wp.array2d[wp.vec3],  # (B, C) inward contact normals
     b: int,
     forces: wp.array2d[wp.vec3],  # (B, C) the forces evaluated
     w_f: wp.vec3,
@@ -125,7 +125,7 @@ def evaluate(
     rf = w_f
     rt = w_t
     for c in range(patch.shape[1]):
-        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        i, p, n = contact_data(patch, obj_points, normals, b, c)
         if i < 0:
             continue
         f = forces[b, c]
@@ -150,7 +150,7 @@ def wrench_gradient(
     body_X: wp.array2d[wp.transform],
     patch: wp.array2d[int],
     obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
+    normals: wp.array2d[wp.vec3],  # (B, C) inward contact normals
     b: int,
     c: int,
     p: wp.vec3,
@@ -183,7 +183,7 @@ def top_curvature(
     body_X: wp.array2d[wp.transform],
     patch: wp.array2d[int],
     obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
+    normals: wp.array2d[wp.vec3],  # (B, C) inward contact normals
     b: int,
     scale: float,
     torques: float,
@@ -196,7 +196,7 @@ def top_curvature(
     iteration (``POWER_ITERATIONS`` products from the contact normals), times 1.05 for safety."""
     zero = wp.vec3(0.0)
     for c in range(patch.shape[1]):
-        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        i, p, n = contact_data(patch, obj_points, normals, b, c)
         v[b, c] = n + 0.1 * wp.vec3(float(c % 3), float(c % 5), 1.0)
     lam = float(0.0)
     for _it in range(POWER_ITERATIONS):
@@ -206,14 +206,14 @@ def top_curvature(
         norm = wp.sqrt(wp.max(norm, 1.0e-30))
         for c in range(patch.shape[1]):
             v[b, c] = v[b, c] / norm
-        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, v, zero, zero, tau, normal)
+        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, normals, b, v, zero, zero, tau, normal)
         lam = float(0.0)
         for c in range(patch.shape[1]):
-            i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+            i, p, n = contact_data(patch, obj_points, normals, b, c)
             if i < 0:
                 hv[b, c] = zero
                 continue
-            hv[b, c] = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt,
+            hv[b, c] = wrench_gradient(hand, links, params, body_X, patch, obj_points, normals, b, c, p, rf, rt,
                                        scale, torques, tau)
             lam += wp.dot(hv[b, c], hv[b, c])
         lam = wp.sqrt(lam)
@@ -230,7 +230,7 @@ def solve_forces(
     body_X: wp.array2d[wp.transform],
     patch: wp.array2d[int],
     obj_points: wp.array[wp.vec3],
-    obj_normals: wp.array[wp.vec3],
+    normals: wp.array2d[wp.vec3],  # (B, C) inward contact normals
     b: int,
     w_f: wp.vec3,
     w_t: wp.vec3,
@@ -259,13 +259,13 @@ def solve_forces(
         for c in range(patch.shape[1]):  # prev <- the extrapolated point y
             y = forces[b, c] + beta * (forces[b, c] - prev[b, c])
             prev[b, c] = y
-        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, prev, w_f, w_t, tau, normal)
+        rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, normals, b, prev, w_f, w_t, tau, normal)
         ascent = float(0.0)
         for c in range(patch.shape[1]):
-            i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+            i, p, n = contact_data(patch, obj_points, normals, b, c)
             if i < 0:
                 continue
-            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, obj_normals, b, c, p, rf, rt, scale,
+            g = wrench_gradient(hand, links, params, body_X, patch, obj_points, normals, b, c, p, rf, rt, scale,
                                 1.0, tau)
             l = c // M
             if press != 0:
@@ -283,7 +283,7 @@ def solve_forces(
             forces[b, c] = new
         if ascent > 0.0:  # the momentum points uphill: restart it
             t = 1.0
-    rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, obj_normals, b, forces, w_f, w_t, tau, normal)
+    rf, rt = evaluate(hand, links, params, body_X, patch, obj_points, normals, b, forces, w_f, w_t, tau, normal)
     return rf, rt
 
 
@@ -295,7 +295,7 @@ def hold_kernel(
     body_X: wp.array2d[wp.transform],  # (B, NB) body poses of the grasps
     patch: wp.array2d[int],  # (B, L * M) contact points (patch_kernel), -1 = none
     obj_points: wp.array[wp.vec3],  # (N,) [m]
-    obj_normals: wp.array[wp.vec3],  # (N,) outward unit normals
+    normals: wp.array2d[wp.vec3],  # (B, C) inward unit normal of each contact
     active: wp.array[int],  # (B,)
     # scratch
     forces: wp.array2d[wp.vec3],  # (B, L * M)
@@ -325,38 +325,38 @@ def hold_kernel(
     count = int(0)
     opposed = int(0)
     for c in range(patch.shape[1]):
-        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        i, p, n = contact_data(patch, obj_points, normals, b, c)
         if i < 0:
             continue
         count += 1
         if links.link_finger[c // M] != 0:
             for c2 in range(patch.shape[1]):
-                i2, p2, n2 = contact_data(patch, obj_points, obj_normals, b, c2)
+                i2, p2, n2 = contact_data(patch, obj_points, normals, b, c2)
                 if i2 >= 0 and c2 // M != c // M and wp.dot(n, n2) <= -params.opposition_cos:
                     opposed = 1
     out_opposed[b] = opposed
     if count == 0:
         return
     zero = wp.vec3(0.0)
-    lw = top_curvature(hand, links, params, body_X, patch, obj_points, obj_normals, b, 1.0, 0.0, forces, prev, tau,
+    lw = top_curvature(hand, links, params, body_X, patch, obj_points, normals, b, 1.0, 0.0, forces, prev, tau,
                        normal)
-    lt = top_curvature(hand, links, params, body_X, patch, obj_points, obj_normals, b, 0.0, 1.0, forces, prev, tau,
+    lt = top_curvature(hand, links, params, body_X, patch, obj_points, normals, b, 0.0, 1.0, forces, prev, tau,
                        normal)
 
     # the squeeze: balanced forces, every touching finger link pressing towards 1 N as far as the balance allows
     press_l = params.press_weight * float(M) + params.tangent_weight  # curvature of the press and friction terms
     step = 1.0 / (params.kappa * lw + lt + press_l)
-    rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, zero, zero, 1.0, 1, step,
+    rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, normals, b, zero, zero, 1.0, 1, step,
                           grip, 0.0, forces, prev, tau, normal)
     fmax = float(0.0)
     for c in range(patch.shape[1]):
         grip[b, c] = forces[b, c]
-        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        i, p, n = contact_data(patch, obj_points, normals, b, c)
         if i >= 0:
             fmax = wp.max(fmax, wp.dot(forces[b, c], n))
     need = float(0.0)
     for c in range(patch.shape[1]):  # contacts carrying a twentieth of the largest normal force or more
-        i, p, n = contact_data(patch, obj_points, obj_normals, b, c)
+        i, p, n = contact_data(patch, obj_points, normals, b, c)
         fn = wp.dot(forces[b, c], n)
         if i >= 0 and fn > 0.05 * fmax:
             need = wp.max(need, wp.length(forces[b, c] - fn * n) / fn)
@@ -391,7 +391,7 @@ def hold_kernel(
             size = fd * params.arm / params.torque_scale
         step = 1.0 / (params.kappa * lw / (size * size) + lt)
         # from the squeeze's balanced grip scaled to the disturbance: friction needs normal force to work
-        rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, obj_normals, b, w_f, w_t, size, 0, step,
+        rf, rt = solve_forces(hand, links, params, body_X, patch, obj_points, normals, b, w_f, w_t, size, 0, step,
                               grip, GRIP_START * fd, forces, prev, tau, normal)
         if wp.sqrt(wp.dot(rf, rf) + wp.dot(rt, rt)) > RESIDUAL_TOL * size:
             margin = 0.0

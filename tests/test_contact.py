@@ -12,6 +12,7 @@ from conftest import DEVICES
 from warpgrasp import metrics
 from warpgrasp import transforms as tf
 from warpgrasp.collision_host import shape_signed_distance_np
+from warpgrasp.config import EDGE_SPREAD
 from warpgrasp.hand.model import _hull_planes
 from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import force_closure as kfc
@@ -191,7 +192,8 @@ def _device_epsilon(device, pts, idx, torsion: float = 0.0, polish: int | None =
     out, count = wp.zeros(B, dtype=float, device=device), wp.zeros(B, dtype=int, device=device)
     wp.launch(kfc.epsilon_kernel, B, inputs=[
         wp.array(idx, dtype=int, device=device), wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device),
-        wp.array((pts / 0.05).astype(np.float32), dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,
+        wp.array(np.where(np.asarray(idx)[..., None] >= 0, -pts[np.asarray(idx)] / 0.05, 0.0).astype(np.float32),
+                 dtype=wp.vec3, device=device), wp.vec3(0.0, 0.0, 0.0), 1 / 0.05,  # inward normals (B, C)
         _epsilon_search(device, torsion / 0.05, polish=polish), wp.ones(B, dtype=int, device=device)],
         outputs=[out, count, wp.zeros((B, len(stage_check.EPSILON_STARTS)), dtype=float, device=device)], device=device)
     return out.numpy(), count.numpy()
@@ -267,3 +269,61 @@ def test_planned_grasps_close_every_finger_onto_the_object(barrett, sphere, name
     cfg = PlannerConfig()  # the host metric with the planner's contact rule: patches of a few points per link
     eps = metrics.epsilon(valid, barrett, surf, patch_points=cfg.patch_points, separation=cfg.patch_separation)
     assert (eps > 0).mean() >= (0.9 if name == "sphere" else 0.5), eps
+
+
+def _edge_cloud():
+    """A 90 deg edge sampled every 2 mm: a top face z = 0 over x <= 0 (normal +z) and a side face x = 0 below it
+    (normal +x)."""
+    g = np.arange(-0.02, 0.0201, 0.002)
+    top = np.stack(np.meshgrid(np.arange(-0.03, 0.0001, 0.002), g, [0.0], indexing="ij"), -1).reshape(-1, 3)
+    side = np.stack(np.meshgrid([0.0], g, np.arange(-0.03, -0.0019, 0.002), indexing="ij"), -1).reshape(-1, 3)
+    normals = np.vstack([np.tile([0.0, 0, 1], (len(top), 1)), np.tile([1.0, 0, 0], (len(side), 1))])
+    return ObjectCloud(np.vstack([top, side]).astype(np.float32), normals.astype(np.float32))
+
+
+@pytest.mark.parametrize("device", DEVICES)
+def test_contact_normals_at_an_edge_follow_the_pressing_link(device):
+    """``contact_normal_kernel`` against the host rule (``metrics.edge_normal``): away from the edge a contact keeps
+    its point's normal; on the edge a link pressing at 45 deg sets the normal, one pressing from outside the
+    edge's normal cone gets the face that opposes it best; random contacts and link normals agree with the host;
+    radius 0 keeps every point's normal."""
+    obj = _edge_cloud()
+    odata = ObjectData(obj, device)
+    surf = metrics.ObjectSurface(ObjectCloud(obj.points, obj.normals))
+    pts, nrm = obj.points.astype(np.float64), obj.normals.astype(np.float64)
+    edge = int(np.argmin(np.linalg.norm(pts, axis=1)))  # the point (0, 0, 0), a top-face point
+    far = int(np.argmin(np.linalg.norm(pts - [-0.02, 0, 0], axis=1)))
+    cases = [(far, [0.0, 0, -1]), (edge, [-1.0, 0, -1]), (edge, [0.3, 0, -1])]
+    rng = np.random.default_rng(2)
+    for _ in range(60):
+        i = int(rng.integers(len(pts))) if rng.random() < 0.5 else edge
+        cases.append((i, -nrm[i] + rng.normal(scale=0.8, size=3)))
+    idx = np.array([c[0] for c in cases])
+    link_n = np.array([np.asarray(c[1], float) / np.linalg.norm(c[1]) for c in cases])
+    B = len(cases)
+    links = kt.HandLinks()
+    links.link_point_start = wp.array([0, 1], dtype=int, device=device)
+    links.link_shape_start = wp.array([0, 0], dtype=int, device=device)
+    links.joint_links = wp.zeros((1, 1), dtype=int, device=device)
+    links.closes = wp.zeros(1, dtype=int, device=device)
+    links.sign = wp.ones(1, dtype=float, device=device)
+
+    def run(radius):
+        out = wp.zeros((B, 1), dtype=wp.vec3, device=device)
+        wp.launch(kt.contact_normal_kernel, (B, 1), inputs=[
+            links, wp.array(idx[:, None].astype(np.int32), dtype=int, device=device),
+            wp.array((pts[idx] + 0.001 * link_n)[:, None].astype(np.float32), dtype=wp.vec3, device=device),
+            wp.array(link_n[:, None].astype(np.float32), dtype=wp.vec3, device=device), odata.grid.id, odata.points,
+            odata.normals, radius, float(np.cos(np.radians(EDGE_SPREAD))), wp.ones(B, dtype=int, device=device)],
+            outputs=[out], device=device)
+        return out.numpy()[:, 0]
+
+    got = run(0.003)
+    want = np.array([metrics.edge_normal(surf, pts[i], nrm[i], n, 0.003) for i, n in zip(idx, link_n, strict=True)])
+    np.testing.assert_allclose(got, want, atol=1e-5)
+    np.testing.assert_allclose(got[0], [0, 0, -1], atol=1e-6)  # a face's middle: its own normal
+    np.testing.assert_allclose(got[1], link_n[1], atol=1e-6)  # on the edge at 45 deg: the link's
+    np.testing.assert_allclose(got[2], [0, 0, -1], atol=1e-6)  # from outside the cone: the top face
+    moved = ~np.isclose(np.abs((got * -nrm[idx]).sum(1)), 1.0, atol=1e-6)
+    assert 5 < moved.sum() < B  # the rule changed some normals and left others
+    np.testing.assert_allclose(run(0.0), -nrm[idx], atol=1e-6)

@@ -85,7 +85,7 @@ def test_patch_kernel_matches_a_numpy_reference(barrett):
 # ----------------------------------------------------------------------------------- contact forces
 @wp.kernel
 def _solve_kernel(hand: HandData, links: kh.HoldLinks, params: kh.HoldParams, body_X: wp.array2d[wp.transform],
-                  patch: wp.array2d[int], pts: wp.array[wp.vec3], nrm: wp.array[wp.vec3],
+                  patch: wp.array2d[int], pts: wp.array[wp.vec3], nrm: wp.array2d[wp.vec3],
                   w_f: wp.array[wp.vec3], w_t: wp.array[wp.vec3], f0: float, press: int,
                   steps: wp.array[float], start: wp.array2d[wp.vec3], forces: wp.array2d[wp.vec3],
                   prev: wp.array2d[wp.vec3], tau: wp.array2d[float], normal: wp.array2d[float]):
@@ -129,6 +129,13 @@ def _jacobians(hand, pose, q, points, links):
     return np.transpose((moved[:J] - moved[J:]) / (2 * h), (1, 2, 0))
 
 
+def _inward(patch, nrm):
+    """(B, C, 3) float32 inward unit normals of the contacts ``patch`` (B, C) into outward normals ``nrm`` (N, 3),
+    0 where a slot is unused: the per-contact normals the hold kernels read (``Measure.patch_normal``)."""
+    n = -nrm[np.maximum(patch, 0)] / np.linalg.norm(nrm[np.maximum(patch, 0)], axis=-1, keepdims=True)
+    return np.where(patch[..., None] >= 0, n, 0.0).astype(np.float32)
+
+
 def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, params, iterations):
     B = len(pose)
     d = "cpu"
@@ -150,7 +157,7 @@ def _launch_solve(hand, stage, pose, q, patch, pts, nrm, w_f, w_t, f0, press, pa
         steps.append(1.0 / (params.kappa * lw / f0**2 + lt + (params.press_weight * (C // L) if press else 0.0)))
     wp.launch(_solve_kernel, B,
               inputs=[stage.arrays.data, stage.links, params, stage.state.body_X, wp.array(patch, dtype=int),
-              wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(nrm.astype(np.float32), dtype=wp.vec3),
+              wp.array(pts.astype(np.float32), dtype=wp.vec3), wp.array(_inward(patch, nrm), dtype=wp.vec3),
               wp.array(w_f.astype(np.float32), dtype=wp.vec3), wp.array(w_t.astype(np.float32), dtype=wp.vec3), f0,
               press, wp.array(np.array(steps, np.float32), dtype=float), wp.zeros_like(forces), forces, prev, tau,
               normal])
@@ -303,6 +310,7 @@ def test_resistance_verdict_agrees_with_a_linear_program(barrett):
     stages.state.load(pose, q)
     stage = stages.hold
     wp.copy(stages.measure.patch, wp.array(patch, dtype=int))
+    wp.copy(stages.measure.patch_normal, wp.array(_inward(patch, nrm), dtype=wp.vec3))
 
     class _Obj:  # the ObjectData fields the stage reads
         points = wp.array(pts.astype(np.float32), dtype=wp.vec3)

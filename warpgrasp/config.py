@@ -17,6 +17,10 @@ from enum import Enum
 __all__ = ["Optimizer", "PlannerConfig", "HAND_PRESETS"]
 
 
+EDGE_SPREAD = 30.0
+"""A contact is at an edge when an object normal within ``PlannerConfig.edge_normal_radius`` of it lies more than
+this many degrees from its own [deg]."""
+
 class Optimizer(str, Enum):
     """Update rule of the inner gradient steps."""
 
@@ -190,6 +194,13 @@ class PlannerConfig:
     area), for force closure, the squeeze and the resistance test; 1 = the single nearest point per link."""
     patch_separation: float = 0.004
     """Least distance between two contact points of one link [m]."""
+    edge_normal_radius: float = 0.0
+    """Contacts at an object edge or corner (the object's normals within this radius [m] spread by more than
+    ``EDGE_SPREAD``) take the touching link's own surface normal where it lies inside that spread (a link face
+    pressed on an edge), else the neighbour's normal that opposes the link best, in the force-closure test and
+    the hold stage (``kernels.contact.contact_normal_kernel``; ``warpgrasp.metrics`` with the same radius). 0 =
+    every contact has its object point's normal. Off by default until its effect on holding is measured
+    (``bench/NOTES.md``, session 21)."""
     torsional_friction: float | None = None
     """Soft-finger torsional friction of the force-closure test [m]: each contact also resists a torque about
     its normal of up to this times its normal force; 0 = hard point contacts (GraspIt!'s convention). None =
@@ -309,7 +320,7 @@ class PlannerConfig:
             raise ValueError(f"PlannerConfig needs mu >= 0, cone_edges >= 3, min_epsilon >= 0; got {self.mu}, "
                              f"{self.cone_edges}, {self.min_epsilon}")
         optional = () if self.torsional_friction is None else ("torsional_friction",)  # None: by the fingertips
-        for name in ("patch_separation", *optional, "squeeze_friction_weight", "disturbance_arm",
+        for name in ("patch_separation", "edge_normal_radius", *optional, "squeeze_friction_weight", "disturbance_arm",
                      "min_resist_margin", "pregrasp_backoff", "force_residual_weight", "obstacle_clearance"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)!r}")

@@ -28,7 +28,7 @@ import warp as wp
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from .collision_host import shape_signed_distance_np
-from .config import PlannerConfig
+from .config import EDGE_SPREAD, PlannerConfig
 from .stages import ObjectData, grasp_energies
 
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
@@ -377,7 +377,7 @@ def find_contacts(grasps, hand, obj, contact_tol: float = 0.005) -> Contacts:
 
 
 def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3, separation: float = 0.004,
-                 shapes: bool = True) -> Contacts:
+                 shapes: bool = True, edge_radius: float = 0.0) -> Contacts:
     """Contact patches: up to ``points`` contact points per hand link, spread over its contact area.
 
     Per link, its samples whose exact distance to the object is at most ``contact_tol`` are in contact. The
@@ -385,7 +385,8 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
     and where nearer, the dense object surface sample nearest to one of the link's collision shapes (URDF
     primitives exactly, mesh elements as their convex hulls, ``Hand.box_*``: so a link edge pressed between two
     samples counts). Then each next is the in-contact sample whose surface point lies farthest from those
-    chosen, at least ``separation`` away (the rule of the planner's ``kernels.hold.patch_kernel``).
+    chosen, at least ``separation`` away (the rule of the planner's ``kernels.hold.patch_kernel``). With
+    ``edge_radius`` > 0 a contact at an edge takes :func:`edge_normal` (``kernels.contact.contact_normal_kernel``).
 
     Args:
         grasps: GraspSet (or a (wrist_pose (G, 7), joint_positions (G, J)) pair), object frame.
@@ -394,6 +395,8 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
         contact_tol: largest sample-to-object distance in contact [m].
         points: most contact points per link (>= 1).
         separation: least distance between two contact points of one link [m].
+        shapes: also the link shapes' nearest object samples (above).
+        edge_radius: neighbourhood that decides whether a contact is at an edge [m] (0: never).
 
     Returns:
         :class:`Contacts` with (G, L, points) ``mask``, ``distance``, and (G, L, points, 3) ``point`` and
@@ -415,6 +418,8 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
         rows, cols = np.nonzero(s <= band)
         d, qpt, nrm = surf.closest(pts[rows, cols]) if len(rows) else (np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
         near = {}
+        if edge_radius > 0:
+            _, hand_normals = hand.surface_points(pose[lo : lo + len(pts)], q[lo : lo + len(pts)], dtype=np.float64)
         if shapes:
             near = _shape_contacts(hand, surf, pose[lo : lo + len(pts)], q[lo : lo + len(pts)], contact_tol)
         for g in range(len(pts)):
@@ -435,11 +440,38 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
                         break
                     chosen.append((d[sel[k]], qpt[sel[k]], nrm[sel[k]]))
                 m = len(chosen)
+                if edge_radius > 0:
+                    own = np.flatnonzero(link_of == link)
+                    for k, (dk, xk, nk) in enumerate(chosen):
+                        nl = hand_normals[g, own[np.argmin(np.linalg.norm(pts[g, own] - xk, axis=1))]]
+                        chosen[k] = (dk, xk, -edge_normal(surf, xk, nk, nl, edge_radius))
                 out.mask[lo + g, link, :m] = True
                 out.distance[lo + g, link, :m] = [c[0] for c in chosen]
                 out.point[lo + g, link, :m] = [c[1] for c in chosen]
                 out.normal_inward[lo + g, link, :m] = [-c[2] for c in chosen]
     return out
+
+
+def edge_normal(surf: ObjectSurface, x, normal, link_normal, radius: float) -> np.ndarray:
+    """Inward normal of a contact at surface point ``x`` (3,) whose outward object normal is ``normal`` (3,), pressed
+    by a link whose outward normal there is ``link_normal`` (3,): ``-normal``, except at an edge or a corner (an
+    object normal of ``surf`` within ``radius`` [m] of ``x`` lies more than ``config.EDGE_SPREAD`` from
+    ``normal``), where a link face pressed on the edge sets it: ``link_normal`` where it lies inside the spread (no
+    neighbour farther from it than ``normal`` is from the farthest one), else minus the neighbour's normal that
+    opposes the link's best (the planner's ``kernels.contact.contact_normal_kernel``)."""
+    n = np.asarray(normal, np.float64)
+    nl = np.asarray(link_normal, np.float64)
+    nl = nl / np.linalg.norm(nl)
+    nb = surf.tree.query_ball_point(np.asarray(x, np.float64), radius)
+    if not nb:
+        return -n
+    nn = surf.normals[nb]
+    spread = min(1.0, float((nn @ n).min()))
+    if spread >= np.cos(np.radians(EDGE_SPREAD)):
+        return -n
+    if float((nn @ -nl).min()) >= spread and float(-nl @ n) > 0:
+        return nl
+    return -nn[int(np.argmin(nn @ nl))]
 
 
 def _shape_contacts(hand, surf: ObjectSurface, pose: np.ndarray, q: np.ndarray, contact_tol: float) -> dict:
@@ -471,7 +503,8 @@ def contact_links(grasps, hand, obj, contact_tol: float = 0.005) -> np.ndarray:
 
 
 def epsilon(grasps, hand, obj, mu: float = 0.5, cone_edges: int = 8, contact_tol: float = 0.005,
-            patch_points: int = 1, separation: float = 0.004, torsional: float = 0.0) -> np.ndarray:
+            patch_points: int = 1, separation: float = 0.004, torsional: float = 0.0,
+            edge_radius: float = 0.0) -> np.ndarray:
     """Ferrari-Canny epsilon (Q1) of each grasp, GraspIt!'s convention (module docstring).
 
     With ``patch_points`` > 1 each touching link contributes up to that many contact points spread over its
@@ -487,13 +520,15 @@ def epsilon(grasps, hand, obj, mu: float = 0.5, cone_edges: int = 8, contact_tol
         patch_points: contact points per touching link (1: its nearest point only).
         separation: least distance between two contact points of one link [m].
         torsional: soft-finger torsional friction [m] (0: hard point contacts).
+        edge_radius: contacts at an edge take :func:`edge_normal` (``PlannerConfig.edge_normal_radius``) [m];
+            with ``patch_points`` > 1 only.
 
     Returns:
         (G,) float64 epsilon, unitless; 0 for grasps without force closure.
     """
     surf = ObjectSurface.of(obj)
     if patch_points > 1:
-        con = find_patches(grasps, hand, surf, contact_tol, patch_points, separation)
+        con = find_patches(grasps, hand, surf, contact_tol, patch_points, separation, edge_radius=edge_radius)
     else:
         con = find_contacts(grasps, hand, surf, contact_tol)
     eps = np.zeros(len(con.mask))

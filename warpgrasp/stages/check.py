@@ -163,7 +163,7 @@ class Check:
             patch = m.patches(obj, st.fc_contact_tolerance)
             self.eps_search.torsion = st.torsional_friction / obj.r_max
             wp.launch(kfc.epsilon_kernel, self.state.B,
-                      inputs=[patch, obj.points, obj.normals, obj.center, obj.inv_r_max, self.eps_search,
+                      inputs=[patch, obj.points, m.patch_normal, obj.center, obj.inv_r_max, self.eps_search,
                               self.state.all_active],
                       outputs=[self.eps, self.num_contacts, self.eps_scratch], device=d)
         gap = m.link_gap.numpy().copy()  # copies: on the CPU .numpy() aliases buffers the next batch reuses

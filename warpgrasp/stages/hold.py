@@ -189,7 +189,7 @@ class HoldStage:
         p = self.settings.params(obj)
         m.forward_kinematics(record=False)
         wp.launch(kh.hold_kernel, s.B,
-                  inputs=[self.arrays.data, self.links, p, s.body_X, m.patch, obj.points, obj.normals, active],
+                  inputs=[self.arrays.data, self.links, p, s.body_X, m.patch, obj.points, m.patch_normal, active],
                   outputs=[self.forces_buf, self.prev, self.grip, self.tau, self.normal,  # scratch
                            self.squeeze, self.imbalance, self.resist, self.opposed, self.friction], device=s.device)
         return {"squeeze_torque": self.squeeze.numpy().copy(), "squeeze_imbalance": self.imbalance.numpy().copy(),

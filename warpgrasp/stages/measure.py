@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
+from ..config import EDGE_SPREAD
 from ..hand.setup import ROLE_CLOSE
 from ..kernels import contact as kt
 from ..kernels import energy as ke
@@ -23,6 +24,7 @@ from .state import HandArrays, PlanState
 
 __all__ = ["Measure", "MeasureSettings"]
 
+EDGE_COS = float(np.cos(np.radians(EDGE_SPREAD)))  # a contact is at an edge past this normal spread
 LATERAL_SPACINGS = 1.5  # a sample's gap is trusted while it lies within this many point spacings along the surface
 
 
@@ -36,11 +38,12 @@ class MeasureSettings:
     box_tolerance: float
     patch_points: int
     patch_separation: float
+    edge_normal_radius: float
 
     @classmethod
     def from_config(cls, cfg) -> MeasureSettings:
         return cls(cfg.contact_fraction, cfg.penetration_tolerance, cfg.contact_tolerance, cfg.box_tolerance,
-                   int(cfg.patch_points), cfg.patch_separation)
+                   int(cfg.patch_points), cfg.patch_separation, cfg.edge_normal_radius)
 
 
 class Measure:
@@ -98,6 +101,8 @@ class Measure:
         self.M = int(settings.patch_points)
         self.patch = wp.full((B, L * self.M), -1, dtype=int, device=d)
         """(B, L * M) object point of each link's contact points (the last ``patches``), -1 = none."""
+        self.patch_normal = wp.zeros((B, L * self.M), dtype=wp.vec3, device=d)
+        """(B, L * M) inward unit normal of each contact point (the last ``patches``), 0 where none."""
 
     def forward_kinematics(self, record: bool = True):
         """Body poses of the state (recorded on an active tape when ``record``)."""
@@ -197,10 +202,16 @@ class Measure:
 
     def patches(self, obj: ObjectData, tol: float, active=None) -> wp.array:
         """(B, L * M) contact points of every link whose samples lie within ``tol`` [m] of ``obj``, from the last
-        ``gaps``: the contacts of the device epsilon and of the hold stage's forces."""
+        ``gaps``: the contacts of the device epsilon and of the hold stage's forces; their inward normals go to
+        ``patch_normal`` (``kernels.contact.contact_normal_kernel``, ``edge_normal_radius``)."""
         wp.launch(kt.patch_kernel, (self.B, self.L),
                   inputs=[self.arrays.links, self.point_gap, self.nn_index, self.link_gap, self.link_index, obj.points,
                           float(tol), self.settings.patch_separation,
                           self.state.all_active if active is None else active],
                   outputs=[self.patch], device=self.device)
+        wp.launch(kt.contact_normal_kernel, (self.B, self.L * self.M),
+                  inputs=[self.arrays.links, self.patch, self.points, self.normals, obj.grid.id, obj.points,
+                          obj.normals, self.settings.edge_normal_radius, EDGE_COS,
+                          self.state.all_active if active is None else active],
+                  outputs=[self.patch_normal], device=self.device)
         return self.patch
