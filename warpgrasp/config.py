@@ -14,12 +14,13 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from enum import Enum
 
-__all__ = ["Optimizer", "PlannerConfig", "HAND_PRESETS"]
+__all__ = ["EDGE_SPREAD", "Optimizer", "PlannerConfig", "HAND_PRESETS"]
 
 
 EDGE_SPREAD = 30.0
 """A contact is at an edge when an object normal within ``PlannerConfig.edge_normal_radius`` of it lies more than
 this many degrees from its own [deg]."""
+
 
 class Optimizer(str, Enum):
     """Update rule of the inner gradient steps."""

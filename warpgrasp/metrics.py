@@ -31,7 +31,7 @@ from .collision_host import shape_signed_distance_np
 from .config import EDGE_SPREAD, PlannerConfig
 from .stages import ObjectData, grasp_energies
 
-__all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "epsilon",
+__all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "edge_normal", "epsilon",
            "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration",
            "wrench_space_epsilon"]
 
