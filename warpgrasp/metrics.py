@@ -31,8 +31,8 @@ from .collision_host import shape_signed_distance_np
 from .config import EDGE_SPREAD, PlannerConfig
 from .stages import ObjectData, grasp_energies
 
-__all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "edge_normal", "epsilon",
-           "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration",
+__all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "edge_normal",
+           "epsilon", "epsilon_from_contacts", "find_contacts", "find_patches", "friction_cone_edges", "penetration",
            "wrench_space_epsilon"]
 
 _RANK_RTOL = 1e-9  # singular value / largest one below which the wrench set is flat (no 6-D interior)
