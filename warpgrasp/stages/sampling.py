@@ -253,18 +253,19 @@ class Sampling:
         is the direction its fingers close along. Where no pair converges, the principal direction of the
         fingertips' open-to-closed motions (:func:`tip_motion_axis`), which on a hand with a thumb follows the
         fingers' curl and lies 25-45 deg off the thumb's opposition (``bench/NOTES.md``, session 12)."""
-        hand = self.hand
-        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
-        X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
-        return opposition_axis(X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3], hand.approach)
+        return opposition_axis(*self._tips(), self.hand.approach)
 
     def opposition_anisotropy(self) -> float:
         """:func:`opposition_anisotropy` of the hand's open and closed fingertips: how clearly one direction
         (:meth:`grasp_axis`) dominates their convergence."""
+        return opposition_anisotropy(*self._tips(), self.hand.approach)
+
+    def _tips(self) -> tuple[np.ndarray, np.ndarray]:
+        """(F, 3) fingertip body origins of the open (``open_q``) and closed (``closed_q``) hand, root frame [m]."""
         hand = self.hand
         pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
         X = hand.body_transforms(np.repeat(pose, 2, 0), np.stack([hand.open_q, hand.closed_q]).astype(np.float64))
-        return opposition_anisotropy(X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3], hand.approach)
+        return X[0, hand.tip_bodies, :3, 3], X[1, hand.tip_bodies, :3, 3]
 
     def reach(self) -> tuple[np.ndarray, float, float, float] | None:
         """How far the open hand (``open_q``) reaches around an object, in the root frame: (grasp axis (3,)
