@@ -154,6 +154,8 @@ def test_bad_arguments(barrett):
         PlannerConfig(squeeze_press_weight=0.0)
     with pytest.raises(ValueError, match="PlannerConfig.obstacle_clearance must be >= 0"):
         PlannerConfig(obstacle_clearance=-1e-3)
+    with pytest.raises(ValueError, match="PlannerConfig.edge_normal_radius must be >= 0"):
+        PlannerConfig(edge_normal_radius=-1e-3)
     with pytest.raises(ValueError, match="PlannerConfig.obstacle_rolls must be None or >= 1"):
         PlannerConfig(obstacle_rolls=0)
     with pytest.raises(ValueError, match="PlannerConfig.free_approach_candidates must be >= 1"):

@@ -301,10 +301,11 @@ def _pose_arrays(grasps) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _hand_points(hand, pose: np.ndarray, q: np.ndarray):
-    """Yield (start row, points (g, P, 3) float64) chunks of the hand's world-frame surface samples."""
+    """Yield (start row, points (g, P, 3) float64 [m], outward normals (g, P, 3) float64) chunks of the hand's
+    world-frame surface samples."""
     for lo in range(0, len(pose), _GRASP_CHUNK):
-        pts, _ = hand.surface_points(pose[lo : lo + _GRASP_CHUNK], q[lo : lo + _GRASP_CHUNK])
-        yield lo, np.asarray(pts, np.float64)
+        pts, nrm = hand.surface_points(pose[lo : lo + _GRASP_CHUNK], q[lo : lo + _GRASP_CHUNK])
+        yield lo, np.asarray(pts, np.float64), np.asarray(nrm, np.float64)
 
 
 @dataclass
@@ -351,7 +352,7 @@ def find_contacts(grasps, hand, obj, contact_tol: float = 0.005) -> Contacts:
     )
     members = [np.flatnonzero(link_of == link) for link in range(num_links)]
     band = contact_tol + 2 * surf.spacing
-    for lo, pts in _hand_points(hand, pose, q):
+    for lo, pts, _ in _hand_points(hand, pose, q):
         g = len(pts)
         s = surf.approx_signed_distance(pts.reshape(-1, 3), band).reshape(g, -1)
         for link, idx in enumerate(members):
@@ -413,13 +414,11 @@ def find_patches(grasps, hand, obj, contact_tol: float = 0.005, points: int = 3,
     out = Contacts(np.zeros((G, L, M), bool), np.full((G, L, M), np.inf), np.full((G, L, M, 3), np.nan),
                    np.full((G, L, M, 3), np.nan))
     band = contact_tol + 2 * surf.spacing
-    for lo, pts in _hand_points(hand, pose, q):
+    for lo, pts, hand_normals in _hand_points(hand, pose, q):
         s = surf.approx_signed_distance(pts.reshape(-1, 3), band).reshape(len(pts), -1)
         rows, cols = np.nonzero(s <= band)
         d, qpt, nrm = surf.closest(pts[rows, cols]) if len(rows) else (np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
         near = {}
-        if edge_radius > 0:
-            _, hand_normals = hand.surface_points(pose[lo : lo + len(pts)], q[lo : lo + len(pts)], dtype=np.float64)
         if shapes:
             near = _shape_contacts(hand, surf, pose[lo : lo + len(pts)], q[lo : lo + len(pts)], contact_tol)
         for g in range(len(pts)):
@@ -687,6 +686,6 @@ def penetration(grasps, hand, obj) -> Penetration:
     surf = ObjectSurface.of(obj)
     pose, q = _pose_arrays(grasps)
     hand_in = np.zeros(len(pose))
-    for lo, pts in _hand_points(hand, pose, q):
+    for lo, pts, _ in _hand_points(hand, pose, q):
         hand_in[lo : lo + len(pts)] = _hand_in_object(surf, pts)
     return Penetration(hand_in, _object_in_hand(surf, hand, pose, q))

@@ -389,8 +389,7 @@ class Sampling:
         axis = self.grasp_axis()
         if axis is None:
             return fallback
-        pose = np.array([[0.0, 0, 0, 0, 0, 0, 1]])
-        tips = hand.body_transforms(pose, hand.open_q[None].astype(np.float64))[0, hand.tip_bodies, :3, 3]
+        tips = self._tips()[0]
         span = float(np.linalg.norm(tips[:, None] - tips[None], axis=2).max()) if len(tips) > 1 else hand.d_gripper
         tree = self._tree(obj)
         rolls = fallback.copy()
@@ -467,8 +466,9 @@ def opposition_axis(open_tips: np.ndarray, closed_tips: np.ndarray, approach) ->
 
 
 def opposition_anisotropy(open_tips: np.ndarray, closed_tips: np.ndarray, approach) -> float:
-    """How much one direction dominates the fingertips' convergence (:func:`opposition_axis`): the ratio of
-    the largest to the second eigenvalue of the pairs' weighted gap directions across ``approach``; ``inf``
+    """How much one direction dominates the convergence of fingertips at ``open_tips`` (F, 3) closing to
+    ``closed_tips`` (F, 3) [m] (:func:`opposition_axis`; ``approach`` (3,)): the ratio (unitless) of the
+    largest to the second eigenvalue of the pairs' weighted gap directions across ``approach``; ``inf``
     where the pairs converge along one line (grippers, a single pair) or none converges. About 1 on a hand
     whose fingertips close toward a common centre from every side (a three-finger claw: 1.04), 10 or more
     on hands with a thumb (10-15) and the Barrett (92) (``bench/NOTES.md``, session 21)."""
