@@ -319,3 +319,20 @@ def test_wrappers_accept_pose_pairs_and_empty_sets(sphere_surface):
         epsilon((np.full((1, 7), np.nan), np.zeros((1, 1))), hand, sphere_surface)
     with pytest.raises(ValueError, match="contact_tol"):
         contact_links((pose, np.zeros((1, 1))), hand, sphere_surface, contact_tol=-1.0)
+
+
+def test_cloud_point_beside_an_edge_is_outside():
+    """A point below a cloud's nearest tangent plane is inside only near that point along the surface: beside the
+    edge of a partial cloud (one face of a box seen from above) it is outside, directly below it inside."""
+    xy = np.stack(np.meshgrid(np.linspace(-0.05, 0.05, 51), np.linspace(-0.05, 0.05, 51)), -1).reshape(-1, 2)
+    face = ObjectCloud(np.c_[xy, np.zeros(len(xy))], np.tile([0.0, 0.0, 1.0], (len(xy), 1)))
+    surf = ObjectSurface(face)
+    assert surf.spacing == pytest.approx(0.002, rel=1e-6)
+    below = np.array([[0.0, 0.0, -0.01], [0.049, 0.0, -0.004], [0.08, 0.0, -0.01], [0.0, -0.06, -0.002]])
+    s, _, _ = surf.closest(below)
+    np.testing.assert_allclose(s[:2], [-0.01, -0.004], atol=1e-9)  # under the face (the second 1 mm in from the edge)
+    lateral = np.array([0.03, 0.01])  # beside the edge: distance to the nearest point less a spacing
+    np.testing.assert_allclose(s[2:], np.hypot(lateral, [0.01, 0.002]) - surf.spacing, atol=1e-9)
+    np.testing.assert_array_equal(surf.approx_signed_distance(below, band=0.05) > 0, [False, False, True, True])
+    hand = FakeHand([below[2:3], below[3:4]])  # one sample per link, beside the edge: no contact
+    assert not contact_links(_grasps([[0, 0, 0]]), hand, surf, contact_tol=0.005).any()

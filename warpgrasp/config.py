@@ -14,12 +14,18 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from enum import Enum
 
-__all__ = ["EDGE_SPREAD", "Optimizer", "PlannerConfig", "HAND_PRESETS"]
+__all__ = ["EDGE_SPREAD", "LATERAL_SPACINGS", "Optimizer", "PlannerConfig", "HAND_PRESETS"]
 
 
 EDGE_SPREAD = 30.0
 """A contact is at an edge when an object normal within ``PlannerConfig.edge_normal_radius`` of it lies more than
 this many degrees from its own [deg]."""
+
+LATERAL_SPACINGS = 1.5
+"""A hand sample's distance to a cloud is trusted while it lies within this many point spacings along the surface
+from its nearest point, below the surface (inside) twice as far (the device's gaps, ``kernels.contact``, and the
+host metric's cloud distance, ``warpgrasp.metrics.ObjectSurface``): a sample beside a rim or an edge lies below
+the nearest point's tangent plane without being inside."""
 
 
 class Optimizer(str, Enum):

@@ -28,7 +28,7 @@ import warp as wp
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from .collision_host import shape_signed_distance_np
-from .config import EDGE_SPREAD, PlannerConfig
+from .config import EDGE_SPREAD, LATERAL_SPACINGS, PlannerConfig
 from .stages import ObjectData, grasp_energies
 
 __all__ = ["Contacts", "ObjectSurface", "Penetration", "bsm", "contact_links", "contact_wrenches", "edge_normal",
@@ -256,9 +256,15 @@ class ObjectSurface:
         return s
 
     def _cloud_signed(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n,) signed distance of (n, 3) points to the cloud and (n,) their nearest points' indices: the
+        point-to-plane distance to the nearest point, inside (negative) only within ``2 * LATERAL_SPACINGS``
+        spacings of it along the surface (farther aside, beside a rim or an edge, the point is outside), and
+        outside at least the distance to that point less one spacing."""
         d, idx = self.tree.query(x)
         plane = np.einsum("ij,ij->i", x - self.points[idx], self.normals[idx])
-        return np.where(plane < 0, plane, np.maximum(plane, d - self.spacing)), idx
+        lateral = np.sqrt(np.maximum(d * d - plane * plane, 0.0))
+        inside = (plane < 0) & (lateral <= 2 * LATERAL_SPACINGS * self.spacing)
+        return np.where(inside, plane, np.maximum(plane, d - self.spacing)), idx
 
     def closest(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Exact signed distance, nearest surface point and outward normal there.

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from ..config import EDGE_SPREAD
+from ..config import EDGE_SPREAD, LATERAL_SPACINGS
 from ..hand.setup import ROLE_CLOSE
 from ..kernels import contact as kt
 from ..kernels import energy as ke
@@ -25,7 +25,6 @@ from .state import HandArrays, PlanState
 __all__ = ["Measure", "MeasureSettings"]
 
 EDGE_COS = float(np.cos(np.radians(EDGE_SPREAD)))  # a contact is at an edge past this normal spread
-LATERAL_SPACINGS = 1.5  # a sample's gap is trusted while it lies within this many point spacings along the surface
 
 
 @dataclass(frozen=True)
