@@ -270,6 +270,12 @@ def test_rolls_that_cannot_straddle_are_turned_beside_those_that_can(barrett):
     b = Planner(barrett, PlannerConfig(device="cpu"))
     sb = b._sample_starts(small, b.object_data(small), 8, 0, None, None, None)
     assert b.sampling.refill_rolls(b.object_data(small), sb, np.deg2rad(20.0))[1] == 0
+    # the sampling stage hands its measured roll fits on (a plain sample, and one chosen among candidates)
+    for p_, o_ in ((b, small), (planner, obj)):
+        st = p_._sample_starts(o_, p_.object_data(o_), 8, 0, None, None, None)
+        fits = p_.sampling.roll_fits(p_.object_data(o_), st.wrist_pose, st.normal[::K], st.start_point)
+        assert st.roll_fit is not None and np.array_equal(st.roll_fit, fits)
+    assert not fits.all()  # the jaw on the box: some rolls cannot straddle it
     with pytest.raises(ValueError, match=r"PlannerConfig.roll_refill must be in \[0, 180\) deg"):
         PlannerConfig(roll_refill=-1.0)
 

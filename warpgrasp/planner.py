@@ -268,8 +268,10 @@ class Planner:
         plain = self.sampling.sample(obj, odata, num_starts, seed, mask, None if among is None else obstacles)
         if factor <= 1 or n <= num_starts:
             return plain
-        if not free_test and self.sampling.fits(odata, plain.wrist_pose, plain.normal[::K], plain.start_point).all():
-            return plain  # every start of the plain sample fits: no candidates needed
+        if not free_test:
+            fit = self.sampling.roll_fits(odata, plain.wrist_pose, plain.normal[::K], plain.start_point)
+            if fit.any(axis=1).all():  # every start of the plain sample fits: no candidates needed
+                return replace(plain, roll_fit=fit)
         cand = self.sampling.sample(obj, odata, min(n, factor * num_starts), seed, mask,
                                     None if among is None else obstacles)
         C = len(cand.start_point)
@@ -284,15 +286,18 @@ class Planner:
                                           cand.joint_positions[s:e], cand.normal[s:e], among)
                 clear[s // K : e // K] = ~bad.reshape(-1, K).all(axis=1)
             ok &= clear
-        passed = ok.copy()
+        passed, fit = ok.copy(), None
         if cfg.fit_candidates > 1:  # among the candidates that passed so far
             sel = np.flatnonzero(passed)
-            passed[sel] = self.sampling.fits(odata, cand.wrist_pose.reshape(C, K, 7)[sel].reshape(-1, 7),
-                                             cand.normal[::K][sel], cand.start_point[sel])
+            fit = np.zeros((C, K), bool)
+            fit[sel] = self.sampling.roll_fits(odata, cand.wrist_pose.reshape(C, K, 7)[sel].reshape(-1, 7),
+                                               cand.normal[::K][sel], cand.start_point[sel])
+            passed[sel] = fit[sel].any(axis=1)
         pick = np.concatenate([np.flatnonzero(passed), np.flatnonzero(~passed)])[:num_starts]
         rows = (pick[:, None] * K + np.arange(K)).reshape(-1)
+        measured = fit is not None and ok[pick].all()  # (the rolls of a start that failed earlier were not tested)
         return Starts(cand.start_point[pick], cand.wrist_pose[rows], cand.joint_positions[rows], cand.normal[rows],
-                      ok[pick])
+                      ok[pick], fit[pick] if measured else None)
 
     def batch_size(self, num_starts: int) -> int:
         """Starts per batch (each ``config.rolls`` hypotheses): ``max_batch`` if set, else what fits half the

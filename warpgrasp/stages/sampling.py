@@ -83,6 +83,8 @@ class Starts:
         joint_positions: (S K, J) float32 open-hand joints [rad or m].
         normal: (S K, 3) float32 the surface normal at each hypothesis' point (the push-back direction).
         free: (S,) bool the point's approach corridor is free of the obstacles (all True without obstacles).
+        roll_fit: (S, K) bool which hypotheses the open hand can close across (:meth:`Sampling.roll_fits` of
+            these poses), or None where not measured yet.
     """
 
     start_point: np.ndarray
@@ -90,6 +92,7 @@ class Starts:
     joint_positions: np.ndarray
     normal: np.ndarray
     free: np.ndarray
+    roll_fit: np.ndarray | None = None
 
 
 class Sampling:
@@ -209,7 +212,8 @@ class Sampling:
         if reach is None or S == 0 or K < 2 or angle == 0 or self.opposition_anisotropy() < ISOTROPIC_OPPOSITION:
             return starts, 0
         normals, points = starts.normal[::K], starts.start_point
-        fit = self.roll_fits(odata, starts.wrist_pose, normals, points)  # (S, K)
+        fit = starts.roll_fit if starts.roll_fit is not None else self.roll_fits(odata, starts.wrist_pose, normals,
+                                                                                  points)  # (S, K)
         rows, src, turn = [], [], []
         for i in np.flatnonzero(fit.any(axis=1) & ~fit.all(axis=1)):
             good, bad = np.flatnonzero(fit[i]), np.flatnonzero(~fit[i])
