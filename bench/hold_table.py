@@ -19,8 +19,9 @@ Columns: valid = planner-valid grasps per start; held/valid, held/start = simula
 ``"_hypotheses": "all"``: valid = starts with a valid hypothesis, held/valid over the valid hypotheses, held/start =
 starts with a hypothesis that held, i.e. what the best possible choice among the rolls would hold); shift =
 median displacement of the object by the closing [mm] and its rotation [deg] (``sim_close_shift_mm``,
-``sim_close_rot_deg``); margin table = held per valid grasp by the planner's ``resist_margin`` (0, (0, 1), [1, 3),
->= 3). Skips cleanly (exit 0) when the objects folder is absent.
+``sim_close_rot_deg``); creep = median speed at which the pushes move the object [mm/s] (``sim_creep_mm_s``,
+protocols with several force checks); margin table = held per valid grasp by the planner's ``resist_margin``
+(0, (0, 1), [1, 3), >= 3). Skips cleanly (exit 0) when the objects folder is absent.
 """
 
 from __future__ import annotations
@@ -96,12 +97,14 @@ def summary(rows: list[dict]) -> list[dict]:
         held = np.concatenate([r["held"] for r in mine]).astype(bool) if valid else np.zeros(0, bool)
         shift = np.concatenate([r["close_shift_mm"] for r in mine]) if valid else np.zeros(0)
         rot = np.concatenate([r["close_rot_deg"] for r in mine]) if valid else np.zeros(0)
+        creep = np.concatenate([r.get("creep_mm_s", []) for r in mine]).astype(float) if valid else np.zeros(0)
         out.append({"hand": hand, "planner": planner, "validate": validate, "starts": starts, "valid": valid,
                     "valid_per_start": valid_starts / max(starts, 1), "held": int(held.sum()),
                     "held_per_valid": float(held.mean()) if len(held) else 0.0,
                     "held_per_start": held_starts / max(starts, 1),
                     "close_shift_mm_median": float(np.nanmedian(shift)) if np.isfinite(shift).any() else None,
                     "close_rot_deg_median": float(np.nanmedian(rot)) if np.isfinite(rot).any() else None,
+                    "creep_mm_s_median": float(np.nanmedian(creep)) if np.isfinite(creep).any() else None,
                     "plan_s": sum(r["plan_s"] for r in mine), "sim_s": sum(r["sim_s"] for r in mine)})
     return out
 
@@ -124,15 +127,17 @@ def margin_table(rows: list[dict]) -> list[dict]:
 
 
 def print_tables(lines: list[dict], margins: list[dict], device: str) -> None:
-    print(f"\nhold table ({device}): valid per start, held per valid grasp / per start, median closing shift")
+    print(f"\nhold table ({device}): valid per start, held per valid grasp / per start, median closing shift, "
+          "median creep under the pushes [mm/s]")
     print(f"{'hand':24s} {'planner':10s} {'validate':14s} {'starts':>6s} {'valid':>6s} {'held/v':>7s} {'held/s':>7s} "
-          f"{'shift mm':>8s} {'rot deg':>7s} {'plan s':>7s} {'sim s':>7s}")
+          f"{'shift mm':>8s} {'rot deg':>7s} {'creep':>6s} {'plan s':>7s} {'sim s':>7s}")
     for r in lines:
         shift = "-" if r["close_shift_mm_median"] is None else f"{r['close_shift_mm_median']:.1f}"
         rot = "-" if r["close_rot_deg_median"] is None else f"{r['close_rot_deg_median']:.1f}"
+        creep = "-" if r.get("creep_mm_s_median") is None else f"{r['creep_mm_s_median']:.1f}"
         print(f"{Path(r['hand']).name[:24]:24s} {r['planner'][:10]:10s} {r['validate'][:14]:14s} {r['starts']:6d} "
               f"{r['valid_per_start']:6.2f} {r['held_per_valid']:7.2f} {r['held_per_start']:7.2f} "
-              f"{shift:>8s} {rot:>7s} "
+              f"{shift:>8s} {rot:>7s} {creep:>6s} "
               f"{r['plan_s']:7.1f} {r['sim_s']:7.1f}")
     print("\nheld per valid grasp by the planner's resist_margin (pooled)")
     for r in margins:
@@ -207,6 +212,7 @@ def main(argv=None) -> int:
                            "held": res.success[valid].astype(int).tolist(),
                            "close_shift_mm": [float(v) for v in res.close_shift_mm[valid].round(2)],
                            "close_rot_deg": [float(v) for v in res.close_rot_deg[valid].round(2)],
+                           "creep_mm_s": [float(v) for v in res.creep_mm_s[valid].round(2)],
                            "failed_phase": res.failed_phase[valid].tolist(),
                            "resist_margin": grasps.extra["resist_margin"][valid].round(3).tolist(),
                            "eps": grasps.extra["eps"][valid].round(4).tolist(),

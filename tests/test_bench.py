@@ -139,6 +139,9 @@ def test_hold_table_summary_per_start_with_every_hypothesis():
     # starts 0, 1, 2 have a valid hypothesis; 0 and 2 one that held
     assert (lines["all"]["valid_per_start"], lines["all"]["held_per_start"]) == (0.75, 0.5)
     assert lines["all"]["held_per_valid"] == 3 / 5
+    assert lines["best"]["creep_mm_s_median"] is None  # rows written before the column existed
+    creep = {**best, "creep_mm_s": [4.0, float("nan"), 2.0]}
+    assert hold_table.summary([creep])[0]["creep_mm_s_median"] == 3.0  # grasps without force checks left out
 
 
 def test_roll_replay_picks_among_a_subset_as_the_planner_would(tmp_path, capsys):

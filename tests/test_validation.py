@@ -476,3 +476,27 @@ def test_overflowed_capacities_grow_and_rerun(designed, paper, monkeypatch):
     assert grown._caps is not None and grown._sim.capacities()[1] >= 2 * 3
     assert not grown._sim.overflowed().any()
     np.testing.assert_array_equal(r.success, ref.success[:2])
+
+
+def test_creep_rate_from_the_force_checks():
+    """``ValidationResult.creep_mm_s``: the median over consecutive force checks of the displacement increase per
+    second of push (not counting the step from the closing to the first check), over the checks a grasp reached;
+    NaN with fewer than two force checks reached or without force checks."""
+    from warpgrasp.sim.validator import ValidationResult
+
+    names = ["close", "force", "force", "force", "force"]
+    t = np.array([[0.001, 0.002, 0.003, 0.004, 0.0050],  # 1 mm per 0.2 s check: 5 mm/s
+                  [0.002, 0.010, 0.011, 0.013, 0.200],  # 1, 2, 187 mm per check: median 2 mm -> 10 mm/s
+                  [0.001, 0.002, 0.004, np.nan, np.nan],  # failed early: one step of 2 mm -> 10 mm/s
+                  [0.001, 0.003, np.nan, np.nan, np.nan],  # one force check only
+                  [np.nan] * 5], np.float32)  # not simulated
+    g = len(t)
+    r = ValidationResult(np.zeros(g, bool), np.ones(g, bool), t[:, -1], np.zeros(g), np.full(g, ""), names, t,
+                         np.zeros_like(t), [], np.zeros((g, 0)),
+                         meta={"config": {"force_duration": 0.8, "force_checks": 4}})
+    steps = np.diff(1000 * t[:, 1:].astype(np.float64), axis=1) / 0.2
+    expected = [np.median(steps[0]), np.median(steps[1]), steps[2, 0], np.nan, np.nan]
+    np.testing.assert_allclose(r.creep_mm_s, expected, rtol=1e-4)
+    np.testing.assert_allclose(r.creep_mm_s[:3], [5.0, 10.0, 10.0], rtol=1e-3)
+    paper = dataclasses.replace(r, phase_names=["close", "lift", "hold", "shake", "end"])
+    assert np.isnan(paper.creep_mm_s).all()

@@ -122,6 +122,27 @@ class ValidationResult:
         return self.phase_rotation[:, self.phase_names.index("close")].astype(np.float32)
 
     @property
+    def creep_mm_s(self) -> np.ndarray:
+        """(G,) float32 how fast the object creeps while it is pushed [mm/s]: the median, over consecutive
+        force checks reached, of the increase in its displacement relative to the hand (largest over the
+        directions, as ``phase_translation``) per second of push. Grasps that hold creep too (soft contacts
+        resist a steady push viscously along motions their contacts barely constrain, ``bench/NOTES.md``
+        session 22), and fail once the creep reaches a limit. NaN where fewer than two force checks were
+        reached, and without force checks (the paper protocol, or one check per direction)."""
+        cfg = self.meta.get("config", {})
+        force = [i for i, n in enumerate(self.phase_names) if n == "force"]
+        out = np.full(len(self.success), np.nan, np.float32)
+        if len(force) < 2 or not cfg.get("force_checks"):
+            return out
+        dt = float(cfg["force_duration"]) / int(cfg["force_checks"])
+        steps = np.diff(1000.0 * self.phase_translation[:, force], axis=1) / dt  # (G, F - 1)
+        reached = np.isfinite(steps).any(axis=1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            out[reached] = np.nanmedian(steps[reached], axis=1)
+        return out
+
+    @property
     def success_rate(self) -> float:
         """Successes over simulated grasps (0 when none was simulated)."""
         n = int(self.simulated.sum())
@@ -140,6 +161,7 @@ class ValidationResult:
             sim_phase_rotation=self.phase_rotation.copy(),
             sim_close_shift_mm=self.close_shift_mm,
             sim_close_rot_deg=self.close_rot_deg,
+            sim_creep_mm_s=self.creep_mm_s,
         )
         if self.obstacle_force is not None:
             out.extra.update(sim_obstacle_force=self.obstacle_force.copy(),
