@@ -27,7 +27,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "bench"))
-from table1 import DEFAULT_OBJECTS, hand_names  # noqa: E402  (same hand and object discovery)
+from table1 import DEFAULT_OBJECTS, hand_names, planner_overrides  # noqa: E402  (same hands, objects, --set)
 
 _DEVICE_FC = 1e-3  # the device estimate's force-closure verdict (as tests/test_contact.py): eps above this
 
@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     from warpgrasp.assets import ASSETS_DIR
 
     wp.config.quiet = True
-    overrides = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.set)}
+    overrides = planner_overrides(args.set)
     objects = sorted(q for q in args.objects.iterdir() if q.suffix.lower() == ".obj")[: args.max_objects]
     objects.append(ASSETS_DIR / "objects" / "box.obj")
     rows = []
