@@ -212,8 +212,9 @@ class Sampling:
         if reach is None or S == 0 or K < 2 or angle == 0 or self.opposition_anisotropy() < ISOTROPIC_OPPOSITION:
             return starts, 0
         normals, points = starts.normal[::K], starts.start_point
-        fit = starts.roll_fit if starts.roll_fit is not None else self.roll_fits(odata, starts.wrist_pose, normals,
-                                                                                  points)  # (S, K)
+        fit = starts.roll_fit  # (S, K) as the sampling stage measured it (Planner._sample_starts), or None
+        if fit is None:
+            fit = self.roll_fits(odata, starts.wrist_pose, normals, points)
         rows, src, turn = [], [], []
         for i in np.flatnonzero(fit.any(axis=1) & ~fit.all(axis=1)):
             good, bad = np.flatnonzero(fit[i]), np.flatnonzero(~fit[i])
