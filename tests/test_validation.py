@@ -500,3 +500,25 @@ def test_creep_rate_from_the_force_checks():
     np.testing.assert_allclose(r.creep_mm_s[:3], [5.0, 10.0, 10.0], rtol=1e-3)
     paper = dataclasses.replace(r, phase_names=["close", "lift", "hold", "shake", "end"])
     assert np.isnan(paper.creep_mm_s).all()
+
+
+def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
+    """The protocol resets the wrist's position and velocity before every step; within a step MuJoCo moved it as a
+    body of the hand's own mass, so under a steady push the contacts carried the hand along and the reset then
+    left the object sliding through the grasp at a steady rate. The wrist's DOFs are locked by an armature of
+    ``wrist_armature_ratio`` times the hand's and the object's mass (read back from MuJoCo here): the designed box
+    grasp under a 4 N push stays put, and without the lock it creeps."""
+    hand, box, grasps = designed
+    good = grasps.subset(np.array([0]))
+    common = dict(squeeze_mode="uniform", max_start_penetration=None, stop_early=False, force_per_mass=40.0,
+                  force_duration=0.8, force_checks=4, object_contact_timeconst=0.05)
+    locked = Validator(hand, box, ValidationConfig.preset("dexgraspbench", **common), device="cpu")
+    held = locked.run(good)
+    model = locked._sim.solver.mj_model
+    masses = float(model.body_mass.sum())  # the hand's links and the object
+    wrist = locked._layout.wrist_dof
+    np.testing.assert_allclose(model.dof_armature[wrist : wrist + 3], 1.0e4 * masses, rtol=1e-5)
+    free = validate(good, hand, box, ValidationConfig.preset("dexgraspbench", wrist_armature_ratio=0.0, **common),
+                    device="cpu")
+    assert held.success[0] and abs(held.creep_mm_s[0]) < 0.2, (held.creep_mm_s, held.phase_translation)
+    assert free.extra["sim_creep_mm_s"][0] > 1.0, free.extra["sim_phase_translation"]

@@ -134,6 +134,15 @@ class ValidationConfig:
     """PD damping of the wrist [N s/m]. Default 0: MuJoCo's position actuator damps the absolute velocity
     (not the error to the prescribed one), so any damping brakes the lifting hand every step; with 500 it
     jolted planned grasps loose at the lift (0/12 held on an apple, against 10/12 without)."""
+    wrist_armature_ratio: float = 1.0e4
+    """Armature of the wrist's three prescribed DOFs as a multiple of the hand's and the object's mass together
+    [1] (Newton's ``KINEMATIC_LOCK_INERTIA_RATIO`` for kinematic roots). The protocol sets the wrist's position
+    and velocity before every step, but within a step MuJoCo moves it as a body of the hand's own mass: under a
+    steady push the contact solve carried the light hand along with the object, the next reset stopped the
+    hand and not the object, and the object slid through a grasp whose contacts were nowhere near slipping
+    (Allegro on the YCB apple, ``dexgraspbench``: 8.4 mm/s at every contact, friction at 0.1-0.5 of its cone;
+    bench/NOTES.md, session 23). Locked this way the hand cannot be moved by its contacts during a step, as a
+    mocap-welded hand (DexGraspBench) or a robot arm cannot. 0 = the hand's own inertia only. Default 1e4."""
     object_collision: str = "coacd"
     """How MuJoCo sees the object: ``"coacd"``, a union of convex parts from CoACD's convex decomposition
     (package ``coacd``), or ``"convex_hull"``, the mesh's convex hull (what MuJoCo makes of any mesh). A
@@ -233,7 +242,7 @@ class ValidationConfig:
                 raise ValueError(f"ValidationConfig.{name} must be > 0, got {getattr(self, name)!r}")
         nonneg = ("pregrasp_open", "squeeze", "settle_duration", "lift_distance", "hold_duration", "shake_duration",
                   "force_per_mass", "gravity", "support_frequency", "joint_kd", "joint_armature", "wrist_ke",
-                  "wrist_kd", "ls_iterations", "mu_torsional", "squeeze_gain")
+                  "wrist_kd", "ls_iterations", "mu_torsional", "squeeze_gain", "wrist_armature_ratio")
         for name in nonneg:
             if not getattr(self, name) >= 0:
                 raise ValueError(f"ValidationConfig.{name} must be >= 0, got {getattr(self, name)!r}")

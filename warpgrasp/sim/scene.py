@@ -1,11 +1,11 @@
 """Newton scene of the physics validation: one hand and one free object per world.
 
-Every world is built in the hand's frame: the URDF root link sits at the origin on a translation-only D6
-wrist joint (3 prismatic DOFs, rotation locked by the joint itself) whose coordinates the protocol
-prescribes every step. The object is a free body placed at the inverse of the grasp's wrist pose. Model
-gravity is zero; gravity acts on the object only, as an external force whose direction per world is the
-object frame's -z rotated into the hand frame (see ``warpgrasp.sim``). So all worlds share one
-structure, which MuJoCo Warp requires, and differ only in their initial state and drive tables.
+Every world is built in the hand's frame: the URDF root link sits at the origin on a translation-only D6 wrist
+joint (3 prismatic DOFs, rotation locked by the joint itself, translation by a large armature within a step:
+:func:`lock_wrist`) whose coordinates the protocol prescribes every step. The object is a free body placed at the
+inverse of the grasp's wrist pose. Model gravity is zero; gravity acts on the object only, as an external force
+whose direction per world is the object frame's -z rotated into the hand frame (see ``warpgrasp.sim``). So all
+worlds share one structure, which MuJoCo Warp requires, and differ only in their initial state and drive tables.
 
 Contacts are MuJoCo's own: hand shapes share one negative collision group (they never touch each other,
 only the object), the contact gap is 0 (MuJoCo's default; Newton's 0.1 m detection gap changes MuJoCo's
@@ -202,6 +202,16 @@ def set_contact_properties(builder, hand_shapes: int, cfg) -> None:
             attrs["mujoco:geom_solimp"].values[s] = attrs["mujoco:geom_solimp"].dtype(*cfg.hand_solimp)
 
 
+def lock_wrist(builder, wrist_joint: int, obj_body: int, ratio: float) -> None:
+    """Armature on the prescribed wrist's DOFs: ``ratio`` times the mass of every body up to and including the
+    object (the hand's and the object's), so within a MuJoCo step the contacts cannot move the hand, whose
+    position and velocity the protocol resets between steps (``ValidationConfig.wrist_armature_ratio``)."""
+    armature = ratio * float(np.sum(builder.body_mass[: obj_body + 1]))
+    start = builder.joint_qd_start[wrist_joint]
+    for d in range(start, start + 3):
+        builder.joint_armature[d] = armature
+
+
 def build_template(hand, mesh, cfg, scene=None):
     """One world: the hand on its prescribed wrist joint plus the free object (and, with a ``scene`` that has
     a table or neighbours, those as static shapes, posed per world later).
@@ -310,6 +320,7 @@ def build_template(hand, mesh, cfg, scene=None):
     if scene is not None and scene.has_obstacles:
         surroundings = add_surroundings(builder, scene, cfg, hand_shapes)
     set_contact_properties(builder, hand_shapes, cfg)  # obstacles get the object's contact settings
+    lock_wrist(builder, wrist_joint, obj_body, cfg.wrist_armature_ratio)
     obj_joint = builder.joint_child.index(obj_body)
     layout = SceneLayout(
         hand_coord_names=names,

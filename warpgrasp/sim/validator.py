@@ -15,19 +15,19 @@ Two protocols (:class:`Protocol`):
   keeps the object within ``force_max_translation`` and ``force_max_rotation`` of where the closed hand
   held it.
 
-Model. One Newton model holds one world per simulated trial (``ModelBuilder.replicate``). The hand comes
-from its URDF through Newton's importer (``<mimic>`` becomes a joint-owned mimic, simulated by MuJoCo as a
-joint equality), its actuated joints have PD position drives, and its root rides a translation-only D6
-wrist joint whose coordinates and velocities are prescribed every step (a kinematically driven wrist:
-exact, with no gain to tune, and contacts see the true wrist velocity). Each world is simulated in the
-hand frame; model gravity is zero and gravity acts on the object as an external force, rotated into the
-hand frame per world (equivalent physics, because the hand's own weight is carried by the prescribed
-wrist). The object is a free body. MuJoCo collides a mesh as its convex hull, which fills a bottle's neck or
-a mug's inside and then overlaps a hand that grasps there, so by default the object is first split into
-convex parts by CoACD (``object_collision="coacd"``, through Newton's ``ModelBuilder.approximate_meshes``;
-about a second per YCB object). While the fingers close, a fading spring-damper (``support_frequency``)
-holds the weightless object where the planner left it, as a table would; no table is simulated.
-Finger drives are PD position drives bounded by ``joint_effort``.
+Model. One Newton model holds one world per simulated trial (``ModelBuilder.replicate``). The hand comes from its
+URDF through Newton's importer (``<mimic>`` becomes a joint-owned mimic, simulated by MuJoCo as a joint equality),
+its actuated joints have PD position drives, and its root rides a translation-only D6 wrist joint whose
+coordinates and velocities are prescribed every step (a kinematically driven wrist: exact, with no gain to tune,
+and contacts see the true wrist velocity), its DOFs locked by a large armature (``wrist_armature_ratio``) so that
+within a step the contacts cannot move the hand either. Each world is simulated in the hand frame; model gravity
+is zero and gravity acts on the object as an external force, rotated into the hand frame per world (equivalent
+physics, because the hand's own weight is carried by the prescribed wrist). The object is a free body. MuJoCo
+collides a mesh as its convex hull, which fills a bottle's neck or a mug's inside and then overlaps a hand that
+grasps there, so by default the object is first split into convex parts by CoACD (``object_collision="coacd"``,
+through Newton's ``ModelBuilder.approximate_meshes``; about a second per YCB object). While the fingers close, a
+fading spring-damper (``support_frequency``) holds the weightless object where the planner left it, as a table
+would; no table is simulated. Finger drives are PD position drives bounded by ``joint_effort``.
 
 In a scene (``Validator(..., scene=ValidationScene(...))``, :mod:`warpgrasp.sim.surroundings`; protocol
 ``paper``): gravity acts along the scene's ``-up`` and the hand lifts along ``+up`` (instead of the object
