@@ -159,7 +159,8 @@ class ValidationConfig:
     """MuJoCo contact time constant (solref[0], damping ratio 1) of hand and object shapes [s]; raised to
     2 x dt when smaller (MuJoCo's stability limit). Default 0.004: with MuJoCo's 0.02 the soft contacts let
     held objects creep out during the 3 s hold (planned Barrett grasps on the YCB mustard bottle: 8/32 held
-    at 0.02, 18/32 at 0.008, 21/32 at 0.004)."""
+    at 0.02, 18/32 at 0.008, 21/32 at 0.004; measured before ``wrist_armature_ratio`` locked the wrist, whose
+    absence made every soft contact creep)."""
     iterations: int = 100
     """MuJoCo solver iterations. Default 100."""
     ls_iterations: int = 50

@@ -125,10 +125,11 @@ class ValidationResult:
     def creep_mm_s(self) -> np.ndarray:
         """(G,) float32 how fast the object creeps while it is pushed [mm/s]: the median, over consecutive
         force checks reached, of the increase in its displacement relative to the hand (largest over the
-        directions, as ``phase_translation``) per second of push. Grasps that hold creep too (soft contacts
-        resist a steady push viscously along motions their contacts barely constrain, ``bench/NOTES.md``
-        session 22), and fail once the creep reaches a limit. NaN where fewer than two force checks were
-        reached, and without force checks (the paper protocol, or one check per direction)."""
+        directions, as ``phase_translation``) per second of push: a held grasp's is about 0 (0.1-0.4 mm/s, the
+        median of every shared hand's), one that slides out of the hand or rolls in it shows a steady rate
+        before it fails. (Sessions 13-22 saw every grasp creep at 2-10 mm/s: the unlocked wrist,
+        ``ValidationConfig.wrist_armature_ratio``, ``bench/NOTES.md`` session 23.) NaN where fewer than two
+        force checks were reached, and without force checks (the paper protocol, or one check per direction)."""
         cfg = self.meta.get("config", {})
         force = [i for i, n in enumerate(self.phase_names) if n == "force"]
         out = np.full(len(self.success), np.nan, np.float32)
