@@ -522,3 +522,21 @@ def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
                     device="cpu")
     assert held.success[0] and abs(held.creep_mm_s[0]) < 0.2, (held.creep_mm_s, held.phase_translation)
     assert free.extra["sim_creep_mm_s"][0] > 1.0, free.extra["sim_phase_translation"]
+
+
+def test_planned_squeeze_is_scaled_by_the_gain_and_clipped(designed):
+    """``planned_targets``: squeeze target = grasp + ``squeeze_gain`` x the planned deflection, within the joint
+    limits; the pregrasp as planned. ``dexgraspbench`` drives to the squeeze as returned (gain 1), the project's
+    stiff-drive protocols at 0.3 of it (10x stiffer drives than the planner assumed)."""
+    hand, box, _ = designed
+    assert ValidationConfig().squeeze_gain == 0.3 and ValidationConfig.preset("dexgraspbench").squeeze_gain == 1.0
+    rng = np.random.default_rng(3)
+    lo, hi = hand.joint_lower.astype(np.float64), hand.joint_upper.astype(np.float64)
+    q = lo + (hi - lo) * rng.uniform(0.2, 0.8, (5, len(lo)))
+    q_sq = q + rng.normal(0.0, 0.5, q.shape)  # some deflections reach past the limits
+    q_pre = q - 0.1
+    for gain in (0.3, 1.0, 2.0):
+        val = Validator(hand, box, ValidationConfig(squeeze_gain=gain), device="cpu")
+        pre, sq = val.planned_targets(q, q_pre, q_sq)
+        np.testing.assert_allclose(pre, q_pre, rtol=1e-6)
+        np.testing.assert_allclose(sq, np.clip(q + gain * (q_sq - q), lo, hi), rtol=1e-5, atol=1e-6)

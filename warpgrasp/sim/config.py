@@ -190,9 +190,15 @@ class ValidationConfig:
     squeeze_mode: SqueezeMode | str = SqueezeMode.PLANNED
     """Finger targets of the closing (:class:`SqueezeMode`): the grasp's planned pregrasp and squeeze, or
     uniform margins. Default ``"planned"``."""
-    squeeze_gain: float = 1.0
-    """Factor on the planned squeeze's deflection from the grasp (``planned`` mode): how hard it presses.
-    Default 1."""
+    squeeze_gain: float = 0.3
+    """Factor on the planned squeeze's deflection from the grasp (``planned`` mode): how hard it presses. The
+    planned deflection exerts the planned torques with drives as stiff as ``PlannerConfig.squeeze_stiffness``
+    (5 N m/rad, the ``dexgraspbench`` preset's, which drives to the squeeze as returned: gain 1); this project's
+    50 N m/rad drives exert 10x the planned torque per unit of gain within ``joint_effort``. Default 0.3 (3x the
+    planned torques, the most loaded joints at the limit): with the wrist locked it holds as much as 1 and shoves
+    far less, and 0.1 (the planned torques) holds less (every shared and bundled hand, 12 dev objects x 8 starts,
+    paper protocol, 409 valid grasps, held at 0.1 / 0.3 / 1: 174 / 247 / 237, median closing shift 0.7 / 1.3 /
+    3.6 mm; bench/NOTES.md, session 23)."""
     mu_torsional: float = 0.0
     """Torsional (soft-finger) friction of every shape [m]: the largest torque about a contact normal per unit
     normal force. Above 0, contacts get MuJoCo condim 4. Default 0 (condim 3)."""
@@ -295,6 +301,7 @@ PRESETS = {
     # only the hand's). Any of these makes holding harder here, not easier, except the compliance of the weld.
     "dexgraspbench": {
         "protocol": "dexgraspbench",
+        "squeeze_gain": 1.0,  # the squeeze as returned, at the drives' stiffness the planner assumed (kp 5)
         "dt": 0.004,
         "cone": "elliptic",
         "impratio": 10.0,

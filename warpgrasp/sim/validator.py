@@ -339,12 +339,12 @@ class Validator:
         Returns:
             (q_pre, q_squeeze), (G, J) float32: the squeeze target is the grasp plus ``squeeze_gain`` times the
             planned deflection, clipped to the joint limits. Drives as stiff as the planner assumed (the
-            ``dexgraspbench`` preset's kp 5) then exert the planned torques; stiffer ones with an effort limit
-            (``paper``: 50 N m/rad, 1 N m) press every joint whose planned torque exceeds a tenth of the largest at
-            that limit, so the planned proportions are lost. Targets at the planned torques over the validator's
-            own stiffness instead cut the paper protocol's median closing shift (Allegro 7.5 -> 1.3 mm, Shadow
-            9.6 -> 0.7 mm) but held far fewer grasps against gravity (Shadow 0.22 -> 0.02 of starts; bench/NOTES.md,
-            session 10), so the stronger squeeze stays.
+            ``dexgraspbench`` preset's kp 5, gain 1) then exert the planned torques; stiffer ones with an effort
+            limit (``paper``: 50 N m/rad, 1 N m) exert 10x the planned torque per unit of gain, so at gain 1
+            every joint whose planned torque exceeds a tenth of the largest presses at the limit and the planned
+            proportions are lost (a median closing shift of 2-7 mm), at 0.1 they exert the planned torques (too
+            weak against the paper protocol's gravity on the Shadow hand and the SVHs), at the default 0.3 three
+            times them (``ValidationConfig.squeeze_gain``; bench/NOTES.md, session 23).
         """
         q = np.asarray(q, np.float64)
         q_sq = np.clip(q + self.config.squeeze_gain * (np.asarray(q_squeeze, np.float64) - q), self.lower, self.upper)
