@@ -233,7 +233,8 @@ def test_config_rejects_bad_values():
     with pytest.raises(ValueError, match="object_mass"):
         ValidationConfig(object_mass=-1.0)
     for bad in (dict(joint_effort=0.0), dict(object_collision="sdf"), dict(coacd_threshold=0.0),
-                dict(object_hull_vertices=3), dict(support_frequency=-1.0), dict(close_max_translation=0.0)):
+                dict(object_hull_vertices=3), dict(support_frequency=-1.0), dict(close_max_translation=0.0),
+                dict(wrist_armature_ratio=-1.0), dict(squeeze_gain=-0.1)):
         with pytest.raises(ValueError, match=next(iter(bad))):
             ValidationConfig(**bad)
 

@@ -127,7 +127,7 @@ class ValidationResult:
         force checks reached, of the increase in its displacement relative to the hand (largest over the
         directions, as ``phase_translation``) per second of push: a held grasp's is about 0 (0.1-0.4 mm/s, the
         median of every shared hand's), one that slides out of the hand or rolls in it shows a steady rate
-        before it fails. (Sessions 13-22 saw every grasp creep at 2-10 mm/s: the unlocked wrist,
+        before it fails. (Sessions 13-22 saw every grasp creep at 1-10 mm/s: the unlocked wrist,
         ``ValidationConfig.wrist_armature_ratio``, ``bench/NOTES.md`` session 23.) NaN where fewer than two
         force checks were reached, and without force checks (the paper protocol, or one check per direction)."""
         cfg = self.meta.get("config", {})
