@@ -13,7 +13,7 @@ from warpgrasp import metrics
 from warpgrasp import transforms as tf
 from warpgrasp.collision_host import shape_signed_distance_np
 from warpgrasp.config import EDGE_SPREAD
-from warpgrasp.hand.model import _hull_planes
+from warpgrasp.hand.model import HULL_PLANES, _hull_planes
 from warpgrasp.kernels import contact as kt
 from warpgrasp.kernels import force_closure as kfc
 from warpgrasp.object import ObjectCloud
@@ -63,15 +63,34 @@ def test_hull_planes_match_the_hull():
     rng = np.random.default_rng(0)
     mesh = trimesh.convex.convex_hull(rng.normal(size=(60, 3)) * [0.02, 0.01, 0.03])
     planes = _hull_planes(mesh.vertices)
-    assert len(planes) <= 48 and np.allclose(np.linalg.norm(planes[:, :3], axis=1), 1)
+    assert len(planes) <= HULL_PLANES and np.allclose(np.linalg.norm(planes[:, :3], axis=1), 1)
     x = rng.uniform(-0.05, 0.05, (3000, 3))
     d = (x @ planes[:, :3].T + planes[:, 3]).max(1)
     inside = mesh.contains(x)
     assert (d[inside] <= 1e-9).all() and inside.sum() > 50
-    if len(mesh.faces) // 2 <= 48:  # no face dropped: outside points are outside some plane
+    if len(mesh.faces) // 2 <= HULL_PLANES:  # no face dropped: outside points are outside some plane
         assert (d[~inside] > -1e-9).all()
     depth = trimesh.proximity.signed_distance(mesh, x[inside][:200])
     np.testing.assert_allclose(-d[inside][:200], depth, atol=1e-6)
+
+
+def test_hull_planes_of_a_rounded_hull_stay_close_to_it():
+    """A rounded element (a 1 cm fingertip-like ellipsoid, 1,280 faces) keeps at most ``HULL_PLANES`` planes whose
+    polytope contains the hull and reaches no more than 0.8 mm outside it anywhere (0.67 mm) (the polytope's corners,
+    where the excess is largest, against the exact hull's planes); keeping the largest faces instead bulged by
+    millimetres, and the gap tests then found fingertips touching short of the surface."""
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.01)
+    mesh.apply_scale([1.0, 0.8, 1.5])
+    planes = _hull_planes(mesh.vertices)
+    assert len(planes) <= HULL_PLANES
+    assert ((mesh.vertices @ planes[:, :3].T + planes[:, 3]) <= 1e-9).all()  # conservative: the hull is inside
+    exact = ConvexHull(mesh.vertices).equations
+    exact = exact / np.linalg.norm(exact[:, :3], axis=1, keepdims=True)
+    corners = HalfspaceIntersection(planes, np.zeros(3)).intersections
+    excess = (corners @ exact[:, :3].T + exact[:, 3]).max()
+    assert 0.0 < excess < 8e-4, excess
 
 
 @pytest.fixture(scope="module")

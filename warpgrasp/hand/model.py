@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 import warp as wp
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 from threadpoolctl import threadpool_limits
 
 from .. import transforms as tf
@@ -638,10 +638,24 @@ def _identity_pose(g: int) -> np.ndarray:
     return pose
 
 
-def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
+HULL_PLANES = 64
+"""Most planes per mesh element's convex hull (the containment and gap tests loop over them per object point)."""
+HULL_EXCESS = 1.0e-4
+"""The plane selection stops once the polytope reaches no farther than this outside the hull [m]."""
+
+
+def _hull_planes(vertices: np.ndarray, max_planes: int = HULL_PLANES, tol: float = HULL_EXCESS) -> np.ndarray:
     """Face planes (F, 4) of the convex hull of ``vertices`` (N, 3): unit normal n and offset d with
-    n . x + d <= 0 inside; coplanar facets merged, at most ``max_planes`` (the largest faces; dropping a
-    face only enlarges the polytope, so the test stays conservative)."""
+    n . x + d <= 0 inside; coplanar facets merged, at most ``max_planes``.
+
+    A hull with more distinct faces keeps those that bound it tightest, chosen greedily: from the faces that
+    support the 14 axis and diagonal directions, each step adds the face that the current polytope's vertex
+    farthest outside the hull lies farthest outside of, until that vertex is within ``tol`` of the hull. The
+    polytope of a subset always contains the hull (the containment test stays conservative), and this choice
+    keeps its bulge small: keeping the largest faces instead left the polytopes of rounded fingertips up to
+    4.4 mm outside their hulls (the shared SVH; 0.6-1.1 mm with 48 planes chosen this way, 0.3-0.9 mm with
+    64), so the gap tests found fingertips touching 1-3 mm short of the surface (``bench/NOTES.md``, session 24).
+    """
     try:
         hull = ConvexHull(np.asarray(vertices, np.float64))
     except QhullError:
@@ -655,5 +669,21 @@ def _hull_planes(vertices: np.ndarray, max_planes: int = 48) -> np.ndarray:
     total = np.bincount(group, weights=area)
     first = np.full(len(total), len(group))  # the first facet of each group
     np.minimum.at(first, group, np.arange(len(group)))
-    keep = np.argsort(-total)[:max_planes]
-    return eq[first[keep]]
+    faces = eq[first[np.argsort(-total)]]  # (F, 4) distinct faces, largest first
+    if len(faces) <= max_planes:
+        return faces
+    centre = hull.points[hull.vertices].mean(axis=0)
+    dirs = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1]], np.float64)
+    dirs = np.concatenate([dirs, -dirs, np.array(np.meshgrid([1, -1], [1, -1], [1, -1])).reshape(3, -1).T / np.sqrt(3)])
+    chosen = list(dict.fromkeys(int(i) for i in np.argmax(dirs @ faces[:, :3].T, axis=1)))
+    try:
+        while len(chosen) < max_planes:
+            corners = HalfspaceIntersection(faces[chosen], centre).intersections  # (V, 3)
+            out = corners @ faces[:, :3].T + faces[:, 3]  # (V, F) how far each corner is outside each face
+            worst = int(np.argmax(out.max(axis=1)))
+            if out[worst].max() < tol:
+                break
+            chosen.append(int(np.argmax(out[worst])))
+    except QhullError:  # a degenerate start (unbounded or flat): the largest faces
+        return faces[:max_planes]
+    return faces[chosen]
