@@ -12,6 +12,9 @@
 #                                         # DATA/objects/dev, this planner (or PLANNERS='a={..} b={..}') x dexgraspbench
 #                                         # and paper protocols (or VALIDATES='name={..} ..'), STARTS (32) per object,
 #                                         # HANDS (names or paths) to override the hands; resumes from /tmp/hold
+#   bash bench/gpu_ab.sh holdab BASE DATA # the hold mode for two checkouts in one run, hand by hand (BASE's first):
+#                                         # BASE_HANDS (default HANDS) under BASE's code into /tmp/hold_base, HANDS
+#                                         # under this one into /tmp/hold; both resume; prints both tables
 #   bash bench/gpu_ab.sh mask DATA        # issue 21: bench/mask_table.py (HANDS, default barrett schunk_svh; 4 x 4
 #                                         # scenes, STARTS (64); full, completed, isolated; validated in the scene);
 #                                         # scenes from /tmp/mask/scenes if there (the CPU's), resumes from /tmp/mask
@@ -88,6 +91,36 @@ hold)
      --out /tmp/hold > /tmp/hold_log.txt 2>&1
   echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
+  ;;
+holdab)
+  base=$2; data=$3
+  nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
+  hands=${HANDS:-"$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"}
+  deadline=$(( $(date +%s) + ${HOLD_TIMEOUT:-540} ))
+  for h in $hands; do
+    for side in base new; do
+      if [ $side = base ]; then
+        case " ${BASE_HANDS:-$hands} " in *" $h "*) ;; *) continue ;; esac
+        code=$base; out=/tmp/hold_base
+      else
+        code=$PWD; out=/tmp/hold
+      fi
+      left=$(( deadline - $(date +%s) )); [ $left -gt 5 ] || break 2
+      (cd "$code" && PYTHONPATH=$code:$PYTHONPATH timeout $left python bench/hold_table.py --device cuda:0 --hands $h \
+         --objects "$data/objects/dev" --starts "${STARTS:-16}" --planner ${PLANNERS:-main='{}'} \
+         --validate ${VALIDATES:-dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'} \
+         --out $out >> /tmp/hold_${side}_log.txt 2>&1)
+      echo "$side $h exit $?"
+    done
+  done
+  for side in base new; do
+    d=/tmp/hold; [ $side = base ] && d=/tmp/hold_base
+    mkdir -p "$OUT/$side"; cp $d/rows.jsonl $d/summary.json /tmp/hold_${side}_log.txt "$OUT/$side/" 2>/dev/null
+    echo "== $side"; python -c "import json, sys
+for l in json.load(open(sys.argv[1]))['lines']:
+    print(f\"{l['hand'].rstrip('/').split('/')[-1][:14]:14s} {l['validate']:6s} {l['starts']:4d} valid/s {l['valid_per_start']:.3f} \"
+          f\"held/v {l['held_per_valid']:.2f} held/s {l['held_per_start']:.3f} shift {l['close_shift_mm_median'] or 0:.1f}\")" $d/summary.json
+  done
   ;;
 mask)
   data=$2
