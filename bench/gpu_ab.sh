@@ -25,6 +25,9 @@
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
+default_hands() {  # the shared dexterous hands and Barrett of DATA ($1), then the bundled ones
+  echo "$(ls -d "$1"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $1/hands/barrett"
+}
 case "$1" in
 plan)
   old=$2
@@ -84,7 +87,7 @@ protocols)
 hold)
   data=$2
   nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
-  hands=${HANDS:-"$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"}
+  hands=${HANDS:-$(default_hands "$data")}
   timeout "${HOLD_TIMEOUT:-540}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
      --starts "${STARTS:-32}" --planner ${PLANNERS:-main='{}'} \
      --validate ${VALIDATES:-dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'} \
@@ -95,7 +98,7 @@ hold)
 holdab)
   base=$2; data=$3
   nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
-  hands=${HANDS:-"$(ls -d "$data"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $data/hands/barrett"}
+  hands=${HANDS:-$(default_hands "$data")}
   deadline=$(( $(date +%s) + ${HOLD_TIMEOUT:-540} ))
   for h in $hands; do
     for side in base new; do
