@@ -76,9 +76,9 @@ def test_hull_planes_match_the_hull():
 
 def test_hull_planes_of_a_rounded_hull_stay_close_to_it():
     """A rounded element (a 1 cm fingertip-like ellipsoid, 1,280 faces) keeps at most ``HULL_PLANES`` planes whose
-    polytope contains the hull and reaches no more than 0.8 mm outside it anywhere (0.67 mm) (the polytope's corners,
-    where the excess is largest, against the exact hull's planes); keeping the largest faces instead bulged by
-    millimetres, and the gap tests then found fingertips touching short of the surface."""
+    polytope contains the hull and reaches less than 0.8 mm outside it (0.67 mm today), measured at the polytope's
+    corners (where the excess is largest) against the exact hull's planes. Keeping the largest faces instead bulged
+    by millimetres, and the gap tests then found fingertips touching short of the surface."""
     from scipy.spatial import ConvexHull, HalfspaceIntersection
 
     mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.01)
@@ -91,6 +91,23 @@ def test_hull_planes_of_a_rounded_hull_stay_close_to_it():
     corners = HalfspaceIntersection(planes, np.zeros(3)).intersections
     excess = (corners @ exact[:, :3].T + exact[:, 3]).max()
     assert 0.0 < excess < 8e-4, excess
+
+
+def test_hull_planes_fall_back_to_the_largest_faces(monkeypatch):
+    """Where the greedy selection cannot intersect its planes (Qhull fails), the element keeps its
+    ``HULL_PLANES`` largest faces, which still contain the hull."""
+    from scipy.spatial import QhullError
+
+    from warpgrasp.hand import model
+
+    def fail(*args, **kwargs):
+        raise QhullError("degenerate")
+
+    monkeypatch.setattr(model, "HalfspaceIntersection", fail)
+    mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.01)
+    planes = _hull_planes(mesh.vertices)
+    assert len(planes) == HULL_PLANES
+    assert ((mesh.vertices @ planes[:, :3].T + planes[:, 3]) <= 1e-9).all()
 
 
 @pytest.fixture(scope="module")
