@@ -233,7 +233,8 @@ def test_config_rejects_bad_values():
     with pytest.raises(ValueError, match="object_mass"):
         ValidationConfig(object_mass=-1.0)
     for bad in (dict(joint_effort=0.0), dict(object_collision="sdf"), dict(coacd_threshold=0.0),
-                dict(object_hull_vertices=3), dict(support_frequency=-1.0), dict(close_max_translation=0.0),
+                dict(object_hull_vertices=3), dict(hand_hull_vertices=3), dict(hand_hull_vertices=64.0),
+                dict(support_frequency=-1.0), dict(close_max_translation=0.0),
                 dict(wrist_armature_ratio=-1.0), dict(squeeze_gain=-0.1)):
         with pytest.raises(ValueError, match=next(iter(bad))):
             ValidationConfig(**bad)
@@ -508,7 +509,8 @@ def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
     body of the hand's own mass, so under a steady push the contacts carried the hand along and the reset then
     left the object sliding through the grasp at a steady rate. The wrist's DOFs are locked by an armature of
     ``wrist_armature_ratio`` times the hand's and the object's mass (read back from MuJoCo here): the designed box
-    grasp under a 4 N push stays put, and without the lock it creeps."""
+    grasp under a 4 N push stays put, and without the lock it creeps. The finger joints have no armature in this
+    preset, as in DexGraspBench's hand files."""
     hand, box, grasps = designed
     good = grasps.subset(np.array([0]))
     common = dict(squeeze_mode="uniform", max_start_penetration=None, stop_early=False, force_per_mass=40.0,
@@ -519,6 +521,7 @@ def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
     masses = float(model.body_mass.sum())  # the hand's links and the object
     wrist = locked._layout.wrist_dof
     np.testing.assert_allclose(model.dof_armature[wrist : wrist + 3], 1.0e4 * masses, rtol=1e-5)
+    np.testing.assert_array_equal(model.dof_armature[locked._layout.hand_coord], 0.0)  # as DexGraspBench's hands
     free = validate(good, hand, box, ValidationConfig.preset("dexgraspbench", wrist_armature_ratio=0.0, **common),
                     device="cpu")
     assert held.success[0] and abs(held.creep_mm_s[0]) < 0.2, (held.creep_mm_s, held.phase_translation)
@@ -541,3 +544,34 @@ def test_planned_squeeze_is_scaled_by_the_gain_and_clipped(designed):
         pre, sq = val.planned_targets(q, q_pre, q_sq)
         np.testing.assert_allclose(pre, q_pre, rtol=1e-6)
         np.testing.assert_allclose(sq, np.clip(q + gain * (q_sq - q), lo, hi), rtol=1e-5, atol=1e-6)
+
+
+def test_hand_link_meshes_collide_as_their_full_hull(tmp_path):
+    """MuJoCo collides a hand link mesh as its convex hull with at most ``hand_hull_vertices`` vertices: by
+    default the whole hull (a 642-vertex sphere keeps all 642), so the simulated finger is the planned one;
+    Newton's own default, 64, keeps a subset, whose faces lie inside the sphere."""
+    import newton
+
+    from warpgrasp.sim.scene import build_template
+
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=0.01)  # every vertex on the hull
+    sphere.export(tmp_path / "tip.obj")
+    (tmp_path / "one_finger.urdf").write_text(f"""<robot name="one_finger">
+  <link name="palm"><inertial><mass value="0.2"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+    </inertial><collision><geometry><box size="0.04 0.04 0.01"/></geometry></collision></link>
+  <link name="tip"><inertial><mass value="0.02"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/>
+    </inertial><collision><geometry><mesh filename="{tmp_path / 'tip.obj'}"/></geometry></collision></link>
+  <joint name="flex" type="revolute"><parent link="palm"/><child link="tip"/><origin xyz="0 0 0.03"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+</robot>""")
+    hand = _stand_in(tmp_path / "one_finger.urdf")
+    box = trimesh.creation.box((0.05, 0.05, 0.05))
+    hull_vertices = {}
+    for limit in (None, 64):
+        cfg = ValidationConfig(**({} if limit is None else {"hand_hull_vertices": limit}))
+        builder, layout = build_template(hand, box, cfg)
+        solver = newton.solvers.SolverMuJoCo(builder.finalize(device="cpu"), use_mujoco_cpu=True)
+        mj = solver.mj_model
+        counts = [int(mj.mesh_graph[mj.mesh_graphadr[m]]) for m in range(mj.nmesh)]
+        hull_vertices[limit] = max(c for c, n in zip(counts, mj.mesh_vertnum, strict=True) if n == len(sphere.vertices))
+    assert hull_vertices == {None: len(sphere.vertices), 64: 64}, hull_vertices

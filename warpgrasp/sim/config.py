@@ -126,7 +126,9 @@ class ValidationConfig:
     None: unbounded. Default 1 (about 15 N at a 7 cm fingertip)."""
     joint_armature: float = 0.01
     """Armature (reflected rotor inertia) of every moving hand joint [kg m^2 or kg]; keeps the PD
-    drives stable at ``dt``. Default 0.01."""
+    drives stable at ``dt``. Default 0.01; ``dexgraspbench`` 0, as its hand files (with its soft kp 5 drives
+    0.01 leaves them underdamped, damping ratio 0.2: fingers overshoot each target stair by about half and
+    shove the object while they close)."""
     wrist_ke: float = 2.0e4
     """PD stiffness of the wrist about its prescribed position (the target follows the lift) [N/m].
     Default 2e4."""
@@ -153,6 +155,12 @@ class ValidationConfig:
     0.03 (37 parts, surface at most 2.7 mm outside the YCB mustard bottle; 0.05: 24 parts, 4.6 mm)."""
     object_hull_vertices: int = 64
     """Most vertices of each convex hull MuJoCo builds for the object (Newton's default). Default 64."""
+    hand_hull_vertices: int = 4096
+    """Most vertices of the convex hull MuJoCo builds for each hand link mesh. Default 4096, the full hull of
+    every shared hand's links (MuJoCo's own default and DexGraspBench's: no limit). Newton's default, 64,
+    keeps a subset of the hull's vertices, so the simulated link lies inside the real one: up to 1.5-4 mm
+    (0.8-2 mm at the 90th percentile of the hull's vertices) on the Schunk SVH's links, and the fingers of a
+    planned grasp stopped 1-3 mm short of the object in MuJoCo."""
     backend: Backend | str = Backend.AUTO
     """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
     contact_timeconst: float = 0.004
@@ -268,8 +276,10 @@ class ValidationConfig:
                              f"got {self.object_collision!r}")
         if not 0 < self.coacd_threshold <= 1:
             raise ValueError(f"ValidationConfig.coacd_threshold must be in (0, 1], got {self.coacd_threshold!r}")
-        if self.object_hull_vertices < 4:
-            raise ValueError(f"ValidationConfig.object_hull_vertices must be >= 4, got {self.object_hull_vertices!r}")
+        for name in ("object_hull_vertices", "hand_hull_vertices"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 4:
+                raise ValueError(f"ValidationConfig.{name} must be an integer >= 4, got {value!r}")
 
     @classmethod
     def preset(cls, name: str | Protocol, **overrides) -> ValidationConfig:
@@ -295,10 +305,10 @@ PRESETS = {
     # DexGraspBench's MuJoCo evaluation (src/util/hand_util.py, src/task/eval_func/fc_mocap.py,
     # config/task/eval.yaml; see shared/notes/holding.md). Where this simulator differs: the wrist is prescribed
     # (DexGraspBench welds a free root to a mocap body, slightly compliant), the finger drives are PD position
-    # drives with kd 0.1 standing in for the hand files' joint damping 0.1, the hand keeps this project's
-    # armature 0.01, the start penetration is measured on the meshes (warpgrasp.metrics.penetration) instead of
-    # MuJoCo's contact depths, and the object's shapes keep MuJoCo's default solref/solimp (DexGraspBench sets
-    # only the hand's). Any of these makes holding harder here, not easier, except the compliance of the weld.
+    # drives with kd 0.1 standing in for the hand files' joint damping 0.1, the start penetration is measured
+    # on the meshes (warpgrasp.metrics.penetration) instead of MuJoCo's contact depths, and the object's shapes
+    # keep MuJoCo's default solref/solimp (DexGraspBench sets only the hand's). Any of these makes holding harder
+    # here, not easier, except the compliance of the weld.
     "dexgraspbench": {
         "protocol": "dexgraspbench",
         "squeeze_gain": 1.0,  # the squeeze as returned, at the drives' stiffness the planner assumed (kp 5)
@@ -314,6 +324,7 @@ PRESETS = {
         "joint_ke": 5.0,
         "joint_kd": 0.1,
         "joint_effort": None,
+        "joint_armature": 0.0,  # the hand files set none
         "object_mass": 0.1,
         "close_duration": 0.8,  # 10 stairs x 10 steps pregrasp -> grasp, the same grasp -> squeeze
         "settle_duration": 0.0,

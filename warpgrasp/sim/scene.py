@@ -245,6 +245,7 @@ def build_template(hand, mesh, cfg, scene=None):
             str(collision_urdf(hand.urdf_path, tmp)),  # collision shapes only, from a file (absolute mesh paths)
             base_joint={"joint_type": newton.JointType.D6, "linear_axes": wrist_axes, "angular_axes": []},
             enable_self_collisions=True,  # no per-pair filters: the collision groups below keep the hand apart
+            mesh_maxhullvert=cfg.hand_hull_vertices,
         )
     wrist_joint = 0
     root_body = builder.joint_child[wrist_joint]
