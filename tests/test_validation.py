@@ -509,8 +509,8 @@ def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
     body of the hand's own mass, so under a steady push the contacts carried the hand along and the reset then
     left the object sliding through the grasp at a steady rate. The wrist's DOFs are locked by an armature of
     ``wrist_armature_ratio`` times the hand's and the object's mass (read back from MuJoCo here): the designed box
-    grasp under a 4 N push stays put, and without the lock it creeps. The finger joints have no armature in this
-    preset, as in DexGraspBench's hand files."""
+    grasp under a 4 N push stays put, and without the lock it creeps. The preset's finger joints get an armature
+    of 0.001 kg m^2 (``ValidationConfig.joint_armature``)."""
     hand, box, grasps = designed
     good = grasps.subset(np.array([0]))
     common = dict(squeeze_mode="uniform", max_start_penetration=None, stop_early=False, force_per_mass=40.0,
@@ -521,7 +521,7 @@ def test_a_held_object_does_not_creep_through_the_prescribed_wrist(designed):
     masses = float(model.body_mass.sum())  # the hand's links and the object
     wrist = locked._layout.wrist_dof
     np.testing.assert_allclose(model.dof_armature[wrist : wrist + 3], 1.0e4 * masses, rtol=1e-5)
-    np.testing.assert_array_equal(model.dof_armature[locked._layout.hand_coord], 0.0)  # as DexGraspBench's hands
+    np.testing.assert_allclose(model.dof_armature[locked._layout.hand_coord], 0.001)  # damped kp 5 / kd 0.1 drives
     free = validate(good, hand, box, ValidationConfig.preset("dexgraspbench", wrist_armature_ratio=0.0, **common),
                     device="cpu")
     assert held.success[0] and abs(held.creep_mm_s[0]) < 0.2, (held.creep_mm_s, held.phase_translation)

@@ -126,9 +126,11 @@ class ValidationConfig:
     None: unbounded. Default 1 (about 15 N at a 7 cm fingertip)."""
     joint_armature: float = 0.01
     """Armature (reflected rotor inertia) of every moving hand joint [kg m^2 or kg]; keeps the PD
-    drives stable at ``dt``. Default 0.01; ``dexgraspbench`` 0, as its hand files (with its soft kp 5 drives
-    0.01 leaves them underdamped, damping ratio 0.2: fingers overshoot each target stair by about half and
-    shove the object while they close)."""
+    drives stable at ``dt``. Default 0.01; ``dexgraspbench`` 0.001: with that preset's kp 5 and kd 0.1 drives,
+    0.01 leaves them underdamped (damping ratio 0.2: the fingers overshoot each target stair by about half and
+    shove the object while they close), 0.001 damps them at 0.7 or more. DexGraspBench's hand files set none,
+    but with none the light links of URDF-primitive hands (the bundled SVH's 1e-6 kg m^2 phalanges, the
+    parallel jaw's 15 g fingers) shoved the object more, not less (``bench/NOTES.md``, session 25)."""
     wrist_ke: float = 2.0e4
     """PD stiffness of the wrist about its prescribed position (the target follows the lift) [N/m].
     Default 2e4."""
@@ -305,10 +307,12 @@ PRESETS = {
     # DexGraspBench's MuJoCo evaluation (src/util/hand_util.py, src/task/eval_func/fc_mocap.py,
     # config/task/eval.yaml; see shared/notes/holding.md). Where this simulator differs: the wrist is prescribed
     # (DexGraspBench welds a free root to a mocap body, slightly compliant), the finger drives are PD position
-    # drives with kd 0.1 standing in for the hand files' joint damping 0.1, the start penetration is measured
+    # drives with kd 0.1 standing in for the hand files' joint damping 0.1 and an armature of 0.001 where the
+    # hand files set none (see ValidationConfig.joint_armature), the start penetration is measured
     # on the meshes (warpgrasp.metrics.penetration) instead of MuJoCo's contact depths, and the object's shapes
     # keep MuJoCo's default solref/solimp (DexGraspBench sets only the hand's). Any of these makes holding harder
-    # here, not easier, except the compliance of the weld.
+    # here, not easier, except the compliance of the weld and the armature (without one, the closings of light
+    # URDF-primitive hands shoved the object more here: bench/NOTES.md, session 25).
     "dexgraspbench": {
         "protocol": "dexgraspbench",
         "squeeze_gain": 1.0,  # the squeeze as returned, at the drives' stiffness the planner assumed (kp 5)
@@ -324,7 +328,7 @@ PRESETS = {
         "joint_ke": 5.0,
         "joint_kd": 0.1,
         "joint_effort": None,
-        "joint_armature": 0.0,  # the hand files set none
+        "joint_armature": 0.001,  # the hand files set none; see joint_armature
         "object_mass": 0.1,
         "close_duration": 0.8,  # 10 stairs x 10 steps pregrasp -> grasp, the same grasp -> squeeze
         "settle_duration": 0.0,
