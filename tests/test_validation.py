@@ -549,7 +549,8 @@ def test_planned_squeeze_is_scaled_by_the_gain_and_clipped(designed):
 def test_hand_link_meshes_collide_as_their_full_hull(tmp_path):
     """MuJoCo collides a hand link mesh as its convex hull with at most ``hand_hull_vertices`` vertices: by
     default the whole hull (a 642-vertex sphere keeps all 642), so the simulated finger is the planned one;
-    Newton's own default, 64, keeps a subset, whose faces lie inside the sphere."""
+    Newton's own default, 64, keeps a subset, whose faces lie inside the sphere. The object's hulls keep 64
+    (``object_hull_vertices``) but in ``dexgraspbench``, which leaves MuJoCo's no-limit default."""
     import newton
 
     from warpgrasp.sim.scene import build_template
@@ -565,13 +566,13 @@ def test_hand_link_meshes_collide_as_their_full_hull(tmp_path):
     <axis xyz="1 0 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
 </robot>""")
     hand = _stand_in(tmp_path / "one_finger.urdf")
-    box = trimesh.creation.box((0.05, 0.05, 0.05))
-    hull_vertices = {}
-    for limit in (None, 64):
-        cfg = ValidationConfig(**({} if limit is None else {"hand_hull_vertices": limit}))
-        builder, layout = build_template(hand, box, cfg)
-        solver = newton.solvers.SolverMuJoCo(builder.finalize(device="cpu"), use_mujoco_cpu=True)
-        mj = solver.mj_model
-        counts = [int(mj.mesh_graph[mj.mesh_graphadr[m]]) for m in range(mj.nmesh)]
-        hull_vertices[limit] = max(c for c, n in zip(counts, mj.mesh_vertnum, strict=True) if n == len(sphere.vertices))
-    assert hull_vertices == {None: len(sphere.vertices), 64: 64}, hull_vertices
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.03)  # the object: 162 vertices, all on the hull
+    got = {}
+    for name, cfg in (("default", ValidationConfig(object_collision="convex_hull")),
+                      ("capped", ValidationConfig(object_collision="convex_hull", hand_hull_vertices=64)),
+                      ("dexgraspbench", ValidationConfig.preset("dexgraspbench", object_collision="convex_hull"))):
+        builder, _ = build_template(hand, ball, cfg)
+        mj = newton.solvers.SolverMuJoCo(builder.finalize(device="cpu"), use_mujoco_cpu=True).mj_model
+        hull = {int(n): int(mj.mesh_graph[mj.mesh_graphadr[m]]) for m, n in enumerate(mj.mesh_vertnum)}
+        got[name] = (hull[len(sphere.vertices)], hull[len(ball.vertices)])  # (hand link, object)
+    assert got == {"default": (642, 64), "capped": (64, 64), "dexgraspbench": (642, 162)}, got

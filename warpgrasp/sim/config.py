@@ -156,13 +156,13 @@ class ValidationConfig:
     """CoACD concavity threshold (lower: more, tighter parts) [relative to the object's size]. Default
     0.03 (37 parts, surface at most 2.7 mm outside the YCB mustard bottle; 0.05: 24 parts, 4.6 mm)."""
     object_hull_vertices: int = 64
-    """Most vertices of each convex hull MuJoCo builds for the object (Newton's default). Default 64."""
+    """Most vertices of each convex hull MuJoCo builds for the object (Newton's default). Default 64;
+    ``dexgraspbench`` 4096, the full hull of every convex part (the benchmark leaves MuJoCo's no-limit default)."""
     hand_hull_vertices: int = 4096
     """Most vertices of the convex hull MuJoCo builds for each hand link mesh. Default 4096, the full hull of
     every shared hand's links (MuJoCo's own default and DexGraspBench's: no limit). Newton's default, 64,
-    keeps a subset of the hull's vertices, so the simulated link lies inside the real one: up to 1.5-4 mm
-    (0.8-2 mm at the 90th percentile of the hull's vertices) on the Schunk SVH's links, and the fingers of a
-    planned grasp stopped 1-3 mm short of the object in MuJoCo."""
+    keeps a subset of the hull's vertices, so the simulated link lies inside the real one: up to 1.3-4.4 mm
+    (0.6-2.2 mm at the 90th percentile of the hull's vertices) on the Schunk SVH's finger links."""
     backend: Backend | str = Backend.AUTO
     """MuJoCo implementation (:class:`Backend`). Default ``"auto"``."""
     contact_timeconst: float = 0.004
@@ -329,6 +329,7 @@ PRESETS = {
         "joint_kd": 0.1,
         "joint_effort": None,
         "joint_armature": 0.001,  # the hand files set none; see joint_armature
+        "object_hull_vertices": 4096,  # MuJoCo's no-limit default, as DexGraspBench loads the convex parts
         "object_mass": 0.1,
         "close_duration": 0.8,  # 10 stairs x 10 steps pregrasp -> grasp, the same grasp -> squeeze
         "settle_duration": 0.0,
