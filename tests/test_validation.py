@@ -550,7 +550,7 @@ def test_hand_link_meshes_collide_as_their_full_hull(tmp_path):
     """MuJoCo collides a hand link mesh as its convex hull with at most ``hand_hull_vertices`` vertices: by
     default the whole hull (a 642-vertex sphere keeps all 642), so the simulated finger is the planned one;
     Newton's own default, 64, keeps a subset, whose faces lie inside the sphere. The object's hulls keep 64
-    (``object_hull_vertices``) but in ``dexgraspbench``, which leaves MuJoCo's no-limit default."""
+    (``object_hull_vertices``) except in ``dexgraspbench``, which leaves MuJoCo's no-limit default."""
     import newton
 
     from warpgrasp.sim.scene import build_template
