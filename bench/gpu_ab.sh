@@ -25,6 +25,10 @@
 # Writes everything under $OUT; prints a short table last.
 set -u
 OUT=${OUT:-bench-out}; mkdir -p "$OUT"
+# hold and holdab: planner and validation variants when PLANNERS / VALIDATES are unset (compact JSON, no spaces:
+# the variables are split on whitespace into one NAME=JSON word per variant)
+default_planners='main={}'
+default_validates='dgb={"protocol":"dexgraspbench"} paper={"protocol":"paper"}'
 default_hands() {  # the shared dexterous hands and Barrett of DATA ($1), then the bundled ones
   echo "$(ls -d "$1"/hands/*/ | grep -E 'allegro|shadow|schunk|dclaw' | tr '\n' ' ') barrett schunk_svh parallel_jaw $1/hands/barrett"
 }
@@ -89,8 +93,8 @@ hold)
   nvidia-smi --query-gpu=name --format=csv,noheader | tee "$OUT/card.txt"
   hands=${HANDS:-$(default_hands "$data")}
   timeout "${HOLD_TIMEOUT:-540}" python bench/hold_table.py --device cuda:0 --hands $hands --objects "$data/objects/dev" \
-     --starts "${STARTS:-32}" --planner ${PLANNERS:-main='{}'} \
-     --validate ${VALIDATES:-dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'} \
+     --starts "${STARTS:-32}" --planner ${PLANNERS:-$default_planners} \
+     --validate ${VALIDATES:-$default_validates} \
      --out /tmp/hold > /tmp/hold_log.txt 2>&1
   echo "exit $?"; cp /tmp/hold/rows.jsonl /tmp/hold/summary.json /tmp/hold_log.txt "$OUT/" 2>/dev/null
   wc -l /tmp/hold/rows.jsonl; tail -45 /tmp/hold_log.txt
@@ -110,8 +114,8 @@ holdab)
       fi
       left=$(( deadline - $(date +%s) )); [ $left -gt 5 ] || break 2
       (cd "$code" && PYTHONPATH=$code:$PYTHONPATH timeout $left python bench/hold_table.py --device cuda:0 --hands $h \
-         --objects "$data/objects/dev" --starts "${STARTS:-16}" --planner ${PLANNERS:-main='{}'} \
-         --validate ${VALIDATES:-dgb='{"protocol": "dexgraspbench"}' paper='{"protocol": "paper"}'} \
+         --objects "$data/objects/dev" --starts "${STARTS:-16}" --planner ${PLANNERS:-$default_planners} \
+         --validate ${VALIDATES:-$default_validates} \
          --out $out >> /tmp/hold_${side}_log.txt 2>&1)
       echo "$side $h exit $?"
     done
